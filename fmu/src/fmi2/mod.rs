@@ -1,0 +1,1 @@
+//! FMI 2.0 C ABI (being written).

@@ -1,0 +1,464 @@
+//! The authoring API: what a model implements and how it declares its variables.
+//!
+//! A model is a plain Rust type (`Default` gives the start values) plus one declaration of its
+//! variables ([`Model::variables`]). Everything the FMI layers need — modelDescription.xml, value
+//! reference dispatch, the instantiation token — is derived from that declaration, so the three
+//! cannot drift apart. Value references are positions in the declaration list.
+//!
+//! The continuous part is exposed as states, derivatives (or the affine system of the current
+//! mode, for exact propagation) and event indicators, so that Co-Simulation, Model Exchange and
+//! FMI 3.0 layers can all drive the same model.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Serialize, de::DeserializeOwned};
+use std::fmt;
+
+/// FMI causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// An enumeration type, listed once in TypeDefinitions and referenced by its variables.
+#[derive(Debug)]
+pub struct EnumType {
+    /// Type name as it appears in `declaredType`.
+    pub name: &'static str,
+    pub description: &'static str,
+    /// `(name, value, description)` of each item.
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+impl EnumType {
+    /// Whether `v` is the value of one of the items.
+    pub fn contains(&self, v: i32) -> bool {
+        self.items.iter().any(|&(_, value, _)| value == v)
+    }
+}
+
+/// How the framework reads and writes a declared variable inside the model value.
+///
+/// A non-capturing closure `|m: &mut MyModel| &mut m.field` coerces to these function pointers.
+pub enum Access<M> {
+    Real(fn(&mut M) -> &mut f64),
+    Integer(fn(&mut M) -> &mut i32),
+    Boolean(fn(&mut M) -> &mut bool),
+    Enumeration(fn(&mut M) -> &mut i32, &'static EnumType),
+}
+
+impl<M> Clone for Access<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M> Copy for Access<M> {}
+
+/// The FMI base type a variable is read and written with (enumerations use the Integer calls).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl<M> Access<M> {
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            Access::Real(_) => BaseType::Real,
+            Access::Integer(_) | Access::Enumeration(..) => BaseType::Integer,
+            Access::Boolean(_) => BaseType::Boolean,
+        }
+    }
+}
+
+/// Field types a variable can be declared on.
+pub trait VarType: Sized {
+    fn access<M>(f: fn(&mut M) -> &mut Self) -> Access<M>;
+}
+impl VarType for f64 {
+    fn access<M>(f: fn(&mut M) -> &mut Self) -> Access<M> {
+        Access::Real(f)
+    }
+}
+impl VarType for i32 {
+    fn access<M>(f: fn(&mut M) -> &mut Self) -> Access<M> {
+        Access::Integer(f)
+    }
+}
+impl VarType for bool {
+    fn access<M>(f: fn(&mut M) -> &mut Self) -> Access<M> {
+        Access::Boolean(f)
+    }
+}
+
+/// One declared variable. Built with the constructors below and the chained modifiers.
+pub struct Var<M> {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub access: Access<M>,
+    /// Unit symbol from [`crate::units`], e.g. `"N/m"`.
+    pub unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub nominal: Option<f64>,
+    /// For outputs: names of the inputs it depends on directly (feed-through). `None` means
+    /// "not declared" (the XML then omits `dependencies`, i.e. depends on everything).
+    pub depends_on: Option<&'static [&'static str]>,
+}
+
+impl<M> Clone for Var<M> {
+    fn clone(&self) -> Self {
+        Var {
+            access: self.access,
+            ..*self
+        }
+    }
+}
+
+impl<M> Var<M> {
+    fn new<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        Var {
+            name,
+            description,
+            causality,
+            variability,
+            initial,
+            access: T::access(f),
+            unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+            depends_on: None,
+        }
+    }
+
+    /// A fixed parameter (set before initialization; start value from `M::default()`).
+    pub fn parameter<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        Self::new(
+            name,
+            description,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            f,
+        )
+    }
+
+    /// A parameter computed by the model from other parameters at initialization.
+    pub fn calculated_parameter<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        Self::new(
+            name,
+            description,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Some(Initial::Calculated),
+            f,
+        )
+    }
+
+    /// An input (start value from `M::default()`); Real inputs are continuous, others discrete.
+    pub fn input<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        let mut v = Self::new(
+            name,
+            description,
+            Causality::Input,
+            Variability::Continuous,
+            None,
+            f,
+        );
+        if v.access.base_type() != BaseType::Real {
+            v.variability = Variability::Discrete;
+        }
+        v
+    }
+
+    /// An output computed by the model (`initial="calculated"`); Real outputs are continuous.
+    pub fn output<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        let mut v = Self::new(
+            name,
+            description,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            f,
+        );
+        if v.access.base_type() != BaseType::Real {
+            v.variability = Variability::Discrete;
+        }
+        v
+    }
+
+    /// A local variable visible to the importer (read-only).
+    pub fn local<T: VarType>(
+        name: &'static str,
+        description: &'static str,
+        f: fn(&mut M) -> &mut T,
+    ) -> Self {
+        let mut v = Self::new(
+            name,
+            description,
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            f,
+        );
+        if v.access.base_type() != BaseType::Real {
+            v.variability = Variability::Discrete;
+        }
+        v
+    }
+
+    pub fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+    pub fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+    pub fn max(mut self, max: f64) -> Self {
+        self.max = Some(max);
+        self
+    }
+    pub fn nominal(mut self, nominal: f64) -> Self {
+        self.nominal = Some(nominal);
+        self
+    }
+    /// Outputs only: the inputs this output depends on directly (`&[]` for none).
+    pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = Some(inputs);
+        self
+    }
+    /// Turns an Integer variable into one of the enumeration `ty`.
+    pub fn enumeration(mut self, ty: &'static EnumType) -> Self {
+        if let Access::Integer(f) = self.access {
+            self.access = Access::Enumeration(f, ty);
+        }
+        self
+    }
+    /// Parameters only: may be changed between steps (`variability="tunable"`).
+    pub fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+}
+
+/// `DefaultExperiment` of the model description.
+#[derive(Debug, Clone, Copy)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// Capability flags written to the description and honoured by the FMI layers.
+#[derive(Debug, Clone, Copy)]
+pub struct Capabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl Capabilities {
+    pub const DEFAULT: Capabilities = Capabilities {
+        can_handle_variable_communication_step_size: true,
+        can_interpolate_inputs: false,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        provides_directional_derivative: false,
+    };
+}
+
+impl Default for Capabilities {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Model-level metadata of the description.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// modelName, modelIdentifier and the cdylib's name.
+    pub name: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub default_experiment: DefaultExperiment,
+    pub capabilities: Capabilities,
+}
+
+/// Severity of a model's log message; the FMI layer maps it to a category and status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogLevel {
+    /// An event (phase change, switch): category `logEvents`.
+    Event,
+    /// Something the user should know: category `logStatusWarning`.
+    Warning,
+    /// Details useful when debugging: category `logAll`.
+    Debug,
+}
+
+/// What a model sees of its host while it handles events or initializes: a place to log.
+pub struct Context<'a> {
+    sink: Option<&'a mut dyn FnMut(LogLevel, &str)>,
+}
+
+impl<'a> Context<'a> {
+    /// A context that forwards messages to `sink`.
+    pub fn new(sink: &'a mut dyn FnMut(LogLevel, &str)) -> Self {
+        Context { sink: Some(sink) }
+    }
+    /// A context that drops every message (tests, closed-form checks).
+    pub fn discard() -> Context<'static> {
+        Context { sink: None }
+    }
+    pub fn log(&mut self, level: LogLevel, msg: impl fmt::Display) {
+        if let Some(sink) = self.sink.as_mut() {
+            sink(level, &msg.to_string());
+        }
+    }
+    pub fn event(&mut self, msg: impl fmt::Display) {
+        self.log(LogLevel::Event, msg)
+    }
+    pub fn warning(&mut self, msg: impl fmt::Display) {
+        self.log(LogLevel::Warning, msg)
+    }
+    pub fn debug(&mut self, msg: impl fmt::Display) {
+        self.log(LogLevel::Debug, msg)
+    }
+}
+
+/// A model's error: the message is logged by the FMI layer together with a non-OK status.
+pub type ModelResult<T = ()> = Result<T, String>;
+
+/// What a model implements. Physics only: no pointers, no FMI status codes.
+///
+/// The framework calls, in order: `variables` (once per instance), setters for parameters and
+/// inputs, `validate` and `initialize` at the end of initialization, then repeatedly `step_begin`,
+/// the continuous part (`linear` or `derivatives`, `event_indicators`, `event`, `time_event`)
+/// while it advances time, and `outputs` before values are read.
+///
+/// `Serialize + DeserializeOwned` give the FMU state (`fmi2GetFMUstate`/serialization): every
+/// field that influences the future must be serialized.
+pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static {
+    const INFO: ModelInfo;
+    /// Number of continuous states.
+    const N_STATES: usize;
+    /// Number of event indicators (state events).
+    const N_EVENT_INDICATORS: usize = 0;
+
+    /// The variable declarations; value reference = position in this list.
+    fn variables() -> Vec<Var<Self>>;
+
+    /// Checks the parameters' physical domain (beyond the declared min/max, which the framework
+    /// checks itself). The message names the parameter and its value.
+    fn validate(&self) -> ModelResult {
+        Ok(())
+    }
+
+    /// Computes the initial states (and calculated parameters) from parameters and start values.
+    /// Must be idempotent: it may be called again when values are read during initialization.
+    fn initialize(&mut self, ctx: &mut Context) -> ModelResult;
+
+    /// Copies the continuous states into `x` (`x.len() == N_STATES`).
+    fn states(&self, x: &mut [f64]);
+    /// Takes the continuous states from `x`.
+    fn set_states(&mut self, x: &[f64]);
+
+    /// Time derivatives of the states at `(t, x)` with the current inputs and mode.
+    fn derivatives(&self, t: f64, x: &[f64], dx: &mut [f64]);
+
+    /// If the current mode is affine with the current inputs, `x' = A x + b`, fills `a`
+    /// (N_STATES x N_STATES, zeroed by the caller) and `b` and returns true: the framework then
+    /// propagates exactly with the matrix exponential. Returns false for nonlinear dynamics.
+    fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+        let _ = (a, b);
+        false
+    }
+
+    /// Event indicators at `(t, x)`: an event happens where one changes sign.
+    fn event_indicators(&self, t: f64, x: &[f64], z: &mut [f64]) {
+        let _ = (t, x, z);
+    }
+
+    /// Handles a state event at time `t` (the states are already those at the event);
+    /// `crossed[i]` tells which indicators changed sign. The model may switch its mode or reset
+    /// its states; a crossing that needs no action (a touch) is simply ignored.
+    fn event(&mut self, t: f64, crossed: &[bool], ctx: &mut Context) -> ModelResult {
+        let _ = (t, crossed, ctx);
+        Ok(())
+    }
+
+    /// The next time event strictly after `t`, if any.
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        let _ = t;
+        None
+    }
+
+    /// Handles the time event at `t` announced by `next_time_event`.
+    fn time_event(&mut self, t: f64, ctx: &mut Context) -> ModelResult {
+        let _ = (t, ctx);
+        Ok(())
+    }
+
+    /// Called at the start of each communication step `[t, t + h]` (sampled controllers check
+    /// their period and take their samples here).
+    fn step_begin(&mut self, t: f64, h: f64, ctx: &mut Context) -> ModelResult {
+        let _ = (t, h, ctx);
+        Ok(())
+    }
+
+    /// Computes the outputs (and locals) at time `t` from the states, inputs and parameters.
+    fn outputs(&mut self, t: f64);
+}

@@ -1,0 +1,1 @@
+//! FMU packaging (stub; being written).

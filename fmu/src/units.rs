@@ -1,0 +1,1 @@
+//! Unit definitions (stub; being written).
