@@ -1,1 +1,535 @@
-//! FMI 2.0 C ABI (being written).
+//! FMI 2.0 Co-Simulation: the C ABI.
+//!
+//! [`export_fmi2!`](crate::export_fmi2) emits every function of `fmi2Functions.h` for one model,
+//! each a thin `extern "C"` shim over [`abi`]. A model crate invokes it only in its FMU build
+//! (behind its `export` feature): two crates exporting the same `fmi2DoStep` symbol cannot link
+//! into one binary.
+
+pub mod abi;
+pub mod types;
+
+/// Names of every function in `fmi2Functions.h` (FMI 2.0.x), which each FMU exports.
+pub const FUNCTIONS: [&str; 44] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// Why the Model Exchange functions refuse (the FMU is Co-Simulation only for now).
+pub const NO_MODEL_EXCHANGE: &str = "this FMU provides Co-Simulation only";
+
+/// Emits the FMI 2.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
+///
+/// ```ignore
+/// #[cfg(feature = "export")]
+/// fmu::export_fmi2!(Thrower);
+/// ```
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        mod __fmi2_exports {
+            use super::*;
+            use ::std::ffi::{c_char, c_void};
+            use $crate::fmi2::abi;
+            use $crate::fmi2::types::*;
+            use $crate::instance::Instance;
+            type M = $model;
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                abi::get_types_platform()
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                abi::get_version()
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                cats: *const Fmi2String,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: Fmi2String,
+                ty: Fmi2Type,
+                guid: Fmi2String,
+                res: Fmi2String,
+                f: *const Fmi2CallbackFunctions,
+                visible: Fmi2Boolean,
+                logging: Fmi2Boolean,
+            ) -> Fmi2Component {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::instantiate::<M>(name, ty, guid, res, f, visible, logging) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::free_instance::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                tol_def: Fmi2Boolean,
+                tol: f64,
+                start: f64,
+                stop_def: Fmi2Boolean,
+                stop: f64,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::lifecycle_call::<M>(
+                        c,
+                        "fmi2EnterInitializationMode",
+                        Instance::enter_initialization_mode,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::lifecycle_call::<M>(
+                        c,
+                        "fmi2ExitInitializationMode",
+                        Instance::exit_initialization_mode,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::lifecycle_call::<M>(c, "fmi2Terminate", Instance::terminate) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::lifecycle_call::<M>(c, "fmi2Reset", Instance::reset) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_values::<M, f64>(c, "fmi2GetReal", vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_values::<M, i32>(c, "fmi2GetInteger", vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_boolean::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                _v: *mut Fmi2String,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::string_values::<M>(c, "fmi2GetString", vr, n) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::set_values::<M, f64>(c, "fmi2SetReal", vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Integer,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::set_values::<M, i32>(c, "fmi2SetInteger", vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Boolean,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::set_boolean::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                _v: *const Fmi2String,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::string_values::<M>(c, "fmi2SetString", vr, n) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: Fmi2Component,
+                s: *mut *mut c_void,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: *mut c_void) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::set_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Fmi2Component,
+                s: *mut *mut c_void,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::free_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                s: *mut c_void,
+                size: *mut usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                s: *mut c_void,
+                bytes: *mut Fmi2Byte,
+                size: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::serialize_fmu_state::<M>(c, s, bytes, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                bytes: *const Fmi2Byte,
+                size: usize,
+                s: *mut *mut c_void,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::deserialize_fmu_state::<M>(c, bytes, size, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Fmi2Component,
+                _unknowns: *const Fmi2ValueReference,
+                _n_unknowns: usize,
+                _knowns: *const Fmi2ValueReference,
+                _n_knowns: usize,
+                _dv_known: *const Fmi2Real,
+                _dv_unknown: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2GetDirectionalDerivative",
+                        "providesDirectionalDerivative is false",
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(c, "fmi2EnterEventMode", $crate::fmi2::NO_MODEL_EXCHANGE)
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: Fmi2Component,
+                _info: *mut Fmi2EventInfo,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2NewDiscreteStates",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2EnterContinuousTimeMode",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: Fmi2Component,
+                _no_set_prior: Fmi2Boolean,
+                _enter_event_mode: *mut Fmi2Boolean,
+                _terminate: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2CompletedIntegratorStep",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, _t: Fmi2Real) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::unsupported::<M>(c, "fmi2SetTime", $crate::fmi2::NO_MODEL_EXCHANGE) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: Fmi2Component,
+                _x: *const Fmi2Real,
+                _nx: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2SetContinuousStates",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: Fmi2Component,
+                _dx: *mut Fmi2Real,
+                _nx: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(c, "fmi2GetDerivatives", $crate::fmi2::NO_MODEL_EXCHANGE)
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: Fmi2Component,
+                _z: *mut Fmi2Real,
+                _ni: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2GetEventIndicators",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: Fmi2Component,
+                _x: *mut Fmi2Real,
+                _nx: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2GetContinuousStates",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: Fmi2Component,
+                _x: *mut Fmi2Real,
+                _nx: usize,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2GetNominalsOfContinuousStates",
+                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _order: *const Fmi2Integer,
+                _v: *const Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2SetRealInputDerivatives",
+                        "canInterpolateInputs is false: inputs are held over each step",
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _order: *const Fmi2Integer,
+                _v: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2GetRealOutputDerivatives",
+                        "maxOutputDerivativeOrder is 0",
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Fmi2Component,
+                t: Fmi2Real,
+                h: Fmi2Real,
+                no_prior: Fmi2Boolean,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::do_step::<M>(c, t, h, no_prior) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe {
+                    abi::unsupported::<M>(
+                        c,
+                        "fmi2CancelStep",
+                        "fmi2DoStep always completes synchronously",
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Fmi2Component,
+                _kind: Fmi2StatusKind,
+                _v: *mut Fmi2Status,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::status_discard::<M>(c, "fmi2GetStatus") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Fmi2Component,
+                kind: Fmi2StatusKind,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_real_status::<M>(c, kind, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Fmi2Component,
+                _kind: Fmi2StatusKind,
+                _v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::status_discard::<M>(c, "fmi2GetIntegerStatus") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                kind: Fmi2StatusKind,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::get_boolean_status::<M>(c, kind, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Fmi2Component,
+                _kind: Fmi2StatusKind,
+                _v: *mut Fmi2String,
+            ) -> Fmi2Status {
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::status_discard::<M>(c, "fmi2GetStringStatus") }
+            }
+        }
+    };
+}

@@ -1,0 +1,271 @@
+"""FMI 2.0 calls on the test model through fmpy's low-level API: the state machine, bad
+arguments, panics, several instances, FMU states across processes, random call sequences."""
+
+import ctypes
+import json
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import fmu_path
+from fmi2_host import Host
+from fmpy.fmi2 import fmi2Error, fmi2OK
+from fmpy.fmi1 import FMICallException
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture()
+def host():
+    return Host(fmu_path("Oscillator"))
+
+
+def status_of(f, *args):
+    try:
+        f(*args)
+        return fmi2OK
+    except FMICallException as e:
+        return int(str(e).split("status ")[1].split()[0])
+
+
+def test_instantiate_refuses_foreign_guid_and_model_exchange(host):
+    with pytest.raises(Exception):
+        host.instantiate(guid="{00000000-0000-0000-0000-000000000000}")
+    assert "does not match" in host.last()
+    s = host.slave()
+    comp = s.fmi2Instantiate(b"me", 0, host.md.guid.encode(), b"", ctypes.byref(host.callbacks), 0, 0)
+    assert comp is None
+    assert "Co-Simulation only" in host.last()
+    # NULL callbacks: NULL, and no crash.
+    assert s.fmi2Instantiate(b"x", 1, host.md.guid.encode(), b"", None, 0, 0) is None
+
+
+def test_calls_out_of_order_fail_and_log(host):
+    s = host.instantiate()
+    assert status_of(s.doStep, 0.0, 0.1) == fmi2Error
+    assert "not allowed in state instantiated" in host.last()
+    assert status_of(s.exitInitializationMode) == fmi2Error
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(0.0, 0.1)
+    s.terminate()
+    assert status_of(s.doStep, 0.1, 0.1) == fmi2Error
+    s.reset()
+    s.freeInstance()
+
+
+def test_bad_arguments_are_errors_and_change_nothing(host):
+    s = host.initialized()
+    vx, vF = host.vr["x"], host.vr["F"]
+    assert status_of(s.setReal, [vF], [float("nan")]) == fmi2Error
+    assert "not finite" in host.last()
+    assert status_of(s.setReal, [vF, 12345], [1.0, 1.0]) == fmi2Error
+    assert "unknown value reference 12345" in host.last()
+    assert status_of(s.setReal, [host.vr["k"]], [2.0]) == fmi2Error
+    assert "fixed" in host.last()
+    assert status_of(s.setInteger, [vx], [1]) == fmi2Error
+    # NULL arrays with a non-zero count.
+    assert s.fmi2SetReal(s.component, None, 2, None) == fmi2Error
+    assert "NULL" in host.last()
+    assert s.fmi2GetReal(s.component, None, 1, None) == fmi2Error
+    # (NULL, 0) is legal.
+    assert s.fmi2GetReal(s.component, None, 0, None) == fmi2OK
+    for h in [0.0, -1.0, float("nan")]:
+        assert status_of(s.doStep, 0.0, h) == fmi2Error
+    assert status_of(s.doStep, 0.25, 0.1) == fmi2Error
+    assert "differs from the FMU's time" in host.last()
+    s.doStep(0.0, 0.1)  # still usable
+    assert s.getReal([host.vr["F"]])[0] == 0.0
+    s.terminate()
+    s.freeInstance()
+
+
+def test_invalid_parameter_names_itself(host):
+    s = host.instantiate()
+    host.set(s, "m", -2.0)
+    s.enterInitializationMode()
+    assert status_of(s.exitInitializationMode) == fmi2Error
+    assert "m = -2" in host.last()
+    s.reset()
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.freeInstance()
+
+
+def test_panic_in_model_is_an_error_and_the_host_lives(host):
+    s = host.initialized({"panicAt": 0.2})
+    s.doStep(0.0, 0.1)
+    s.doStep(0.1, 0.1)
+    assert status_of(s.doStep, 0.2, 0.1) == fmi2Error
+    assert "panic" in host.last() and "panicAt" in host.last()
+    assert status_of(s.doStep, 0.2, 0.1) == fmi2Error, "error state until reset"
+    s.reset()
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(0.0, 0.1)
+    s.freeInstance()
+
+
+def test_two_instances_interleaved(host):
+    a = host.initialized({"k": 4.0}, name="a")
+    b = host.initialized({"k": 25.0}, name="b")
+    for n in range(100):
+        a.doStep(n * 0.01, 0.01)
+        b.doStep(n * 0.01, 0.01)
+    xa, xb = a.getReal([host.vr["x"]])[0], b.getReal([host.vr["x"]])[0]
+
+    def ref(k, t=1.0):
+        w, z = np.sqrt(k), 0.4 / (2 * np.sqrt(k))
+        wd = w * np.sqrt(1 - z * z)
+        return np.exp(-z * w * t) * (np.cos(wd * t) + z * w / wd * np.sin(wd * t))
+
+    assert abs(xa - ref(4.0)) < 1e-12 and abs(xb - ref(25.0)) < 1e-12
+    a.freeInstance()
+    b.freeInstance()
+
+
+def test_debug_logging_categories(host):
+    s = host.instantiate(logging_on=False)
+    s.setDebugLogging(True, ["logEvents"])
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    host.messages.clear()
+    s.doStep(0.0, 2.0)
+    cats = {m[2] for m in host.messages}
+    assert cats == {"logEvents"}, host.messages
+    with pytest.raises(FMICallException):
+        s.setDebugLogging(True, ["logBogus"])
+    s.freeInstance()
+
+
+def test_fmu_state_get_set_and_bit_errors(host):
+    s = host.initialized()
+    s.doStep(0.0, 0.5)
+    st = s.getFMUState()
+    s.doStep(0.5, 0.5)
+    x1 = s.getReal([host.vr["x"]])[0]
+    s.setFMUState(st)
+    s.doStep(0.5, 0.5)
+    assert s.getReal([host.vr["x"]])[0] == x1
+    data = s.serializeFMUState(st)
+    bad = bytearray(data)
+    bad[len(bad) // 2] ^= 0x10
+    with pytest.raises(FMICallException):
+        s.deSerializeFMUState(bytes(bad))
+    assert "corrupt" in host.last()
+    with pytest.raises(FMICallException):
+        s.deSerializeFMUState(bytes(data[:-5]))
+    s.freeFMUState(st)
+    s.freeInstance()
+
+
+CHILD = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from fmi2_host import Host
+h = Host(sys.argv[2])
+s = h.initialized()
+st = s.deSerializeFMUState(bytes.fromhex(sys.stdin.read()))
+s.setFMUState(st)
+out = []
+for n in range(30):
+    s.doStep(0.7 + n * 0.01, 0.01)
+    out.append(s.getReal([h.vr['x'], h.vr['v']]))
+print(json.dumps([[v.hex() for v in r] for r in out]))
+"""
+
+
+def test_serialized_state_continues_bit_identically_in_another_process(host):
+    s = host.initialized()
+    for n in range(70):
+        s.doStep(n * 0.01, 0.01)
+    st = s.getFMUState()
+    data = s.serializeFMUState(st)
+    here = []
+    for n in range(30):
+        s.doStep(0.7 + n * 0.01, 0.01)
+        here.append([v.hex() for v in s.getReal([host.vr["x"], host.vr["v"]])])
+    r = subprocess.run([sys.executable, "-c", CHILD, str(HERE), fmu_path("Oscillator")],
+                       input=bytes(data).hex(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    there = json.loads(r.stdout.strip().splitlines()[-1])
+    assert there == here
+
+
+# Random call sequences against the FMI 2.0 Co-Simulation state machine.
+ALLOWED = {
+    "setupExperiment": {"instantiated"},
+    "enterInitializationMode": {"instantiated"},
+    "exitInitializationMode": {"initializationMode"},
+    "doStep": {"stepComplete"},
+    "terminate": {"stepComplete"},
+    "reset": {"instantiated", "initializationMode", "stepComplete", "terminated", "error"},
+    "getReal": {"initializationMode", "stepComplete", "terminated", "error"},
+    "setInput": {"instantiated", "initializationMode", "stepComplete"},
+    "setParameter": {"instantiated", "initializationMode"},
+    "getFMUState": {"instantiated", "initializationMode", "stepComplete", "terminated", "error"},
+}
+NEXT = {
+    "enterInitializationMode": "initializationMode",
+    "exitInitializationMode": "stepComplete",
+    "terminate": "terminated",
+    "reset": "instantiated",
+}
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_call_sequences_follow_the_state_machine(host, seed):
+    rng = random.Random(seed)
+    s = host.instantiate(name=f"r{seed}")
+    state, t, saved = "instantiated", 0.0, []
+    values = [0.0, 1.0, -3.5, 16.0, float("nan"), float("inf"), 0.5]
+    for _ in range(150):
+        op = rng.choice(list(ALLOWED) + ["setState"])
+        if op == "setupExperiment":
+            st = status_of(s.setupExperiment, rng.choice([None, 1e-8]), 0.0)
+        elif op == "doStep":
+            h = rng.choice([0.01, 0.1, 0.0, -0.1])
+            tt = t if rng.random() < 0.8 else t + 1.0
+            st = status_of(s.doStep, tt, h)
+            if st == fmi2OK:
+                t = tt + h
+        elif op == "getReal":
+            st = status_of(s.getReal, [rng.choice([host.vr["x"], host.vr["a"], 999])])
+        elif op == "setInput":
+            st = status_of(s.setReal, [host.vr["F"]], [rng.choice(values)])
+        elif op == "setParameter":
+            st = status_of(s.setReal, [host.vr["k"]], [rng.choice(values)])
+        elif op == "getFMUState":
+            try:
+                saved.append((s.getFMUState(), state, t))
+                st = fmi2OK
+            except FMICallException as e:
+                st = int(str(e).split("status ")[1].split()[0])
+        elif op == "setState":
+            if not saved:
+                continue
+            fs, sstate, st_t = rng.choice(saved)
+            st = status_of(s.setFMUState, fs)
+            if st == fmi2OK:
+                state, t = sstate, st_t
+            continue
+        else:
+            st = status_of(getattr(s, op))
+        assert st in (fmi2OK, fmi2Error), (op, st)
+        if state not in ALLOWED[op]:
+            assert st == fmi2Error, f"{op} in {state} returned {st}"
+            continue
+        if st == fmi2OK:
+            state = NEXT.get(op, state)
+            if op == "reset":
+                t = 0.0
+            if op == "enterInitializationMode":
+                t = 0.0
+        elif op == "exitInitializationMode":
+            state = "error"  # invalid parameters set at random
+        elif op == "doStep" and st == fmi2Error:
+            pass  # rejected arguments keep the state; a failed step would move to error
+    s.freeInstance()
