@@ -14,7 +14,10 @@ type Log = Arc<Mutex<Vec<(Status, Category, String)>>>;
 struct Shared(Log);
 impl LogSink for Shared {
     fn emit(&mut self, status: Status, category: Category, message: &str) {
-        self.0.lock().unwrap().push((status, category, message.to_owned()));
+        self.0
+            .lock()
+            .unwrap()
+            .push((status, category, message.to_owned()));
     }
 }
 
@@ -32,7 +35,11 @@ fn vr(name: &str) -> u32 {
 }
 
 fn last(log: &Log) -> String {
-    log.lock().unwrap().last().map(|m| m.2.clone()).unwrap_or_default()
+    log.lock()
+        .unwrap()
+        .last()
+        .map(|m| m.2.clone())
+        .unwrap_or_default()
 }
 
 fn initialized() -> (Instance<Oscillator>, Log) {
@@ -60,7 +67,11 @@ fn lifecycle_allows_the_standard_sequence() {
 fn calls_out_of_order_are_errors_that_change_nothing() {
     let (mut i, log) = new(false);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
-    assert!(last(&log).contains("fmi2DoStep is not allowed in state instantiated"), "{}", last(&log));
+    assert!(
+        last(&log).contains("fmi2DoStep is not allowed in state instantiated"),
+        "{}",
+        last(&log)
+    );
     assert_eq!(i.exit_initialization_mode(), Status::Error);
     assert_eq!(i.terminate(), Status::Error);
     let mut x = [0.0];
@@ -80,7 +91,11 @@ fn bad_values_and_references_are_rejected_atomically() {
     assert!(last(&log).contains("not finite"));
     assert_eq!(i.set(&[vk, 999], &[4.0, 1.0]), Status::Error);
     assert!(last(&log).contains("unknown value reference 999"));
-    assert_eq!(i.set(&[vr("forceMode")], &[1.0]), Status::Error, "enumeration via Real");
+    assert_eq!(
+        i.set(&[vr("forceMode")], &[1.0]),
+        Status::Error,
+        "enumeration via Real"
+    );
     assert!(last(&log).contains("not Real"));
     assert_eq!(i.set(&[vr("forceMode")], &[7]), Status::Error);
     assert!(last(&log).contains("not an item of enumeration ForceMode"));
@@ -111,8 +126,16 @@ fn do_step_checks_its_arguments() {
         assert_eq!(i.do_step(0.0, h), Status::Error, "h = {h}");
     }
     assert_eq!(i.do_step(0.5, 0.1), Status::Error);
-    assert!(last(&log).contains("differs from the FMU's time"), "{}", last(&log));
-    assert_eq!(i.lifecycle(), Lifecycle::StepComplete, "argument errors keep the state");
+    assert!(
+        last(&log).contains("differs from the FMU's time"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(
+        i.lifecycle(),
+        Lifecycle::StepComplete,
+        "argument errors keep the state"
+    );
     // Within 1e-9 relative the master's time is adopted.
     assert_eq!(i.do_step(1e-10, 0.1), Status::Ok);
     assert_eq!(i.time(), 1e-10 + 0.1);
@@ -145,7 +168,11 @@ fn invalid_parameters_fail_initialization_with_their_name() {
     i.set(&[vr("c")], &[-1.0]);
     i.enter_initialization_mode();
     assert_eq!(i.exit_initialization_mode(), Status::Error);
-    assert!(last(&log).contains("parameter c = -1 is below its minimum 0"), "{}", last(&log));
+    assert!(
+        last(&log).contains("parameter c = -1 is below its minimum 0"),
+        "{}",
+        last(&log)
+    );
 }
 
 #[test]
@@ -166,9 +193,16 @@ fn logging_honours_the_filter_but_always_reports_errors() {
     let (mut i, log) = new(false);
     i.set_debug_logging(false, &[]);
     i.do_step(0.0, 1.0);
-    assert_eq!(log.lock().unwrap().len(), 1, "errors are reported with logging off");
+    assert_eq!(
+        log.lock().unwrap().len(),
+        1,
+        "errors are reported with logging off"
+    );
     assert_eq!(log.lock().unwrap()[0].1, Category::StatusError);
-    assert_eq!(i.set_debug_logging(true, &["logNoSuchThing"]), Status::Error);
+    assert_eq!(
+        i.set_debug_logging(true, &["logNoSuchThing"]),
+        Status::Error
+    );
     assert_eq!(i.set_debug_logging(true, &["logAll"]), Status::Ok);
     log.lock().unwrap().clear();
     i.enter_initialization_mode();
@@ -185,7 +219,8 @@ fn events_are_logged_under_log_events() {
     assert_eq!(i.do_step(0.0, 1.0), Status::Ok);
     let msgs = log.lock().unwrap();
     assert!(
-        msgs.iter().any(|m| m.1 == Category::Events && m.2.contains("crosses zero")),
+        msgs.iter()
+            .any(|m| m.1 == Category::Events && m.2.contains("crosses zero")),
         "{msgs:?}"
     );
 }
@@ -200,7 +235,11 @@ fn a_failing_step_puts_the_instance_in_the_error_state() {
     assert!(last(&log).contains("maxCrossings"), "{}", last(&log));
     assert_eq!(i.lifecycle(), Lifecycle::Error);
     let mut x = [0.0];
-    assert_eq!(i.get(&[vr("x")], &mut x), Status::Ok, "values stay readable");
+    assert_eq!(
+        i.get(&[vr("x")], &mut x),
+        Status::Ok,
+        "values stay readable"
+    );
     assert_eq!(i.do_step(i.time(), 0.1), Status::Error);
 }
 
@@ -231,7 +270,10 @@ fn serialized_state_round_trips_and_rejects_damage() {
     for bit in [0, 8 * 12 + 3, 8 * (bytes.len() / 2), 8 * bytes.len() - 1] {
         let mut bad = bytes.clone();
         bad[bit / 8] ^= 1 << (bit % 8);
-        assert!(fmu::snapshot::deserialize::<Oscillator>(i.token(), &bad).is_err(), "bit {bit}");
+        assert!(
+            fmu::snapshot::deserialize::<Oscillator>(i.token(), &bad).is_err(),
+            "bit {bit}"
+        );
     }
     for n in [0, 7, 20, bytes.len() - 1] {
         assert!(fmu::snapshot::deserialize::<Oscillator>(i.token(), &bytes[..n]).is_err());
@@ -264,6 +306,48 @@ fn two_instances_with_different_parameters_are_independent() {
         let t: f64 = 0.5;
         (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin())
     };
-    assert!((xa[0] - reference(16.0)).abs() < 1e-12, "{} vs {}", xa[0], reference(16.0));
-    assert!((xb[0] - reference(100.0)).abs() < 1e-12, "{} vs {}", xb[0], reference(100.0));
+    assert!(
+        (xa[0] - reference(16.0)).abs() < 1e-12,
+        "{} vs {}",
+        xa[0],
+        reference(16.0)
+    );
+    assert!(
+        (xb[0] - reference(100.0)).abs() < 1e-12,
+        "{} vs {}",
+        xb[0],
+        reference(100.0)
+    );
+}
+
+#[test]
+fn instances_step_on_their_own_threads() {
+    let handles: Vec<_> = [4.0, 9.0, 16.0, 25.0]
+        .into_iter()
+        .map(|k| {
+            std::thread::spawn(move || {
+                let (mut i, _) = new(false);
+                i.set(&[vr("k")], &[k]);
+                i.enter_initialization_mode();
+                i.exit_initialization_mode();
+                for n in 0..200 {
+                    assert_eq!(i.do_step(n as f64 * 0.005, 0.005), Status::Ok);
+                }
+                let mut x = [0.0];
+                i.get(&[vr("x")], &mut x);
+                (k, x[0])
+            })
+        })
+        .collect();
+    for h in handles {
+        let (k, x) = h.join().unwrap();
+        let (mut i, _) = new(false);
+        i.set(&[vr("k")], &[k]);
+        i.enter_initialization_mode();
+        i.exit_initialization_mode();
+        i.do_step(0.0, 1.0);
+        let mut y = [0.0];
+        i.get(&[vr("x")], &mut y);
+        assert!((x - y[0]).abs() < 1e-12, "k = {k}: {x} vs {}", y[0]);
+    }
 }
