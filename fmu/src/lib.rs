@@ -6,6 +6,7 @@
 //! once, for all models.
 
 pub mod description;
+pub mod documentation;
 pub mod fmi2;
 pub mod instance;
 pub mod log;

@@ -349,14 +349,17 @@ pub enum LogLevel {
     Debug,
 }
 
+/// Receives a model's log messages.
+pub type LogFn<'a> = dyn FnMut(LogLevel, &str) + 'a;
+
 /// What a model sees of its host while it handles events or initializes: a place to log.
 pub struct Context<'a> {
-    sink: Option<&'a mut dyn FnMut(LogLevel, &str)>,
+    sink: Option<&'a mut LogFn<'a>>,
 }
 
 impl<'a> Context<'a> {
     /// A context that forwards messages to `sink`.
-    pub fn new(sink: &'a mut dyn FnMut(LogLevel, &str)) -> Self {
+    pub fn new(sink: &'a mut LogFn<'a>) -> Self {
         Context { sink: Some(sink) }
     }
     /// A context that drops every message (tests, closed-form checks).

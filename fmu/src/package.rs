@@ -1,1 +1,304 @@
-//! FMU packaging (stub; being written).
+//! Packaging an FMU: a zip with modelDescription.xml, the binary under the modelIdentifier's
+//! name, and the generated documentation.
+//!
+//! Cargo writes the model's cdylib as `lib<crate>.so`; FMI requires
+//! `binaries/linux64/<modelIdentifier>.so`, and no validator opens the binary, so the name is
+//! fixed here, once, from `M::INFO.name`. Entries are stamped with the generation time
+//! (`SOURCE_DATE_EPOCH` if set), so a reproducible build gives a byte-identical FMU.
+
+use crate::description::{self, date};
+use crate::documentation;
+use crate::model::Model;
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// Writes the FMU of model `M` to `out`: the declarations are checked first, `shared_object`
+/// (the model's cdylib) becomes `binaries/linux64/<INFO.name>.so`, and each `(name, bytes)` of
+/// `extra_docs` becomes `documentation/<name>` next to the generated `index.html`.
+///
+/// The file is written next to `out` and renamed into place, so `out` is never half-written.
+pub fn write_fmu<M: Model>(
+    shared_object: &Path,
+    out: &Path,
+    extra_docs: &[(&str, Vec<u8>)],
+) -> Result<(), String> {
+    description::check::<M>()?;
+    for (name, _) in extra_docs {
+        doc_name_ok(name)?;
+    }
+    let secs = date::generation_time()?;
+    let xml = description::fmi2_xml_at::<M>(secs)?;
+    let binary = fs::read(shared_object)
+        .map_err(|e| format!("cannot read the binary {}: {e}", shared_object.display()))?;
+    let bytes = zip_bytes::<M>(secs, &xml, &binary, extra_docs)
+        .map_err(|e| format!("cannot write the FMU {}: {e}", out.display()))?;
+
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
+    }
+    let mut tmp = out.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = Path::new(&tmp);
+    fs::write(tmp, bytes)
+        .and_then(|()| fs::rename(tmp, out))
+        .map_err(|e| {
+            let _ = fs::remove_file(tmp);
+            format!("cannot write the FMU {}: {e}", out.display())
+        })
+}
+
+/// Documentation file names: relative, `/`-separated, no `..`, not the generated index.
+fn doc_name_ok(name: &str) -> Result<(), String> {
+    let bad = name.is_empty()
+        || name.starts_with('/')
+        || name.contains('\\')
+        || name
+            .split('/')
+            .any(|part| part.is_empty() || part == "." || part == "..")
+        || name == "index.html";
+    if bad {
+        Err(format!(
+            "invalid documentation file name {name:?}: use a relative path with '/' \
+             separators, without '..', other than index.html"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// The zip's timestamp: the generation time, within the range the zip format can hold.
+fn zip_time(secs: i64) -> DateTime {
+    let c = date::Civil::from_unix(secs);
+    let year = u16::try_from(c.year.clamp(1980, 2107)).unwrap_or(1980);
+    let in_range = (1980..=2107).contains(&c.year);
+    let (month, day, hour, minute, second) = if in_range {
+        (c.month, c.day, c.hour, c.minute, c.second)
+    } else if c.year < 1980 {
+        (1, 1, 0, 0, 0)
+    } else {
+        (12, 31, 23, 59, 58)
+    };
+    let narrow = |x: u32| u8::try_from(x).unwrap_or(0);
+    DateTime::from_date_and_time(
+        year,
+        narrow(month),
+        narrow(day),
+        narrow(hour),
+        narrow(minute),
+        narrow(second),
+    )
+    .unwrap_or_default()
+}
+
+fn zip_bytes<M: Model>(
+    secs: i64,
+    xml: &str,
+    binary: &[u8],
+    extra_docs: &[(&str, Vec<u8>)],
+) -> zip::result::ZipResult<Vec<u8>> {
+    let file = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(zip_time(secs))
+        .unix_permissions(0o644);
+    let dir = file.unix_permissions(0o755);
+    let executable = file.unix_permissions(0o755);
+
+    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    zip.start_file("modelDescription.xml", file)?;
+    zip.write_all(xml.as_bytes())?;
+    zip.add_directory("binaries/", dir)?;
+    zip.add_directory("binaries/linux64/", dir)?;
+    zip.start_file(format!("binaries/linux64/{}.so", M::INFO.name), executable)?;
+    zip.write_all(binary)?;
+    zip.add_directory("documentation/", dir)?;
+    zip.start_file("documentation/index.html", file)?;
+    zip.write_all(documentation::html::<M>().as_bytes())?;
+    for (name, bytes) in extra_docs {
+        zip.start_file(format!("documentation/{name}"), file)?;
+        zip.write_all(bytes)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::description::test_model::Demo;
+    use std::io::Read;
+    use std::path::PathBuf;
+    use std::process::Command;
+
+    fn scratch(tag: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("elastic-fmu-package-{}-{tag}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// Writes Demo.fmu with a stand-in binary; returns the FMU's path.
+    fn demo_fmu(dir: &Path, binary: &[u8]) -> PathBuf {
+        let so = dir.join("libdemo.so");
+        fs::write(&so, binary).unwrap();
+        let out = dir.join("fmus").join("Demo.fmu");
+        write_fmu::<Demo>(
+            &so,
+            &out,
+            &[
+                ("notes.txt", b"hello".to_vec()),
+                ("figures/plot.svg", b"<svg/>".to_vec()),
+            ],
+        )
+        .unwrap();
+        out
+    }
+
+    fn read(zip: &mut zip::ZipArchive<fs::File>, name: &str) -> Vec<u8> {
+        let mut f = zip.by_name(name).unwrap();
+        let mut v = Vec::new();
+        f.read_to_end(&mut v).unwrap();
+        v
+    }
+
+    #[test]
+    fn fmu_has_the_standard_layout() {
+        let dir = scratch("layout");
+        let out = demo_fmu(&dir, b"\x7fELF stand-in");
+        let mut zip = zip::ZipArchive::new(fs::File::open(&out).unwrap()).unwrap();
+        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/",
+                "binaries/linux64/",
+                "binaries/linux64/Demo.so",
+                "documentation/",
+                "documentation/figures/plot.svg",
+                "documentation/index.html",
+                "documentation/notes.txt",
+                "modelDescription.xml",
+            ]
+        );
+        assert_eq!(
+            read(&mut zip, "binaries/linux64/Demo.so"),
+            b"\x7fELF stand-in"
+        );
+        assert_eq!(read(&mut zip, "documentation/notes.txt"), b"hello");
+        assert_eq!(
+            zip.by_name("binaries/linux64/Demo.so")
+                .unwrap()
+                .unix_mode()
+                .map(|m| m & 0o777),
+            Some(0o755)
+        );
+        assert_eq!(
+            zip.by_name("modelDescription.xml").unwrap().compression(),
+            CompressionMethod::Deflated
+        );
+        let xml = String::from_utf8(read(&mut zip, "modelDescription.xml")).unwrap();
+        let root = crate::description::tests::parse(&xml);
+        assert_eq!(
+            root.attr("guid"),
+            Some(description::token::<Demo>().as_str())
+        );
+        let html = String::from_utf8(read(&mut zip, "documentation/index.html")).unwrap();
+        assert_eq!(html, documentation::html::<Demo>());
+        // No temporary file is left behind.
+        assert_eq!(fs::read_dir(out.parent().unwrap()).unwrap().count(), 1);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn errors_name_the_problem() {
+        let dir = scratch("errors");
+        let missing = dir.join("nothing.so");
+        let err = write_fmu::<Demo>(&missing, &dir.join("x.fmu"), &[]).unwrap_err();
+        assert!(err.contains("nothing.so"), "{err}");
+        let so = dir.join("lib.so");
+        fs::write(&so, b"").unwrap();
+        for bad in ["../x", "/etc/passwd", "a\\b", "index.html", "a//b", ""] {
+            let err = write_fmu::<Demo>(&so, &dir.join("x.fmu"), &[(bad, vec![])]).unwrap_err();
+            assert!(
+                err.contains("invalid documentation file name"),
+                "{bad}: {err}"
+            );
+        }
+        assert!(!dir.join("x.fmu").exists());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// With the same generation time the FMU is byte-identical (reproducible builds).
+    #[test]
+    fn same_time_same_bytes() {
+        let make = |secs| {
+            let xml = description::fmi2_xml_at::<Demo>(secs).unwrap();
+            zip_bytes::<Demo>(secs, &xml, b"binary", &[("a.txt", b"a".to_vec())]).unwrap()
+        };
+        assert_eq!(make(1_700_000_000), make(1_700_000_000));
+        assert_ne!(make(1_700_000_000), make(1_700_000_002));
+    }
+
+    #[test]
+    fn zip_time_range() {
+        // 2023-11-14T22:13:20Z; the zip format stores seconds in steps of two.
+        let t = zip_time(1_700_000_000);
+        assert_eq!(
+            (
+                t.year(),
+                t.month(),
+                t.day(),
+                t.hour(),
+                t.minute(),
+                t.second()
+            ),
+            (2023, 11, 14, 22, 13, 20)
+        );
+        assert_eq!(zip_time(0).year(), 1980);
+    }
+
+    /// With `FMPY` (the fmpy executable) and/or `FMUTOOL` set, the packaged FMU is checked by
+    /// those independent validators; skipped otherwise.
+    #[test]
+    fn external_validators_find_nothing() {
+        let fmpy = std::env::var("FMPY").ok();
+        let fmutool = std::env::var("FMUTOOL").ok();
+        if fmpy.is_none() && fmutool.is_none() {
+            eprintln!("note: FMPY/FMUTOOL not set, external validation skipped");
+            return;
+        }
+        let dir = scratch("validators");
+        let out = demo_fmu(&dir, b"");
+        if let Some(fmpy) = fmpy {
+            let r = Command::new(fmpy)
+                .arg("validate")
+                .arg(&out)
+                .output()
+                .unwrap();
+            let text = String::from_utf8_lossy(&r.stdout).to_string()
+                + &String::from_utf8_lossy(&r.stderr);
+            assert!(r.status.success(), "fmpy validate:\n{text}");
+        }
+        if let Some(fmutool) = fmutool {
+            let r = Command::new(fmutool)
+                .arg("-input")
+                .arg(&out)
+                .arg("-check")
+                .output()
+                .unwrap();
+            let text = String::from_utf8_lossy(&r.stdout).to_string()
+                + &String::from_utf8_lossy(&r.stderr);
+            assert!(r.status.success(), "fmutool -check:\n{text}");
+            let findings = text.lines().filter(|l| {
+                let level = l.split('|').next().unwrap_or("").trim();
+                level == "ERROR" || level == "WARNING"
+            });
+            assert_eq!(findings.count(), 0, "fmutool -check:\n{text}");
+        }
+        let _ = fs::remove_dir_all(&dir);
+    }
+}

@@ -1,17 +1,114 @@
-//! modelDescription.xml (stub; being written).
-use crate::model::Model;
+//! modelDescription.xml (FMI 2.0), the instantiation token and the declaration check, all
+//! derived from a model's one declaration ([`Model::INFO`], [`Model::variables`], and the start
+//! values of `M::default()`).
+//!
+//! The token is a hash of the rendered description without its `guid` and
+//! `generationDateAndTime`, so the same declarations always give the same token, and any change
+//! of a variable, a unit, a start value or a capability gives a new one.
 
-/// The instantiation token (GUID), a hash of the description's content.
+mod check;
+pub mod date;
+mod hash;
+pub mod names;
+pub mod text;
+pub mod values;
+mod xml;
+
+#[cfg(test)]
+pub(crate) mod test_model;
+#[cfg(test)]
+pub(crate) mod tests;
+
+use crate::model::{EnumType, Model, ModelInfo, Var};
+
+/// The generating tool, written to `generationTool`.
+pub const GENERATION_TOOL: &str = concat!("elastic-fmu ", env!("CARGO_PKG_VERSION"));
+
+/// A model's declaration as data: what the description, the token, the check and the
+/// documentation are computed from. `defaults` supplies the start values.
+pub(crate) struct Decl<M> {
+    pub info: ModelInfo,
+    pub vars: Vec<Var<M>>,
+    pub defaults: M,
+    pub n_event_indicators: usize,
+}
+
+impl<M: Model> Decl<M> {
+    pub fn of() -> Self {
+        Decl {
+            info: M::INFO,
+            vars: M::variables(),
+            defaults: M::default(),
+            n_event_indicators: M::N_EVENT_INDICATORS,
+        }
+    }
+}
+
+impl<M> Decl<M> {
+    /// The enumeration types used, each once, in order of first use.
+    pub fn enum_types(&self) -> Vec<&'static EnumType> {
+        let mut out: Vec<&'static EnumType> = Vec::new();
+        for var in &self.vars {
+            if let Some(ty) = values::enum_type(&var.access) {
+                if !out.iter().any(|t| t.name == ty.name) {
+                    out.push(ty);
+                }
+            }
+        }
+        out
+    }
+
+    /// The unit symbols used, each once, in order of first use.
+    pub fn unit_symbols(&self) -> Vec<&'static str> {
+        let mut out: Vec<&'static str> = Vec::new();
+        for unit in self.vars.iter().filter_map(|v| v.unit) {
+            if !out.contains(&unit) {
+                out.push(unit);
+            }
+        }
+        out
+    }
+
+    /// 1-based index in ModelVariables of the variable called `name`.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.vars.iter().position(|v| v.name == name).map(|i| i + 1)
+    }
+}
+
+/// The instantiation token (`guid`): a GUID-formatted hash of the description's content.
 pub fn token<M: Model>() -> String {
-    format!("{{{}}}", M::INFO.name)
+    token_of(&Decl::<M>::of())
 }
 
-/// Checks the declarations for consistency (unique names, known units, dependencies).
+pub(crate) fn token_of<M: Clone>(decl: &Decl<M>) -> String {
+    hash::guid(xml::render(decl, None, None).as_bytes())
+}
+
+/// Checks the declarations for consistency; the error lists every problem, one per line, each
+/// naming the variable.
 pub fn check<M: Model>() -> Result<(), String> {
-    Ok(())
+    let problems = check::problems(&Decl::<M>::of());
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "the declarations of model {} are inconsistent:\n{}",
+            M::INFO.name,
+            problems.join("\n")
+        ))
+    }
 }
 
-/// The complete FMI 2.0 modelDescription.xml.
+/// The complete FMI 2.0 modelDescription.xml (after [`check`]).
 pub fn fmi2_xml<M: Model>() -> Result<String, String> {
-    Err("description not available".into())
+    fmi2_xml_at::<M>(date::generation_time()?)
+}
+
+/// [`fmi2_xml`] with `generationDateAndTime` at `unix_secs` (the packager stamps the zip
+/// entries with the same time).
+pub(crate) fn fmi2_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
+    check::<M>()?;
+    let decl = Decl::<M>::of();
+    let date = date::Civil::from_unix(unix_secs).iso8601();
+    Ok(xml::render(&decl, Some(&token_of(&decl)), Some(&date)))
 }

@@ -1,0 +1,315 @@
+//! Rendering the FMI 2.0 modelDescription.xml from a declaration.
+//!
+//! Written with a small indenting writer rather than serde: the element order, the attribute
+//! order and the number formats are then exactly what the schema and a human reader expect,
+//! and rendering cannot fail (so the token can be computed from it anywhere).
+
+use super::values::{
+    Value, effective_initial, enum_type, has_start, integer_bound, real, type_name,
+};
+use super::{Decl, GENERATION_TOOL, names, text::escape};
+use crate::log::Category;
+use crate::model::{Access, Causality, Initial, Var};
+use crate::units;
+
+/// An element's attributes in the order they are written.
+#[derive(Default)]
+struct Attrs(Vec<(&'static str, String)>);
+
+impl Attrs {
+    fn set(mut self, key: &'static str, value: impl ToString) -> Self {
+        self.0.push((key, value.to_string()));
+        self
+    }
+    fn opt(self, key: &'static str, value: Option<impl ToString>) -> Self {
+        match value {
+            Some(v) => self.set(key, v),
+            None => self,
+        }
+    }
+    /// Sets `key` unless `value` is empty (optional text attributes).
+    fn text(self, key: &'static str, value: &str) -> Self {
+        self.opt(key, (!value.is_empty()).then_some(value))
+    }
+}
+
+/// Lines longer than this put each attribute on its own line.
+const WRAP: usize = 100;
+
+struct Writer {
+    out: String,
+    depth: usize,
+}
+
+impl Writer {
+    fn tag(&mut self, name: &str, attrs: Attrs, close: &str) {
+        let indent = "  ".repeat(self.depth);
+        let one_line: String = attrs
+            .0
+            .iter()
+            .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
+            .collect();
+        if indent.len() + name.len() + one_line.len() + 3 <= WRAP || attrs.0.len() < 2 {
+            self.out += &format!("{indent}<{name}{one_line}{close}\n");
+        } else {
+            self.out += &format!("{indent}<{name}");
+            for (k, v) in &attrs.0 {
+                self.out += &format!("\n{indent}    {k}=\"{}\"", escape(v));
+            }
+            self.out += &format!("{close}\n");
+        }
+    }
+    fn open(&mut self, name: &str, attrs: Attrs) {
+        self.tag(name, attrs, ">");
+        self.depth += 1;
+    }
+    fn empty(&mut self, name: &str, attrs: Attrs) {
+        self.tag(name, attrs, "/>");
+    }
+    fn close(&mut self, name: &str) {
+        self.depth = self.depth.saturating_sub(1);
+        self.out += &format!("{}</{name}>\n", "  ".repeat(self.depth));
+    }
+    fn comment(&mut self, text: &str) {
+        // "--" is not allowed inside a comment.
+        let text = escape(text).replace("--", "- -");
+        self.out += &format!("{}<!-- {text} -->\n", "  ".repeat(self.depth));
+    }
+}
+
+/// The description; `guid` and `date` are left out when `None` (the token hashes that form).
+pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) -> String {
+    let mut w = Writer {
+        out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+        depth: 0,
+    };
+    let info = &decl.info;
+    w.open(
+        "fmiModelDescription",
+        Attrs::default()
+            .set("fmiVersion", "2.0")
+            .set("modelName", info.name)
+            .opt("guid", guid)
+            .text("description", info.description)
+            .text("author", info.author)
+            .text("version", info.version)
+            .set("generationTool", GENERATION_TOOL)
+            .opt("generationDateAndTime", date)
+            .set(
+                "variableNamingConvention",
+                names::convention(decl.vars.iter().map(|v| v.name)),
+            )
+            .set("numberOfEventIndicators", decl.n_event_indicators),
+    );
+    co_simulation(&mut w, decl);
+    unit_definitions(&mut w, decl);
+    type_definitions(&mut w, decl);
+    log_categories(&mut w);
+    let e = &info.default_experiment;
+    w.empty(
+        "DefaultExperiment",
+        Attrs::default()
+            .set("startTime", real(e.start_time))
+            .set("stopTime", real(e.stop_time))
+            .set("tolerance", real(e.tolerance))
+            .set("stepSize", real(e.step_size)),
+    );
+    model_variables(&mut w, decl);
+    model_structure(&mut w, decl);
+    w.close("fmiModelDescription");
+    w.out
+}
+
+fn co_simulation<M>(w: &mut Writer, decl: &Decl<M>) {
+    let c = &decl.info.capabilities;
+    w.empty(
+        "CoSimulation",
+        Attrs::default()
+            .set("modelIdentifier", decl.info.name)
+            .set("needsExecutionTool", false)
+            .set(
+                "canHandleVariableCommunicationStepSize",
+                c.can_handle_variable_communication_step_size,
+            )
+            .set("canInterpolateInputs", c.can_interpolate_inputs)
+            .set("maxOutputDerivativeOrder", 0)
+            // The schema's spelling.
+            .set("canRunAsynchronuously", false)
+            .set("canBeInstantiatedOnlyOncePerProcess", false)
+            .set("canNotUseMemoryManagementFunctions", true)
+            .set("canGetAndSetFMUstate", c.can_get_and_set_fmu_state)
+            .set("canSerializeFMUstate", c.can_serialize_fmu_state)
+            .set(
+                "providesDirectionalDerivative",
+                c.provides_directional_derivative,
+            ),
+    );
+}
+
+fn unit_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
+    let used: Vec<_> = decl
+        .unit_symbols()
+        .into_iter()
+        .filter_map(units::lookup)
+        .collect();
+    if used.is_empty() {
+        return;
+    }
+    w.open("UnitDefinitions", Attrs::default());
+    for unit in used {
+        w.open("Unit", Attrs::default().set("name", unit.symbol));
+        let mut base = Attrs::default();
+        for (key, exponent) in unit.exponents() {
+            if exponent != 0 {
+                base = base.set(key, exponent);
+            }
+        }
+        if unit.factor != 1.0 {
+            base = base.set("factor", real(unit.factor));
+        }
+        w.empty("BaseUnit", base);
+        w.close("Unit");
+    }
+    w.close("UnitDefinitions");
+}
+
+fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
+    let types = decl.enum_types();
+    if types.is_empty() {
+        return;
+    }
+    w.open("TypeDefinitions", Attrs::default());
+    for ty in types {
+        w.open(
+            "SimpleType",
+            Attrs::default()
+                .set("name", ty.name)
+                .text("description", ty.description),
+        );
+        w.open("Enumeration", Attrs::default());
+        for &(name, value, description) in ty.items {
+            w.empty(
+                "Item",
+                Attrs::default()
+                    .set("name", name)
+                    .set("value", value)
+                    .text("description", description),
+            );
+        }
+        w.close("Enumeration");
+        w.close("SimpleType");
+    }
+    w.close("TypeDefinitions");
+}
+
+fn log_categories(w: &mut Writer) {
+    w.open("LogCategories", Attrs::default());
+    for (name, description) in Category::ALL.map(|c| (c.name(), c.description())) {
+        w.empty(
+            "Category",
+            Attrs::default()
+                .set("name", name)
+                .set("description", description),
+        );
+    }
+    w.close("LogCategories");
+}
+
+fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>) {
+    let mut model = decl.defaults.clone();
+    w.open("ModelVariables", Attrs::default());
+    for (i, var) in decl.vars.iter().enumerate() {
+        w.comment(&format!("index {}", i + 1));
+        let initial = (var.causality != Causality::Input)
+            .then(|| effective_initial(var))
+            .flatten();
+        w.open(
+            "ScalarVariable",
+            Attrs::default()
+                .set("name", var.name)
+                .set("valueReference", i)
+                .text("description", var.description)
+                .set("causality", var.causality.xml_name())
+                .set("variability", var.variability.xml_name())
+                .opt("initial", initial.map(Initial::xml_name)),
+        );
+        let start = has_start(var).then(|| Value::read(&var.access, &mut model).xml());
+        w.empty(type_name(&var.access), type_attrs(var, start));
+        w.close("ScalarVariable");
+    }
+    w.close("ModelVariables");
+}
+
+/// Attributes of the `Real`/`Integer`/`Boolean`/`Enumeration` child, in schema order.
+fn type_attrs<M>(var: &Var<M>, start: Option<String>) -> Attrs {
+    match var.access {
+        Access::Real(_) => Attrs::default()
+            .opt("unit", var.unit)
+            .opt("min", var.min.map(real))
+            .opt("max", var.max.map(real))
+            .opt("nominal", var.nominal.map(real))
+            .opt("start", start),
+        Access::Integer(_) | Access::Enumeration(..) => Attrs::default()
+            .opt("declaredType", enum_type(&var.access).map(|t| t.name))
+            .opt("min", var.min.map(integer_bound))
+            .opt("max", var.max.map(integer_bound))
+            .opt("start", start),
+        Access::Boolean(_) => Attrs::default().opt("start", start),
+    }
+}
+
+fn model_structure<M>(w: &mut Writer, decl: &Decl<M>) {
+    let outputs: Vec<(usize, &Var<M>)> = decl
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| (i + 1, v))
+        .collect();
+    // FMI 2.0 CS: outputs with initial approx/calculated, and all calculated parameters, in
+    // ModelVariables order (no Derivatives are exposed, so no states).
+    let initial_unknowns: Vec<usize> = decl
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| match v.causality {
+            Causality::Output => matches!(
+                effective_initial(v),
+                Some(Initial::Approx | Initial::Calculated)
+            ),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        })
+        .map(|(i, _)| i + 1)
+        .collect();
+    if outputs.is_empty() && initial_unknowns.is_empty() {
+        w.empty("ModelStructure", Attrs::default());
+        return;
+    }
+    w.open("ModelStructure", Attrs::default());
+    if !outputs.is_empty() {
+        w.open("Outputs", Attrs::default());
+        for (index, var) in outputs {
+            let mut attrs = Attrs::default().set("index", index);
+            if let Some(inputs) = var.depends_on {
+                let mut deps: Vec<usize> = inputs.iter().filter_map(|n| decl.index_of(n)).collect();
+                deps.sort_unstable();
+                deps.dedup();
+                let list: Vec<String> = deps.iter().map(usize::to_string).collect();
+                attrs = attrs
+                    .set("dependencies", list.join(" "))
+                    .set("dependenciesKind", vec!["dependent"; deps.len()].join(" "));
+            }
+            w.empty("Unknown", attrs);
+        }
+        w.close("Outputs");
+    }
+    if !initial_unknowns.is_empty() {
+        w.open("InitialUnknowns", Attrs::default());
+        for index in initial_unknowns {
+            w.empty("Unknown", Attrs::default().set("index", index));
+        }
+        w.close("InitialUnknowns");
+    }
+    w.close("ModelStructure");
+}
