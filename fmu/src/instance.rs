@@ -257,7 +257,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// Runs a model method with a context that logs through this instance's filter and sink.
-    fn with_context<T>(&mut self, f: impl FnOnce(&mut M, &mut Context) -> ModelResult<T>) -> Logged<T> {
+    fn with_context<T>(
+        &mut self,
+        f: impl FnOnce(&mut M, &mut Context) -> ModelResult<T>,
+    ) -> Logged<T> {
         let filter = self.filter;
         let sink = &mut self.sink;
         let mut warned = false;
@@ -521,7 +524,14 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if vrs.len() != out.len() {
-            return self.fail(Status::Error, format!("{call}: {} value references but {} values", vrs.len(), out.len()));
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: {} value references but {} values",
+                    vrs.len(),
+                    out.len()
+                ),
+            );
         }
         let mut idx = Vec::new();
         for &vr in vrs {
@@ -531,7 +541,10 @@ impl<M: Model> Instance<M> {
             }
         }
         if let Err(msg) = self.refresh() {
-            return self.fail(Status::Error, format!("{call}: cannot compute values: {msg}"));
+            return self.fail(
+                Status::Error,
+                format!("{call}: cannot compute values: {msg}"),
+            );
         }
         for (o, &i) in out.iter_mut().zip(&idx) {
             if let Some(v) = T::read(&self.vars[i].access, &mut self.core.model) {
@@ -598,7 +611,14 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if vrs.len() != values.len() {
-            return self.fail(Status::Error, format!("{call}: {} value references but {} values", vrs.len(), values.len()));
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: {} value references but {} values",
+                    vrs.len(),
+                    values.len()
+                ),
+            );
         }
         // Check everything first, so that a rejected call changes nothing.
         let mut idx = Vec::with_capacity(vrs.len());
@@ -671,7 +691,9 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        self.trace(|| format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"));
+        self.trace(|| {
+            format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
+        });
         // Adopt the master's time (within the tolerance), so that t = n*h masters work.
         self.core.time = t;
         let tolerance = self.tolerance();
@@ -691,13 +713,10 @@ impl<M: Model> Instance<M> {
         };
         let mut ctx = Context::new(&mut emit);
         let core = &mut self.core;
-        let result = core
-            .model
-            .step_begin(t, h, &mut ctx)
-            .and_then(|()| {
-                core.engine
-                    .advance(&mut core.model, t, t_end, tolerance, false, &mut ctx)
-            });
+        let result = core.model.step_begin(t, h, &mut ctx).and_then(|()| {
+            core.engine
+                .advance(&mut core.model, t, t_end, tolerance, false, &mut ctx)
+        });
         self.outputs_dirty = true;
         match result {
             Ok(_) => {

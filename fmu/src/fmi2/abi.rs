@@ -494,7 +494,9 @@ impl<M: Model> Fmi2Instance<M> {
     fn unknown_state(&mut self, call: &str) -> Status {
         self.inst.fail(
             Status::Error,
-            format!("{call}: the FMU state pointer was not issued by this instance or was already freed"),
+            format!(
+                "{call}: the FMU state pointer was not issued by this instance or was already freed"
+            ),
         )
     }
 }
@@ -566,13 +568,18 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
     unsafe { with::<M>(c, "fmi2FreeFMUstate", body) }
 }
 
-fn serialized<M: Model>(w: &mut Fmi2Instance<M>, call: &str, state: Fmi2FmuState) -> Result<Vec<u8>, Status> {
+fn serialized<M: Model>(
+    w: &mut Fmi2Instance<M>,
+    call: &str,
+    state: Fmi2FmuState,
+) -> Result<Vec<u8>, Status> {
     w.inst.require_serialization(call)?;
     let token = w.inst.token().to_owned();
     let Some(core) = w.state_mut(state) else {
         return Err(w.unknown_state(call));
     };
-    snapshot::serialize(&token, core).map_err(|m| w.inst.fail(Status::Error, format!("{call}: {m}")))
+    snapshot::serialize(&token, core)
+        .map_err(|m| w.inst.fail(Status::Error, format!("{call}: {m}")))
 }
 
 /// # Safety
@@ -705,7 +712,9 @@ pub unsafe fn get_real_status<M: Model>(
 ) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
         if value.is_null() {
-            return w.inst.fail(Status::Error, "fmi2GetRealStatus: value is NULL");
+            return w
+                .inst
+                .fail(Status::Error, "fmi2GetRealStatus: value is NULL");
         }
         if kind != FMI2_LAST_SUCCESSFUL_TIME {
             return w.inst.fail(

@@ -246,7 +246,10 @@ macro_rules! export_fmi2 {
                 unsafe { abi::get_fmu_state::<M>(c, s) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: *mut c_void) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: Fmi2Component,
+                s: *mut c_void,
+            ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe { abi::set_fmu_state::<M>(c, s) }
             }
