@@ -1,6 +1,28 @@
-//! Solvers (stub; being written).
-use crate::model::{Context, Model, ModelResult};
-use serde::{Deserialize, Serialize};
+//! Solvers: exact propagation of affine modes ([`linear`]), Dormand–Prince 5(4) with dense
+//! output for nonlinear ones ([`dopri`]), event location ([`roots`], [`events`]) and the hybrid
+//! stepping loop that combines them ([`Engine`]).
+//!
+//! What a caller can rely on:
+//! - While `Model::linear` returns true, states move by the exact solution of `x' = A x + b`
+//!   (`b` constant between events), so results do not depend on the communication step beyond
+//!   rounding (about 1e-15 relative per step).
+//! - Otherwise DOPRI5 with `rtol = atol = tolerance` (norm in [`dopri`]); the step size carries
+//!   over between calls.
+//! - State events are located to a bracket of `1e-13 · max(1, |t|)`; the model sees the states
+//!   at the bracket's right end, where the crossed indicators have their new sign. Zero values
+//!   follow the convention in [`events`]. Time events are hit exactly.
+//! - Results depend only on the model value, the engine's serialized fields (step size control
+//!   and indicator reference signs), `t`, `t_end` and the tolerance: caches never change a bit,
+//!   so a restored FMU state continues bit-identically.
+
+pub mod dopri;
+mod engine;
+pub mod events;
+pub mod extrema;
+pub mod linear;
+pub mod roots;
+
+pub use engine::{CHECK_FRACTION, Engine, MAX_EVENTS_PER_INSTANT, MAX_STEPS, MAX_SUB_INTERVALS};
 
 /// Result of [`Engine::advance`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,27 +33,5 @@ pub struct Advance {
     pub event: bool,
 }
 
-/// Advances a model in time with exact propagation or adaptive Runge-Kutta and event location.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct Engine {}
-
-impl Engine {
-    pub fn new<M: Model>() -> Self {
-        Engine {}
-    }
-    /// Parameters, inputs or the mode changed outside `advance`: re-query the dynamics.
-    pub fn invalidate(&mut self) {}
-    /// Advances `model` from `t` to `t_end`, locating and handling every state and time event.
-    pub fn advance<M: Model>(
-        &mut self,
-        model: &mut M,
-        t: f64,
-        t_end: f64,
-        tolerance: f64,
-        early_return: bool,
-        ctx: &mut Context,
-    ) -> ModelResult<Advance> {
-        let _ = (model, t, t_end, tolerance, early_return, ctx);
-        Err("solver not available".into())
-    }
-}
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,543 @@
+//! The hybrid stepping loop: exact propagation while the model's mode is affine, DOPRI5
+//! otherwise, with state events located by root finding and time events hit exactly.
+//!
+//! Event detection:
+//! - DOPRI5: the indicators are compared at the end of every accepted step, and at the
+//!   interior extrema of the states (where a component of the derivative changes sign between
+//!   the ends of the step), evaluated on the dense output.
+//! - Exact propagation: a long step is checked on equal sub-intervals no longer than
+//!   [`CHECK_FRACTION`]` / ρ(A)` (ρ: an upper bound of the spectral radius, see
+//!   [`super::linear::spectral_radius_bound`]); an oscillation then gets at least
+//!   `2π / 0.2 ≈ 31` checks per period, so a threshold crossed and re-crossed within one
+//!   communication step is still seen. In addition, when some state component reaches an
+//!   extremum inside a sub-interval (its derivative `A x + b` changes sign between the ends),
+//!   the indicators are also evaluated at that extremum, estimated on the cubic Hermite
+//!   interpolant of the ends; this catches the double crossing of a thrown mass under constant
+//!   force (nilpotent `A`, ρ = 0) in a single long step. A detection there is confirmed with the
+//!   exact solution before it counts.
+//!
+//! Limits: a crossing pair closer together than the checks resolve (a touch within one
+//! sub-interval away from any state extremum) is not seen. Events that accumulate (a ball
+//! bouncing with restitution < 1) are followed down to the time resolution; more than
+//! [`MAX_EVENTS_PER_INSTANT`] events within a thousand bracket widths are an error, and keeping a
+//! body at rest is the model's job.
+//!
+//! At the earliest crossing the bracket is narrowed (see [`super::roots`]) on the exact
+//! solution (fresh exponential) or on the DOPRI5 dense output; the model gets the states at the
+//! right end of the bracket, where the crossed indicators already have their new sign.
+
+use super::Advance;
+use super::dopri::{Controller, Stages};
+use super::events::{adopt, any_crossed, crossed, first_non_finite, margin};
+use super::extrema::{hermite, hermite_extrema};
+use super::linear::{TransitionCache, affine, mul, propagate};
+use super::roots::{locate, width_at};
+use crate::model::{Context, Model, ModelResult};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// Longest checked sub-interval of exact propagation, as a fraction of `1 / ρ(A)`.
+pub const CHECK_FRACTION: f64 = 0.2;
+/// Upper limit of checked sub-intervals in one exact step (beyond it the checks get coarser).
+pub const MAX_SUB_INTERVALS: f64 = 1.0e6;
+/// Events closer together than this many bracket widths count as one instant.
+const SAME_INSTANT_WIDTHS: f64 = 1000.0;
+/// More events than this at one instant is an error (chattering, Zeno behaviour).
+pub const MAX_EVENTS_PER_INSTANT: usize = 1000;
+/// DOPRI5 steps allowed in one `advance` call.
+pub const MAX_STEPS: usize = 50_000_000;
+
+/// Advances a model in time with exact propagation or adaptive Runge-Kutta and event location.
+///
+/// The serialized fields are everything that influences future results besides the model:
+/// the step size control of DOPRI5 and the reference signs of the indicators. The rest is a
+/// cache of values recomputed identically on demand.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Engine {
+    ctl: Controller,
+    signs: Vec<i8>,
+    #[serde(skip)]
+    work: Work,
+}
+
+/// Work vectors and caches; never serialized, never changes results.
+#[derive(Debug, Clone, Default)]
+struct Work {
+    n: usize,
+    m: usize,
+    sized: bool,
+    x: Vec<f64>,
+    x1: Vec<f64>,
+    c: Vec<f64>,
+    dx0: Vec<f64>,
+    dx1: Vec<f64>,
+    xs: Vec<f64>,
+    z: Vec<f64>,
+    z1: Vec<f64>,
+    zs: Vec<f64>,
+    crossed: Vec<bool>,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    cache: TransitionCache,
+    stages: Stages,
+}
+
+/// How a segment ended.
+enum Segment {
+    /// The stop time was reached; `x` holds the states there.
+    Reached,
+    /// A state event at this time; `x` and `z` hold states and indicators there.
+    Event(f64),
+}
+
+impl Work {
+    fn ensure(&mut self, n: usize, m: usize) {
+        if self.sized && self.n == n && self.m == m {
+            return;
+        }
+        self.n = n;
+        self.m = m;
+        for v in [
+            &mut self.x,
+            &mut self.x1,
+            &mut self.c,
+            &mut self.dx0,
+            &mut self.dx1,
+            &mut self.xs,
+        ] {
+            v.resize(n, 0.0);
+        }
+        for v in [&mut self.z, &mut self.z1, &mut self.zs] {
+            v.resize(m, 0.0);
+        }
+        self.crossed.resize(m, false);
+        self.a = DMatrix::zeros(n, n);
+        self.b = DVector::zeros(n);
+        self.cache.clear();
+        self.stages.resize(n);
+        self.sized = true;
+    }
+}
+
+fn check_states(x: &[f64], t: f64) -> ModelResult {
+    match first_non_finite(x) {
+        Some(i) => Err(format!(
+            "state {i} is not finite ({}) at t = {t}: the integration diverged",
+            x[i]
+        )),
+        None => Ok(()),
+    }
+}
+
+fn check_indicators(z: &[f64], t: f64) -> ModelResult {
+    match first_non_finite(z) {
+        Some(i) => Err(format!(
+            "event indicator {i} is not finite ({}) at t = {t}",
+            z[i]
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Number of checked sub-intervals for an exact step `h` with spectral radius bound `rho`.
+fn sub_intervals(h: f64, rho: f64) -> usize {
+    let r = h * rho / CHECK_FRACTION;
+    if r.is_nan() || r <= 1.0 {
+        return 1;
+    }
+    // Truncation is intended: a whole number no larger than the limit.
+    r.ceil().min(MAX_SUB_INTERVALS) as usize
+}
+
+impl Work {
+    /// Exact propagation from `(t, x)` to `stop` with event checks; `z` holds the indicators at
+    /// `t` on entry.
+    fn linear_segment<M: Model>(
+        &mut self,
+        model: &M,
+        signs: &[i8],
+        t: f64,
+        stop: f64,
+    ) -> ModelResult<Segment> {
+        let Work {
+            x,
+            x1,
+            c,
+            dx0,
+            dx1,
+            xs,
+            z,
+            z1,
+            zs,
+            a,
+            b,
+            cache,
+            m,
+            ..
+        } = self;
+        cache.select(a);
+        let h = stop - t;
+        let checks = *m > 0;
+        let n_sub = if checks {
+            sub_intervals(h, cache.rho())
+        } else {
+            1
+        };
+        let hs = if n_sub == 1 { h } else { h / n_sub as f64 };
+        let tr = cache.get(hs)?;
+        mul(&tr.psi, b.as_slice(), c);
+        if !checks {
+            affine(&tr.phi, x, c, x1);
+            check_states(x1, stop)?;
+            std::mem::swap(x, x1);
+            return Ok(Segment::Reached);
+        }
+        // Derivatives at the ends of each sub-interval, for the extremum checks.
+        affine(a, x, b.as_slice(), dx0);
+        let mut ta = t;
+        for k in 1..=n_sub {
+            let tb = if k == n_sub { stop } else { t + k as f64 * hs };
+            affine(&tr.phi, x, c, x1);
+            check_states(x1, tb)?;
+            model.event_indicators(tb, x1, z1);
+            check_indicators(z1, tb)?;
+            affine(a, x1, b.as_slice(), dx1);
+            // Earliest evidence of a crossing in [ta, tb]: the end itself, or a confirmed
+            // crossing at an interior extremum of some state.
+            let mut right = if any_crossed(signs, z1) {
+                Some(tb)
+            } else {
+                None
+            };
+            let hk = tb - ta;
+            let mut best_inner: Option<f64> = None;
+            hermite_extrema(x, dx0, x1, dx1, hk, |th| {
+                let ti = ta + th * hk;
+                if ti <= ta || ti >= tb || best_inner.is_some_and(|bi| bi <= ti) {
+                    return Ok(());
+                }
+                hermite(x, dx0, x1, dx1, hk, th, xs);
+                model.event_indicators(ti, xs, zs);
+                if any_crossed(signs, zs) {
+                    propagate(a, b, x, ti - ta, xs)?;
+                    model.event_indicators(ti, xs, zs);
+                    if any_crossed(signs, zs) {
+                        best_inner = Some(ti);
+                    }
+                }
+                Ok(())
+            })?;
+            if let Some(ti) = best_inner {
+                right = Some(ti);
+            }
+            if let Some(tb_ev) = right {
+                // Right end of the bracket: states and indicators there.
+                if tb_ev < tb {
+                    propagate(a, b, x, tb_ev - ta, x1)?;
+                    model.event_indicators(tb_ev, x1, z1);
+                }
+                let ga = margin(signs, z);
+                let gb = margin(signs, z1);
+                let x_a = x.clone();
+                let (a_mat, b_vec) = (&*a, &*b);
+                let (_, t_right) = locate(
+                    |tau| {
+                        propagate(a_mat, b_vec, &x_a, tau - ta, xs)?;
+                        model.event_indicators(tau, xs, zs);
+                        let g = margin(signs, zs);
+                        if g < 0.0 {
+                            x1.copy_from_slice(xs);
+                            z1.copy_from_slice(zs);
+                        }
+                        Ok(g)
+                    },
+                    ta,
+                    ga,
+                    tb_ev,
+                    gb,
+                )?;
+                std::mem::swap(x, x1);
+                std::mem::swap(z, z1);
+                check_states(x, t_right)?;
+                return Ok(Segment::Event(t_right));
+            }
+            // No crossing: the indicators only refine their unknown references.
+            std::mem::swap(x, x1);
+            std::mem::swap(z, z1);
+            std::mem::swap(dx0, dx1);
+            ta = tb;
+        }
+        Ok(Segment::Reached)
+    }
+
+    /// DOPRI5 from `(t, x)` to `stop` with event checks at every accepted step.
+    fn dopri_segment<M: Model>(
+        &mut self,
+        model: &M,
+        ctl: &mut Controller,
+        signs: &mut [i8],
+        t0: f64,
+        stop: f64,
+        tol: f64,
+    ) -> ModelResult<Segment> {
+        let Work {
+            x,
+            x1,
+            xs,
+            z,
+            z1,
+            zs,
+            stages: st,
+            m,
+            ..
+        } = self;
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| model.derivatives(t, y, dy);
+        let mut t = t0;
+        f(t, x, &mut st.k1);
+        check_states(&st.k1, t).map_err(|e| format!("derivative: {e}"))?;
+        if !(ctl.h > 0.0 && ctl.h.is_finite()) {
+            ctl.h = st.initial_step(&mut f, t, x, tol, stop - t);
+        }
+        let mut steps = 0usize;
+        while t < stop {
+            let remaining = stop - t;
+            let clipped = ctl.h * 1.01 >= remaining;
+            let h = if clipped { remaining } else { ctl.h };
+            let t_new = if clipped { stop } else { t + h };
+            let err = st.step(&mut f, t, t_new, x, h, tol);
+            if !ctl.update(h, err, clipped) {
+                if ctl.h <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                    return Err(format!(
+                        "step size underflow at t = {t} (h = {:e}): the model is too stiff or \
+                         singular for the explicit solver",
+                        ctl.h
+                    ));
+                }
+                continue;
+            }
+            check_states(&st.y_new, t_new)?;
+            steps += 1;
+            if steps > MAX_STEPS {
+                return Err(format!(
+                    "more than {MAX_STEPS} steps in one call at t = {t}: the model is too stiff \
+                     for the explicit solver"
+                ));
+            }
+            if *m > 0 {
+                model.event_indicators(t_new, &st.y_new, z1);
+                check_indicators(z1, t_new)?;
+                x1.copy_from_slice(&st.y_new);
+                // A crossing at the end, or at an interior extremum of some state (dense
+                // output there): the earliest one bounds the bracket.
+                let mut right = if any_crossed(signs, z1) {
+                    Some(t_new)
+                } else {
+                    None
+                };
+                let st_ref = &*st;
+                hermite_extrema(x, &st_ref.k1, &st_ref.y_new, &st_ref.k7, h, |th| {
+                    let ti = t + th * h;
+                    if ti <= t || ti >= t_new || right.is_some_and(|r| r <= ti) {
+                        return Ok(());
+                    }
+                    st_ref.dense(x, h, th, xs);
+                    model.event_indicators(ti, xs, zs);
+                    if any_crossed(signs, zs) {
+                        right = Some(ti);
+                        x1.copy_from_slice(xs);
+                        z1.copy_from_slice(zs);
+                    }
+                    Ok(())
+                })?;
+                if let Some(t_b) = right {
+                    let ga = margin(signs, z);
+                    let gb = margin(signs, z1);
+                    let x0 = &*x;
+                    let (_, t_right) = locate(
+                        |tau| {
+                            st_ref.dense(x0, h, (tau - t) / h, xs);
+                            model.event_indicators(tau, xs, zs);
+                            let g = margin(signs, zs);
+                            if g < 0.0 {
+                                x1.copy_from_slice(xs);
+                                z1.copy_from_slice(zs);
+                            }
+                            Ok(g)
+                        },
+                        t,
+                        ga,
+                        t_b,
+                        gb,
+                    )?;
+                    std::mem::swap(x, x1);
+                    std::mem::swap(z, z1);
+                    check_states(x, t_right)?;
+                    return Ok(Segment::Event(t_right));
+                }
+                adopt(signs, z1);
+                std::mem::swap(z, z1);
+            }
+            t = t_new;
+            x.copy_from_slice(&st.y_new);
+            std::mem::swap(&mut st.k1, &mut st.k7);
+        }
+        Ok(Segment::Reached)
+    }
+}
+
+impl Engine {
+    /// An engine sized for `M` (sizes are also fixed lazily, e.g. after deserialization).
+    pub fn new<M: Model>() -> Self {
+        let mut e = Engine {
+            signs: vec![0; M::N_EVENT_INDICATORS],
+            ..Engine::default()
+        };
+        e.work.ensure(M::N_STATES, M::N_EVENT_INDICATORS);
+        e
+    }
+
+    /// Parameters, inputs or the mode changed outside `advance`: re-query the dynamics.
+    ///
+    /// `advance` queries `linear` at its start and after every event anyway and compares `A`
+    /// by value with the cached one, so a new input (a new `b`) keeps the cached transitions
+    /// and a changed `A` is always seen. Nothing needs to be dropped here; the call is kept so
+    /// that callers state when the dynamics may have changed.
+    pub fn invalidate(&mut self) {}
+
+    /// Number of matrix exponentials computed for cached transitions (diagnostics: a changed
+    /// `b` or a repeated step size must not add any).
+    pub fn transitions_computed(&self) -> u64 {
+        self.work.cache.misses()
+    }
+
+    /// Step size DOPRI5 will try next (0 before the first nonlinear step).
+    pub fn step_size(&self) -> f64 {
+        self.ctl.h
+    }
+
+    /// Advances `model` from `t` to `t_end`, locating and handling every state and time event.
+    ///
+    /// With `early_return`, returns right after the first event with its time; otherwise
+    /// reaches `t_end` and reports whether any event happened. The final states are written
+    /// with `set_states` (outputs are not computed here).
+    pub fn advance<M: Model>(
+        &mut self,
+        model: &mut M,
+        t: f64,
+        t_end: f64,
+        tolerance: f64,
+        early_return: bool,
+        ctx: &mut Context,
+    ) -> ModelResult<Advance> {
+        if !(t.is_finite() && t_end.is_finite() && t_end >= t) {
+            return Err(format!("cannot advance from t = {t} to {t_end}"));
+        }
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(format!(
+                "solver tolerance must be positive, got {tolerance}"
+            ));
+        }
+        let (n, m) = (M::N_STATES, M::N_EVENT_INDICATORS);
+        let w = &mut self.work;
+        w.ensure(n, m);
+        self.signs.resize(m, 0);
+        model.states(&mut w.x);
+        check_states(&w.x, t)?;
+        if m > 0 {
+            model.event_indicators(t, &w.x, &mut w.z);
+            check_indicators(&w.z, t)?;
+            adopt(&mut self.signs, &w.z);
+        }
+        let mut now = t;
+        let mut any_event = false;
+        let mut instant = (f64::NAN, 0usize);
+        while now < t_end {
+            let time_event = model
+                .next_time_event(now)
+                .filter(|&te| te > now && te <= t_end);
+            let stop = time_event.unwrap_or(t_end);
+            w.a.fill(0.0);
+            w.b.fill(0.0);
+            let segment = if n > 0 && model.linear(&mut w.a, &mut w.b) {
+                w.linear_segment(model, &self.signs, now, stop)?
+            } else {
+                w.dopri_segment(model, &mut self.ctl, &mut self.signs, now, stop, tolerance)?
+            };
+            let state_event = match segment {
+                Segment::Reached => {
+                    now = stop;
+                    false
+                }
+                Segment::Event(te) => {
+                    now = te;
+                    true
+                }
+            };
+            if state_event {
+                model.set_states(&w.x);
+                crossed(&self.signs, &w.z, &mut w.crossed);
+                adopt(&mut self.signs, &w.z);
+                model.event(now, &w.crossed, ctx)?;
+            }
+            let timed = time_event.is_some_and(|te| now >= te);
+            if timed {
+                if !state_event {
+                    model.set_states(&w.x);
+                }
+                model.time_event(now, ctx)?;
+            }
+            if state_event || timed {
+                any_event = true;
+                if instant.0.is_nan() || now - instant.0 > SAME_INSTANT_WIDTHS * width_at(now) {
+                    instant = (now, 1);
+                } else {
+                    instant.1 += 1;
+                    if instant.1 > MAX_EVENTS_PER_INSTANT {
+                        return Err(format!(
+                            "more than {MAX_EVENTS_PER_INSTANT} events at t = {now}: the model \
+                             keeps triggering events without time advancing (chattering or \
+                             Zeno behaviour)"
+                        ));
+                    }
+                }
+                // The model may have switched its mode or reset its states.
+                model.states(&mut w.x);
+                check_states(&w.x, now)?;
+                if m > 0 {
+                    model.event_indicators(now, &w.x, &mut w.z);
+                    check_indicators(&w.z, now)?;
+                    adopt(&mut self.signs, &w.z);
+                }
+                if early_return {
+                    model.set_states(&w.x);
+                    return Ok(Advance {
+                        time: now,
+                        event: true,
+                    });
+                }
+            }
+        }
+        model.set_states(&w.x);
+        Ok(Advance {
+            time: t_end,
+            event: any_event,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sub_interval_rule() {
+        assert_eq!(sub_intervals(1e-3, 0.0), 1);
+        assert_eq!(sub_intervals(1e-3, 100.0), 1);
+        assert_eq!(sub_intervals(1.0, 100.0), 500);
+        assert_eq!(sub_intervals(1e9, 1e9), MAX_SUB_INTERVALS as usize);
+        assert_eq!(
+            sub_intervals(1.0, f64::INFINITY),
+            MAX_SUB_INTERVALS as usize
+        );
+    }
+}

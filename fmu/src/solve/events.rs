@@ -1,0 +1,80 @@
+//! Sign bookkeeping of the event indicators.
+//!
+//! Convention: each indicator has a reference sign, that of its last nonzero value (0 while it
+//! has never been nonzero). A value of exactly zero never changes the reference, so an indicator
+//! that touches zero and returns to its side is no crossing. A crossing is a nonzero value of
+//! the sign opposite to the reference. An indicator whose reference is still unknown adopts the
+//! sign of its first nonzero value without an event.
+
+/// Sign of a value: +1, -1, or 0 for zero.
+fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Takes the sign of every nonzero value as the new reference.
+pub fn adopt(signs: &mut [i8], z: &[f64]) {
+    for (s, &v) in signs.iter_mut().zip(z) {
+        let sv = sign(v);
+        if sv != 0 {
+            *s = sv;
+        }
+    }
+}
+
+/// `min_i s_i·z_i` over the indicators with a known reference (`+∞` if none): negative exactly
+/// when some indicator has crossed. Its first root is the earliest crossing.
+pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
+    signs
+        .iter()
+        .zip(z)
+        .filter(|(s, _)| **s != 0)
+        .map(|(&s, &v)| f64::from(s) * v)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether some indicator has crossed.
+pub fn any_crossed(signs: &[i8], z: &[f64]) -> bool {
+    margin(signs, z) < 0.0
+}
+
+/// Marks every crossed indicator.
+pub fn crossed(signs: &[i8], z: &[f64], out: &mut [bool]) {
+    for ((o, &s), &v) in out.iter_mut().zip(signs).zip(z) {
+        *o = s != 0 && f64::from(s) * v < 0.0;
+    }
+}
+
+/// Index of the first non-finite value, if any.
+pub fn first_non_finite(v: &[f64]) -> Option<usize> {
+    v.iter().position(|x| !x.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_keeps_the_last_nonzero_sign() {
+        let mut s = [0i8; 3];
+        adopt(&mut s, &[1.0, 0.0, -2.0]);
+        assert_eq!(s, [1, 0, -1]);
+        // A touch: zero, then back to the same side, is no crossing.
+        adopt(&mut s, &[0.0, 0.0, 0.0]);
+        assert_eq!(s, [1, 0, -1]);
+        assert!(!any_crossed(&s, &[0.0, 5.0, -1.0]));
+        // Unknown reference adopts silently; a real crossing is seen.
+        assert!(!any_crossed(&s, &[1.0, -3.0, -1.0]));
+        assert!(any_crossed(&s, &[-1e-300, 0.0, 0.0]));
+        let mut c = [false; 3];
+        crossed(&s, &[-1.0, 7.0, 2.0], &mut c);
+        assert_eq!(c, [true, false, true]);
+        assert_eq!(margin(&s, &[-1.0, 7.0, 2.0]), -2.0);
+        assert_eq!(margin(&[0, 0], &[1.0, -1.0]), f64::INFINITY);
+    }
+}

@@ -1,0 +1,289 @@
+//! Exact propagation of affine systems `x' = A x + b` with `b` held constant over a step.
+//!
+//! For a step `h`, `x(t + h) = Φ(h) x(t) + Ψ(h) b` with `Φ(h) = e^{Ah}` and
+//! `Ψ(h) = ∫₀ʰ e^{As} ds`. Both come from one exponential of the block matrix
+//! `[[A, I], [0, 0]]·h`, whose top row is `[Φ, Ψ]`; this stays exact for singular `A`
+//! (integrators, free masses), where `A⁻¹(Φ - I)` would not exist.
+
+use crate::model::ModelResult;
+use nalgebra::{DMatrix, DVector};
+
+/// `Φ(h)` and `Ψ(h)` for one step size.
+#[derive(Debug, Clone)]
+pub struct Transition {
+    pub h: f64,
+    pub phi: DMatrix<f64>,
+    pub psi: DMatrix<f64>,
+}
+
+/// Computes `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds`.
+pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
+    let n = a.nrows();
+    if !h.is_finite() || a.iter().any(|v| !v.is_finite()) {
+        return Err(format!(
+            "exact propagation: the system matrix or the step ({h}) is not finite"
+        ));
+    }
+    let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    m.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    for i in 0..n {
+        m[(i, n + i)] = h;
+    }
+    // nalgebra's Padé solve unwraps an LU solve; that cannot fail for finite input in theory,
+    // but a panic must never escape into the importer, so it is mapped to an error here too.
+    let e = std::panic::catch_unwind(|| m.exp())
+        .map_err(|_| format!("exact propagation: the matrix exponential failed for step {h}"))?;
+    let phi = e.view((0, 0), (n, n)).into_owned();
+    let psi = e.view((0, n), (n, n)).into_owned();
+    if phi.iter().chain(psi.iter()).any(|v| !v.is_finite()) {
+        return Err(format!(
+            "exact propagation: the matrix exponential overflowed for step {h} (unstable mode?)"
+        ));
+    }
+    Ok(Transition { h, phi, psi })
+}
+
+/// `out = m * x + c` on column-major storage, without allocating.
+pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    out.copy_from_slice(&c[..n]);
+    let data = m.as_slice();
+    for (j, &xj) in x.iter().enumerate() {
+        let col = &data[j * n..(j + 1) * n];
+        for (o, &mij) in out.iter_mut().zip(col) {
+            *o += mij * xj;
+        }
+    }
+}
+
+/// `out = m * x` on column-major storage, without allocating.
+pub fn mul(m: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    let n = out.len();
+    let data = m.as_slice();
+    for (j, &xj) in x.iter().enumerate() {
+        let col = &data[j * n..(j + 1) * n];
+        for (o, &mij) in out.iter_mut().zip(col) {
+            *o += mij * xj;
+        }
+    }
+}
+
+/// An upper bound of the spectral radius of `a` (Gelfand: `ρ(A) <= ‖A^k‖^{1/k}` for every
+/// `k`), the minimum over `k = 1, 2, 4, …, 64` in the 1-norm. No eigenvalue iteration, so it
+/// cannot fail to converge; it is exactly 0 for nilpotent matrices and overestimates by at most
+/// about `κ^{1/64}` for a diagonalizable matrix whose eigenvectors have condition number `κ`.
+pub fn spectral_radius_bound(a: &DMatrix<f64>) -> f64 {
+    let mut m = a.clone();
+    let mut log_scale = 0.0_f64; // A^(2^k) = e^log_scale * m
+    let mut best = f64::INFINITY;
+    let mut k = 1.0_f64;
+    for step in 0..7 {
+        let norm = m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+        if norm == 0.0 {
+            return 0.0;
+        }
+        if !norm.is_finite() {
+            return f64::INFINITY;
+        }
+        best = best.min(((log_scale + norm.ln()) / k).exp());
+        if step == 6 {
+            break;
+        }
+        m /= norm;
+        log_scale += norm.ln();
+        m = &m * &m;
+        log_scale *= 2.0;
+        k *= 2.0;
+    }
+    best
+}
+
+/// How many transitions are kept for one `A`: a communication step `h` computed as
+/// `(t + h) - t` takes a few different rounded values as `t` grows, and each must hit the cache.
+const SLOTS: usize = 8;
+
+/// Transitions of one system matrix for the step sizes seen recently, keyed by exact value so
+/// that a cached and a recomputed result are bit-identical (the cache never changes results).
+#[derive(Debug, Clone, Default)]
+pub struct TransitionCache {
+    a: DMatrix<f64>,
+    valid: bool,
+    rho: f64,
+    slots: Vec<Transition>,
+    next: usize,
+    misses: u64,
+}
+
+impl TransitionCache {
+    /// Forgets everything (the next `select` recomputes).
+    pub fn clear(&mut self) {
+        self.valid = false;
+        self.slots.clear();
+        self.next = 0;
+    }
+
+    /// Makes `a` the current matrix; drops the transitions if it differs from the cached one.
+    pub fn select(&mut self, a: &DMatrix<f64>) {
+        if self.valid && self.a.shape() == a.shape() && self.a.as_slice() == a.as_slice() {
+            return;
+        }
+        if self.a.shape() == a.shape() {
+            self.a.copy_from(a);
+        } else {
+            self.a = a.clone();
+        }
+        self.valid = true;
+        self.rho = spectral_radius_bound(a);
+        self.slots.clear();
+        self.next = 0;
+    }
+
+    /// How many transitions were computed (cache misses) since creation.
+    pub fn misses(&self) -> u64 {
+        self.misses
+    }
+
+    /// Spectral radius bound of the current matrix.
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// The transition of the current matrix for step `h` (computed on a miss).
+    pub fn get(&mut self, h: f64) -> ModelResult<&Transition> {
+        let hit = self.slots.iter().position(|s| s.h.to_bits() == h.to_bits());
+        let i = match hit {
+            Some(i) => i,
+            None => {
+                self.misses += 1;
+                let tr = transition(&self.a, h)?;
+                if self.slots.len() < SLOTS {
+                    self.slots.push(tr);
+                    self.slots.len() - 1
+                } else {
+                    let i = self.next;
+                    self.slots[i] = tr;
+                    self.next = (i + 1) % SLOTS;
+                    i
+                }
+            }
+        };
+        Ok(&self.slots[i])
+    }
+}
+
+/// The state at `x0` propagated by `h` with a fresh exponential (event location).
+pub fn propagate(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    x0: &[f64],
+    h: f64,
+    out: &mut [f64],
+) -> ModelResult {
+    let tr = transition(a, h)?;
+    let mut c = vec![0.0; out.len()];
+    mul(&tr.psi, b.as_slice(), &mut c);
+    affine(&tr.phi, x0, &c, out);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn max_abs_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+        (a - b).amax()
+    }
+
+    #[test]
+    fn exponential_of_rotation_generator_is_rotation() {
+        for &(w, h) in &[(1.0, 0.3), (2.0 * std::f64::consts::PI, 1.0), (50.0, 0.7)] {
+            let a = DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]);
+            let tr = transition(&a, h).unwrap();
+            let (s, c) = (w * h).sin_cos();
+            let phi = DMatrix::from_row_slice(2, 2, &[c, s, -s, c]);
+            // ∫₀ʰ e^{As} ds = [[sin, 1-cos], [cos-1, sin]] / w
+            let psi = DMatrix::from_row_slice(2, 2, &[s, 1.0 - c, c - 1.0, s]) / w;
+            let scale = (w * h).max(1.0);
+            assert!(max_abs_diff(&tr.phi, &phi) < 1e-15 * scale * 4.0, "w={w}");
+            assert!(max_abs_diff(&tr.psi, &psi) < 1e-15 * scale * 4.0, "w={w}");
+        }
+    }
+
+    #[test]
+    fn exponential_of_jordan_block_is_polynomial() {
+        // A = λI + N with N the 3x3 shift: e^{Ah} = e^{λh}(I + hN + h²N²/2).
+        let l = -0.7;
+        let h = 1.3;
+        let a = DMatrix::from_row_slice(3, 3, &[l, 1.0, 0.0, 0.0, l, 1.0, 0.0, 0.0, l]);
+        let tr = transition(&a, h).unwrap();
+        let e = (l * h).exp();
+        let phi = DMatrix::from_row_slice(
+            3,
+            3,
+            &[e, h * e, h * h / 2.0 * e, 0.0, e, h * e, 0.0, 0.0, e],
+        );
+        assert!(max_abs_diff(&tr.phi, &phi) < 1e-15);
+        // Nilpotent case (λ = 0): Ψ = hI + h²N/2 + h³N²/6 exactly.
+        let a0 = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let tr0 = transition(&a0, h).unwrap();
+        let psi = DMatrix::from_row_slice(
+            3,
+            3,
+            &[
+                h,
+                h * h / 2.0,
+                h * h * h / 6.0,
+                0.0,
+                h,
+                h * h / 2.0,
+                0.0,
+                0.0,
+                h,
+            ],
+        );
+        assert!(max_abs_diff(&tr0.psi, &psi) < 1e-15);
+    }
+
+    #[test]
+    fn non_finite_input_is_an_error() {
+        let a = DMatrix::from_row_slice(1, 1, &[f64::NAN]);
+        assert!(transition(&a, 1.0).is_err());
+        let a = DMatrix::from_row_slice(1, 1, &[1.0]);
+        assert!(transition(&a, f64::INFINITY).is_err());
+        assert!(transition(&a, 1000.0).is_err()); // e^1000 overflows
+    }
+
+    #[test]
+    fn spectral_radius_bound_is_tight_enough() {
+        let nil = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(spectral_radius_bound(&nil), 0.0);
+        // Oscillator with badly scaled states: ω = 1000, rows of very different magnitude.
+        let k = 1e6;
+        let osc = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -k, -10.0]);
+        let rho = spectral_radius_bound(&osc);
+        assert!((1000.0..1000.0 * 1.5).contains(&rho), "rho = {rho}");
+        let diag = DMatrix::from_row_slice(2, 2, &[-3.0, 0.0, 0.0, 2.0]);
+        assert!((spectral_radius_bound(&diag) - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cache_hits_are_bit_identical_and_a_change_is_seen() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.1]);
+        let mut cache = TransitionCache::default();
+        cache.select(&a);
+        let first = cache.get(0.01).unwrap().phi.clone();
+        for i in 0..20 {
+            cache.get(0.01 + f64::from(i) * 1e-3).unwrap();
+        }
+        assert_eq!(cache.get(0.01).unwrap().phi, first);
+        let mut a2 = a.clone();
+        a2[(1, 0)] = -5.0;
+        cache.select(&a2);
+        assert_ne!(cache.get(0.01).unwrap().phi, first);
+        assert_eq!(
+            cache.get(0.01).unwrap().phi,
+            transition(&a2, 0.01).unwrap().phi
+        );
+    }
+}
