@@ -1,0 +1,418 @@
+//! Variables of the `ModalLimitCycleController` FMU and their mapping onto `arm::vsa`.
+
+use arm::control::{EnergyControl, ModalController};
+use arm::rigid::ArmParams;
+use arm::spring::Spring;
+use arm::torque_control::TorqueGains;
+use arm::vsa::{Measurement, VsaCommand, VsaController, VsaParams, VsaState};
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// Relative mismatch of a communication step and the period that is still accepted.
+const PERIOD_TOLERANCE: f64 = 1e-9;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModalLimitCycleController {
+    // the controller's model of the plant
+    pub l1: f64,
+    pub l2: f64,
+    pub m1: f64,
+    pub m2: f64,
+    pub g: f64,
+    pub b: [f64; 2],
+    pub k_psi: [f64; 2],
+    pub phi0: f64,
+    // modal controller
+    pub kd: [f64; 2],
+    pub xi: [f64; 2],
+    pub q_des: [f64; 2],
+    pub compensate_gamma: bool,
+    pub limit_cycle: bool,
+    pub mode: i32,
+    pub h_d: f64,
+    pub k_v: f64,
+    // torque controller
+    pub k_tau: [f64; 2],
+    pub xi_tau: f64,
+    pub use_ddtau_d: bool,
+    pub period: f64,
+    // inputs: q, dq, theta, dtheta, tau, dtau (2 each), uz (2)
+    pub inp: [f64; 14],
+    // outputs: tau_m, tau_d, e_tau, z, dz (2 each), H
+    pub out: [f64; 11],
+}
+
+impl Default for ModalLimitCycleController {
+    fn default() -> Self {
+        ModalLimitCycleController {
+            l1: 0.4,
+            l2: 0.4,
+            m1: 5.0,
+            m2: 5.0,
+            g: 9.81,
+            b: [0.1, 0.1],
+            k_psi: [20.0, 10.0],
+            phi0: 0.2,
+            kd: [20.0, 10.0],
+            xi: [0.7, 0.0],
+            q_des: [0.0; 2],
+            compensate_gamma: true,
+            limit_cycle: false,
+            mode: 1,
+            h_d: 0.08,
+            k_v: 1.5,
+            k_tau: [10.0, 5.0],
+            xi_tau: 1.0,
+            use_ddtau_d: true,
+            period: 1e-3,
+            inp: [0.0; 14],
+            out: [0.0; 11],
+        }
+    }
+}
+
+impl ModalLimitCycleController {
+    pub fn controller(&self) -> VsaController {
+        VsaController {
+            plant: VsaParams {
+                arm: ArmParams {
+                    l1: self.l1,
+                    l2: self.l2,
+                    m1: self.m1,
+                    m2: self.m2,
+                    g: self.g,
+                },
+                b: Vector2::from(self.b),
+                springs: [0, 1].map(|i| Spring {
+                    k_psi: self.k_psi[i],
+                    phi0: self.phi0,
+                }),
+            },
+            modal: ModalController {
+                kd: Vector2::from(self.kd),
+                xi: Vector2::from(self.xi),
+                q_d: Vector2::from(self.q_des),
+                compensate_gamma: self.compensate_gamma,
+                mode: if self.mode == 2 { 1 } else { 0 },
+                limit_cycle: self.limit_cycle.then_some(EnergyControl {
+                    h_d: self.h_d,
+                    k_v: self.k_v,
+                }),
+            },
+            gains: TorqueGains {
+                k_tau: Vector2::from(self.k_tau),
+                xi_tau: self.xi_tau,
+            },
+            use_ddtau_d: self.use_ddtau_d,
+        }
+    }
+
+    /// The measurement held in the inputs.
+    pub fn measurement(&self) -> Measurement {
+        let v = |i: usize| Vector2::new(self.inp[i], self.inp[i + 1]);
+        Measurement {
+            state: VsaState {
+                q: v(0),
+                dq: v(2),
+                theta: v(4),
+                dtheta: v(6),
+            },
+            tau: v(8),
+            dtau: v(10),
+        }
+    }
+
+    pub fn command(&self) -> Result<VsaCommand, String> {
+        let u = Vector2::new(self.inp[12], self.inp[13]);
+        self.controller().command(&self.measurement(), &u)
+    }
+}
+
+const INPUTS: [(&str, &str, &str); 14] = [
+    ("q1", "Measured link position of joint 1", "rad"),
+    ("q2", "Measured link position of joint 2", "rad"),
+    ("dq1", "Measured link velocity of joint 1", "rad/s"),
+    ("dq2", "Measured link velocity of joint 2", "rad/s"),
+    ("theta1", "Measured motor position of joint 1", "rad"),
+    ("theta2", "Measured motor position of joint 2", "rad"),
+    ("dtheta1", "Measured motor velocity of joint 1", "rad/s"),
+    ("dtheta2", "Measured motor velocity of joint 2", "rad/s"),
+    ("tau1", "Measured joint torque of joint 1", "N.m"),
+    ("tau2", "Measured joint torque of joint 2", "N.m"),
+    ("dtau1", "Measured joint torque rate of joint 1 (N.m/s)", ""),
+    ("dtau2", "Measured joint torque rate of joint 2 (N.m/s)", ""),
+    ("uz1", "External modal input of mode 1", ""),
+    ("uz2", "External modal input of mode 2", ""),
+];
+
+const OUTPUTS: [(&str, &str, &str); 11] = [
+    ("tau_m1", "Motor torque of joint 1 (37)", "N.m"),
+    ("tau_m2", "Motor torque of joint 2 (37)", "N.m"),
+    (
+        "tau_d1",
+        "Desired joint torque of joint 1 (2)+(15)+(26)",
+        "N.m",
+    ),
+    (
+        "tau_d2",
+        "Desired joint torque of joint 2 (2)+(15)+(26)",
+        "N.m",
+    ),
+    ("e_tau1", "Torque error tau - tau_d of joint 1 (40)", "N.m"),
+    ("e_tau2", "Torque error tau - tau_d of joint 2 (40)", "N.m"),
+    ("z1", "Modal coordinate of mode 1", ""),
+    ("z2", "Modal coordinate of mode 2", ""),
+    ("dz1", "Modal velocity of mode 1", ""),
+    ("dz2", "Modal velocity of mode 2", ""),
+    ("H", "Energy (24) of the chosen mode", ""),
+];
+
+macro_rules! unit {
+    ($v:expr, $u:expr) => {{
+        let v = $v;
+        if $u.is_empty() { v } else { v.unit($u) }
+    }};
+}
+macro_rules! inp {
+    ($i:expr) => {
+        unit!(
+            Var::input(
+                INPUTS[$i].0,
+                INPUTS[$i].1,
+                |m: &mut ModalLimitCycleController| &mut m.inp[$i]
+            ),
+            INPUTS[$i].2
+        )
+    };
+}
+macro_rules! out {
+    ($i:expr) => {
+        unit!(
+            Var::output(
+                OUTPUTS[$i].0,
+                OUTPUTS[$i].1,
+                |m: &mut ModalLimitCycleController| &mut m.out[$i]
+            ),
+            OUTPUTS[$i].2
+        )
+    };
+}
+macro_rules! par {
+    ($name:expr, $desc:expr, $field:ident $([$i:expr])?) => {
+        Var::parameter($name, $desc, |m: &mut ModalLimitCycleController| &mut m.$field $([$i])?)
+    };
+}
+
+impl Model for ModalLimitCycleController {
+    const INFO: ModelInfo = ModelInfo {
+        name: "ModalLimitCycleController",
+        description: "Sampled modal limit-cycle and joint-torque controller of a VSA arm \
+                      (Lakatos et al., Sec. IV)",
+        author: "elastic-fmu developers",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 10.0,
+            tolerance: 1e-8,
+            step_size: 1e-3,
+        },
+        capabilities: Capabilities {
+            can_handle_variable_communication_step_size: false,
+            ..Capabilities::DEFAULT
+        },
+    };
+    const N_STATES: usize = 0;
+
+    fn variables() -> Vec<Var<Self>> {
+        vec![
+            par!("l1", "Link 1 length (controller model)", l1)
+                .unit("m")
+                .min(0.0),
+            par!("l2", "Link 2 length (controller model)", l2)
+                .unit("m")
+                .min(0.0),
+            par!("m1", "Link 1 point mass (controller model)", m1)
+                .unit("kg")
+                .min(0.0),
+            par!("m2", "Link 2 point mass (controller model)", m2)
+                .unit("kg")
+                .min(0.0),
+            par!(
+                "g",
+                "Gravitational acceleration along -y (controller model)",
+                g
+            )
+            .unit("m/s2"),
+            par!("B1", "Motor inertia of joint 1 (controller model)", b[0])
+                .unit("kg.m2")
+                .min(0.0),
+            par!("B2", "Motor inertia of joint 2 (controller model)", b[1])
+                .unit("kg.m2")
+                .min(0.0),
+            par!(
+                "K_psi1",
+                "Spring stiffness preset of joint 1 (controller model)",
+                k_psi[0]
+            )
+            .unit("N.m/rad")
+            .min(0.0),
+            par!(
+                "K_psi2",
+                "Spring stiffness preset of joint 2 (controller model)",
+                k_psi[1]
+            )
+            .unit("N.m/rad")
+            .min(0.0),
+            par!(
+                "phi0",
+                "Spring stiffening deflection (controller model)",
+                phi0
+            )
+            .unit("rad")
+            .min(0.0),
+            par!("K1", "Desired joint stiffness K_d of joint 1", kd[0])
+                .unit("N.m/rad")
+                .min(0.0),
+            par!("K2", "Desired joint stiffness K_d of joint 2", kd[1])
+                .unit("N.m/rad")
+                .min(0.0),
+            par!("xi1", "Modal damping factor of mode 1", xi[0])
+                .unit("1")
+                .min(0.0),
+            par!("xi2", "Modal damping factor of mode 2", xi[1])
+                .unit("1")
+                .min(0.0),
+            par!("q1_des", "Desired position of joint 1", q_des[0]).unit("rad"),
+            par!("q2_des", "Desired position of joint 2", q_des[1]).unit("rad"),
+            par!(
+                "compensateGamma",
+                "Cancel the modal coupling gamma (eq. 14)",
+                compensate_gamma
+            ),
+            par!(
+                "limitCycle",
+                "Regulate the energy of the chosen mode to H_d (eq. 26)",
+                limit_cycle
+            ),
+            par!(
+                "mode",
+                "Mode (1 or 2) whose energy is reported and regulated",
+                mode
+            ),
+            par!("H_d", "Desired modal energy", h_d).min(0.0),
+            par!("k_V", "Gain of the energy controller (26)", k_v).min(0.0),
+            par!(
+                "K_tau1",
+                "Torque controller gain K_tau of joint 1 (1/s2)",
+                k_tau[0]
+            )
+            .unit("1/s2")
+            .min(0.0),
+            par!(
+                "K_tau2",
+                "Torque controller gain K_tau of joint 2 (1/s2)",
+                k_tau[1]
+            )
+            .unit("1/s2")
+            .min(0.0),
+            par!(
+                "xi_tau",
+                "Damping ratio of the torque error dynamics (40)",
+                xi_tau
+            )
+            .unit("1")
+            .min(0.0),
+            par!(
+                "useDdTauD",
+                "Feed the second derivative of the desired torque forward (39)",
+                use_ddtau_d
+            ),
+            par!(
+                "period",
+                "Sampling period; every doStep must have this size",
+                period
+            )
+            .unit("s")
+            .min(0.0),
+            inp!(0),
+            inp!(1),
+            inp!(2),
+            inp!(3),
+            inp!(4),
+            inp!(5),
+            inp!(6),
+            inp!(7),
+            inp!(8),
+            inp!(9),
+            inp!(10),
+            inp!(11),
+            inp!(12),
+            inp!(13),
+            out!(0),
+            out!(1),
+            out!(2),
+            out!(3),
+            out!(4),
+            out!(5),
+            out!(6),
+            out!(7),
+            out!(8),
+            out!(9),
+            out!(10),
+        ]
+    }
+
+    fn validate(&self) -> ModelResult {
+        if self.mode != 1 && self.mode != 2 {
+            return Err(format!("mode = {} must be 1 or 2", self.mode));
+        }
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return Err(format!("period = {} must be finite and > 0", self.period));
+        }
+        self.controller().validate()
+    }
+
+    fn initialize(&mut self, _ctx: &mut Context) -> ModelResult {
+        self.outputs(0.0);
+        Ok(())
+    }
+
+    fn states(&self, _x: &mut [f64]) {}
+    fn set_states(&mut self, _x: &[f64]) {}
+    fn derivatives(&self, _t: f64, _x: &[f64], _dx: &mut [f64]) {}
+
+    fn step_begin(&mut self, t: f64, h: f64, _ctx: &mut Context) -> ModelResult {
+        if (h - self.period).abs() > PERIOD_TOLERANCE * self.period {
+            return Err(format!(
+                "communication step {h} s at t = {t} s differs from the sampling period {} s",
+                self.period
+            ));
+        }
+        self.command().map(|_| ())
+    }
+
+    /// A static function of the current (sampled) inputs: the master holds them over a step.
+    fn outputs(&mut self, _t: f64) {
+        match self.command() {
+            Ok(c) => {
+                let m = self.measurement();
+                let e = m.tau - c.demand.tau_d;
+                self.out = [
+                    c.tau_m[0],
+                    c.tau_m[1],
+                    c.demand.tau_d[0],
+                    c.demand.tau_d[1],
+                    e[0],
+                    e[1],
+                    c.modal.z[0],
+                    c.modal.z[1],
+                    c.modal.dz[0],
+                    c.modal.dz[1],
+                    c.modal.energy,
+                ];
+            }
+            Err(_) => self.out = [f64::NAN; 11],
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! The plant FMU model under the framework's solver.
+
+use crate::VsaArm;
+use fmu::solve::Engine;
+use fmu::{Context, Model};
+
+fn run(mut m: VsaArm, h: f64, t_end: f64) -> VsaArm {
+    let mut ctx = Context::discard();
+    m.validate().unwrap();
+    m.initialize(&mut ctx).unwrap();
+    let mut engine = Engine::new::<VsaArm>();
+    let n = (t_end / h).round() as usize;
+    for i in 0..n {
+        let (t0, t1) = (i as f64 * h, (i + 1) as f64 * h);
+        m.step_begin(t0, h, &mut ctx).unwrap();
+        engine
+            .advance(&mut m, t0, t1, 1e-10, false, &mut ctx)
+            .unwrap();
+    }
+    m.outputs(t_end);
+    m
+}
+
+/// Links, motors and springs conserve their total energy with the motor torques at zero.
+fn total_energy(m: &VsaArm) -> f64 {
+    let p = m.params();
+    let s = arm::vsa::VsaState::from_array(&m.x);
+    let mut e = p.arm.energy(&s.q, &s.dq);
+    for i in 0..2 {
+        let phi = s.theta[i] - s.q[i];
+        let k = p.springs[i].k_psi;
+        e += 0.5 * p.b[i] * s.dtheta[i] * s.dtheta[i]
+            + k * (0.5 * phi * phi + phi.powi(4) / (4.0 * p.springs[i].phi0.powi(2)));
+    }
+    e
+}
+
+#[test]
+fn description_is_consistent() {
+    fmu::description::check::<VsaArm>().unwrap();
+    let xml = fmu::description::fmi2_xml::<VsaArm>().unwrap();
+    for name in [
+        "K_psi1", "B2", "phi0", "tau_m1", "theta2", "dtau1", "P_motor",
+    ] {
+        assert!(xml.contains(&format!("name=\"{name}\"")), "{name}");
+    }
+}
+
+#[test]
+fn unforced_motion_conserves_energy() {
+    let mut m = VsaArm {
+        q_start: [0.3, -0.5],
+        dq_start: [1.0, 0.5],
+        equilibrium_start: false,
+        theta_start: [0.5, -0.6],
+        ..Default::default()
+    };
+    m.initialize(&mut Context::discard()).unwrap();
+    let e0 = total_energy(&m);
+    let end = run(m, 0.01, 3.0);
+    let e1 = total_energy(&end);
+    assert!((e1 - e0).abs() < 1e-7 * e0.abs(), "{e0} -> {e1}");
+}
+
+/// Started at the static deflection and held by motor torques equal to the gravity torques,
+/// the arm stays at rest.
+#[test]
+fn equilibrium_start_is_at_rest() {
+    let q = [0.4, 0.7];
+    let mut m = VsaArm {
+        q_start: q,
+        ..Default::default()
+    };
+    let g = m.params().arm.gravity(&nalgebra::Vector2::from(q));
+    m.tau_m = [g[0], g[1]];
+    let end = run(m, 0.1, 2.0);
+    assert!((end.x[0] - q[0]).abs() < 1e-9 && (end.x[1] - q[1]).abs() < 1e-9);
+    assert!((end.out[8] - g[0]).abs() < 1e-6, "{:?} {g}", end.out);
+}
+
+#[test]
+fn validation_names_the_parameter() {
+    let e = VsaArm {
+        b: [0.1, 0.0],
+        ..Default::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.contains("B2"), "{e}");
+    let e = VsaArm {
+        k_psi: [-1.0, 10.0],
+        ..Default::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.contains("K_psi1"), "{e}");
+}
