@@ -68,11 +68,11 @@ def test_bad_arguments_are_errors_and_change_nothing(host):
     assert "fixed" in host.last()
     assert status_of(s.setInteger, [vx], [1]) == fmi2Error
     # NULL arrays with a non-zero count.
-    assert s.fmi2SetReal(s.component, None, 2, None) == fmi2Error
+    assert status_of(s.fmi2SetReal, s.component, None, 2, None) == fmi2Error
     assert "NULL" in host.last()
-    assert s.fmi2GetReal(s.component, None, 1, None) == fmi2Error
+    assert status_of(s.fmi2GetReal, s.component, None, 1, None) == fmi2Error
     # (NULL, 0) is legal.
-    assert s.fmi2GetReal(s.component, None, 0, None) == fmi2OK
+    assert status_of(s.fmi2GetReal, s.component, None, 0, None) == fmi2OK
     for h in [0.0, -1.0, float("nan")]:
         assert status_of(s.doStep, 0.0, h) == fmi2Error
     assert status_of(s.doStep, 0.25, 0.1) == fmi2Error
@@ -144,21 +144,21 @@ def test_debug_logging_categories(host):
 def test_fmu_state_get_set_and_bit_errors(host):
     s = host.initialized()
     s.doStep(0.0, 0.5)
-    st = s.getFMUState()
+    st = s.getFMUstate()
     s.doStep(0.5, 0.5)
     x1 = s.getReal([host.vr["x"]])[0]
-    s.setFMUState(st)
+    s.setFMUstate(st)
     s.doStep(0.5, 0.5)
     assert s.getReal([host.vr["x"]])[0] == x1
-    data = s.serializeFMUState(st)
+    data = s.serializeFMUstate(st)
     bad = bytearray(data)
     bad[len(bad) // 2] ^= 0x10
     with pytest.raises(FMICallException):
-        s.deSerializeFMUState(bytes(bad))
+        s.deSerializeFMUstate(bytes(bad))
     assert "corrupt" in host.last()
     with pytest.raises(FMICallException):
-        s.deSerializeFMUState(bytes(data[:-5]))
-    s.freeFMUState(st)
+        s.deSerializeFMUstate(bytes(data[:-5]))
+    s.freeFMUstate(st)
     s.freeInstance()
 
 
@@ -168,8 +168,8 @@ sys.path.insert(0, sys.argv[1])
 from fmi2_host import Host
 h = Host(sys.argv[2])
 s = h.initialized()
-st = s.deSerializeFMUState(bytes.fromhex(sys.stdin.read()))
-s.setFMUState(st)
+st = s.deSerializeFMUstate(bytes.fromhex(sys.stdin.read()))
+s.setFMUstate(st)
 out = []
 for n in range(30):
     s.doStep(0.7 + n * 0.01, 0.01)
@@ -182,8 +182,8 @@ def test_serialized_state_continues_bit_identically_in_another_process(host):
     s = host.initialized()
     for n in range(70):
         s.doStep(n * 0.01, 0.01)
-    st = s.getFMUState()
-    data = s.serializeFMUState(st)
+    st = s.getFMUstate()
+    data = s.serializeFMUstate(st)
     here = []
     for n in range(30):
         s.doStep(0.7 + n * 0.01, 0.01)
@@ -206,7 +206,7 @@ ALLOWED = {
     "getReal": {"initializationMode", "stepComplete", "terminated", "error"},
     "setInput": {"instantiated", "initializationMode", "stepComplete"},
     "setParameter": {"instantiated", "initializationMode"},
-    "getFMUState": {"instantiated", "initializationMode", "stepComplete", "terminated", "error"},
+    "getFMUstate": {"instantiated", "initializationMode", "stepComplete", "terminated", "error"},
 }
 NEXT = {
     "enterInitializationMode": "initializationMode",
@@ -238,9 +238,9 @@ def test_random_call_sequences_follow_the_state_machine(host, seed):
             st = status_of(s.setReal, [host.vr["F"]], [rng.choice(values)])
         elif op == "setParameter":
             st = status_of(s.setReal, [host.vr["k"]], [rng.choice(values)])
-        elif op == "getFMUState":
+        elif op == "getFMUstate":
             try:
-                saved.append((s.getFMUState(), state, t))
+                saved.append((s.getFMUstate(), state, t))
                 st = fmi2OK
             except FMICallException as e:
                 st = int(str(e).split("status ")[1].split()[0])
@@ -248,7 +248,7 @@ def test_random_call_sequences_follow_the_state_machine(host, seed):
             if not saved:
                 continue
             fs, sstate, st_t = rng.choice(saved)
-            st = status_of(s.setFMUState, fs)
+            st = status_of(s.setFMUstate, fs)
             if st == fmi2OK:
                 state, t = sstate, st_t
             continue

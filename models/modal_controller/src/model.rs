@@ -140,8 +140,8 @@ const INPUTS: [(&str, &str, &str); 14] = [
     ("dtheta2", "Measured motor velocity of joint 2", "rad/s"),
     ("tau1", "Measured joint torque of joint 1", "N.m"),
     ("tau2", "Measured joint torque of joint 2", "N.m"),
-    ("dtau1", "Measured joint torque rate of joint 1 (N.m/s)", ""),
-    ("dtau2", "Measured joint torque rate of joint 2 (N.m/s)", ""),
+    ("dtau1", "Measured joint torque rate of joint 1", "N.m/s"),
+    ("dtau2", "Measured joint torque rate of joint 2", "N.m/s"),
     ("uz1", "External modal input of mode 1", ""),
     ("uz2", "External modal input of mode 2", ""),
 ];

@@ -91,8 +91,8 @@ const OUTPUTS: [(&str, &str, &str); 14] = [
     ("dtheta2", "Motor velocity of joint 2", "rad/s"),
     ("tau1", "Joint (spring) torque of joint 1", "N.m"),
     ("tau2", "Joint (spring) torque of joint 2", "N.m"),
-    ("dtau1", "Rate of the joint torque of joint 1 (N.m/s)", ""),
-    ("dtau2", "Rate of the joint torque of joint 2 (N.m/s)", ""),
+    ("dtau1", "Rate of the joint torque of joint 1", "N.m/s"),
+    ("dtau2", "Rate of the joint torque of joint 2", "N.m/s"),
     ("P_link", "Link power q'^T tau (eq. 42)", "W"),
     ("P_motor", "Motor power theta'^T tau_m (eq. 42)", "W"),
 ];
