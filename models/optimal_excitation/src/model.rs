@@ -1,0 +1,209 @@
+//! The `OptimalExcitation` model: a function of time, announced switching instants.
+
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use serde::{Deserialize, Serialize};
+use viscoelastic::enums::SOURCE;
+use viscoelastic::switching::{bang_bang_sign, sigma, switching_instants};
+use viscoelastic::{Normalized, Source};
+
+/// The optimal control for `|u| <= u_max` without state constraints, from the paper's
+/// closed forms.
+///
+/// - Velocity source: bang-bang, `u = u_max sign(-sigma*(t))` (Table II).
+/// - Acceleration and torque sources: `u = u_max` throughout (eq. 23, 29).
+///
+/// `u` is in the joint input's units (rad/s, rad/s2 or N.m), so it connects to
+/// `ViscoElasticJoint.u` directly. Beyond `t_f` the control keeps `u_max` and `sigma` its value
+/// at `t_f`. The switching instants are time events, so a solver stops exactly on them; at an
+/// instant `u` already has the value of the interval that follows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimalExcitation {
+    pub omega: f64,
+    pub damping: f64,
+    pub alpha: f64,
+    pub t_f: f64,
+    pub u_max: f64,
+    pub source: i32,
+    pub u: f64,
+    pub sigma: f64,
+    pub next_switch_time: f64,
+    /// Switching instants in `(0, t_f)`, ascending (computed at initialization).
+    pub instants: Vec<f64>,
+}
+
+impl Default for OptimalExcitation {
+    fn default() -> Self {
+        OptimalExcitation {
+            omega: 10.0,
+            damping: 0.0,
+            alpha: 3.0,
+            t_f: 1.0,
+            u_max: 1.0,
+            source: Source::Velocity.value(),
+            u: 1.0,
+            sigma: 0.0,
+            next_switch_time: 1.0,
+            instants: Vec::new(),
+        }
+    }
+}
+
+impl OptimalExcitation {
+    fn params(&self) -> Normalized {
+        Normalized {
+            omega: self.omega,
+            damping: self.damping,
+            alpha: self.alpha,
+        }
+    }
+
+    fn motor(&self) -> Source {
+        Source::from_i32(self.source).unwrap_or(Source::Velocity)
+    }
+
+    /// The switching instants of the current parameters.
+    fn compute_instants(&self) -> Vec<f64> {
+        match self.motor() {
+            Source::Velocity => switching_instants(self.omega, self.damping, self.t_f),
+            Source::Acceleration | Source::Torque => Vec::new(),
+        }
+    }
+}
+
+impl Model for OptimalExcitation {
+    const INFO: ModelInfo = ModelInfo {
+        name: "OptimalExcitation",
+        description: "Optimal control maximising the link velocity of a visco-elastic joint at t_f \
+                      (Ozparpucu & Haddadin): bang-bang motor velocity, or the maximum motor \
+                      acceleration or torque",
+        author: "elastic-fmu developers",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            tolerance: 1e-10,
+            step_size: 1e-3,
+        },
+        capabilities: Capabilities::DEFAULT,
+    };
+    const N_STATES: usize = 0;
+
+    fn variables() -> Vec<Var<Self>> {
+        vec![
+            Var::parameter(
+                "omega",
+                "Joint eigenfrequency sqrt(K_J/M)",
+                |m: &mut Self| &mut m.omega,
+            )
+            .unit("rad/s")
+            .min(0.0),
+            Var::parameter(
+                "D",
+                "Joint damping ratio D_J/(2 sqrt(K_J M))",
+                |m: &mut Self| &mut m.damping,
+            )
+            .unit("1")
+            .min(0.0),
+            Var::parameter(
+                "alpha",
+                "Inertia ratio M/B (torque source)",
+                |m: &mut Self| &mut m.alpha,
+            )
+            .unit("1")
+            .min(0.0),
+            Var::parameter(
+                "t_f",
+                "Final time at which q' is maximised",
+                |m: &mut Self| &mut m.t_f,
+            )
+            .unit("s")
+            .min(0.0),
+            Var::parameter(
+                "u_max",
+                "Control bound |u| <= u_max in the joint input's units (rad/s, rad/s2 or N.m)",
+                |m: &mut Self| &mut m.u_max,
+            )
+            .min(0.0),
+            Var::parameter(
+                "source",
+                "Motor model of the driven joint",
+                |m: &mut Self| &mut m.source,
+            )
+            .enumeration(&SOURCE),
+            Var::output(
+                "u",
+                "Optimal control, in the joint input's units",
+                |m: &mut Self| &mut m.u,
+            )
+            .depends_on(&[]),
+            Var::output(
+                "sigma",
+                "Switching function sigma*(t) (eq. 15-18, Table III, or Table III scaled)",
+                |m: &mut Self| &mut m.sigma,
+            )
+            .depends_on(&[]),
+            Var::output(
+                "nextSwitchTime",
+                "Next instant after the current time at which u switches (t_f when none is left)",
+                |m: &mut Self| &mut m.next_switch_time,
+            )
+            .unit("s")
+            .depends_on(&[]),
+        ]
+    }
+
+    fn validate(&self) -> ModelResult {
+        self.params().validate()?;
+        if Source::from_i32(self.source).is_none() {
+            return Err(format!(
+                "source = {} is not a motor model (1 velocity, 2 acceleration, 3 torque)",
+                self.source
+            ));
+        }
+        if !(self.t_f.is_finite() && self.t_f > 0.0) {
+            return Err(format!("t_f = {} must be finite and > 0", self.t_f));
+        }
+        if !(self.u_max.is_finite() && self.u_max > 0.0) {
+            return Err(format!("u_max = {} must be finite and > 0", self.u_max));
+        }
+        // A lightly damped joint switches every pi/omega_d: refuse absurd numbers of events.
+        let switches = self.omega * self.t_f / std::f64::consts::PI;
+        if switches > 1e6 {
+            return Err(format!(
+                "omega = {} and t_f = {} would give about {switches:.3e} switching instants \
+                 (at most 1e6 are supported)",
+                self.omega, self.t_f
+            ));
+        }
+        Ok(())
+    }
+
+    fn initialize(&mut self, _ctx: &mut Context) -> ModelResult {
+        self.instants = self.compute_instants();
+        self.outputs(0.0);
+        Ok(())
+    }
+
+    fn states(&self, _x: &mut [f64]) {}
+
+    fn set_states(&mut self, _x: &[f64]) {}
+
+    fn derivatives(&self, _t: f64, _x: &[f64], _dx: &mut [f64]) {}
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        self.instants.iter().copied().find(|&s| s > t)
+    }
+
+    fn time_event(&mut self, t: f64, ctx: &mut Context) -> ModelResult {
+        self.outputs(t);
+        ctx.event(format!("t = {t}: u switches to {}", self.u));
+        Ok(())
+    }
+
+    fn outputs(&mut self, t: f64) {
+        let tau = (self.t_f - t).max(0.0);
+        self.sigma = sigma(self.motor(), &self.params(), tau);
+        self.u = self.u_max * bang_bang_sign(&self.instants, t);
+        self.next_switch_time = self.next_time_event(t).unwrap_or(self.t_f);
+    }
+}

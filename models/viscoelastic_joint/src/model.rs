@@ -1,0 +1,275 @@
+//! The `ViscoElasticJoint` model: parameters, states, the affine system of each source.
+
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use viscoelastic::enums::SOURCE;
+use viscoelastic::{Physical, Source};
+
+/// The joint. States `(q, q', theta, theta')`; under the velocity source `theta' = u` is an
+/// input, so the fourth state is unused (it keeps its start value) and the output `dtheta`
+/// is `u`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ViscoElasticJoint {
+    pub m: f64,
+    pub b: f64,
+    pub k_j: f64,
+    pub d_j: f64,
+    pub source: i32,
+    pub dtheta_max: f64,
+    pub q0: f64,
+    pub dq0: f64,
+    pub theta0: f64,
+    pub dtheta0: f64,
+    pub u: f64,
+    /// `(q, q', theta, theta')`.
+    pub x: [f64; 4],
+    pub q: f64,
+    pub dq: f64,
+    pub theta: f64,
+    pub dtheta: f64,
+    pub phi: f64,
+    pub tau_j: f64,
+    pub epsilon: f64,
+}
+
+impl Default for ViscoElasticJoint {
+    fn default() -> Self {
+        let p = Physical::default();
+        ViscoElasticJoint {
+            m: p.m,
+            b: p.b,
+            k_j: p.k_j,
+            d_j: p.d_j,
+            source: Source::Velocity.value(),
+            dtheta_max: 1.0,
+            q0: 0.0,
+            dq0: 0.0,
+            theta0: 0.0,
+            dtheta0: 0.0,
+            u: 0.0,
+            x: [0.0; 4],
+            q: 0.0,
+            dq: 0.0,
+            theta: 0.0,
+            dtheta: 0.0,
+            phi: 0.0,
+            tau_j: 0.0,
+            epsilon: 0.0,
+        }
+    }
+}
+
+impl ViscoElasticJoint {
+    pub fn physical(&self) -> Physical {
+        Physical {
+            m: self.m,
+            b: self.b,
+            k_j: self.k_j,
+            d_j: self.d_j,
+        }
+    }
+
+    /// The source; the velocity source for an invalid value (which `validate` rejects first).
+    pub fn motor(&self) -> Source {
+        Source::from_i32(self.source).unwrap_or(Source::Velocity)
+    }
+
+    /// `x' = A x + b` of the current source with the current input.
+    fn system(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) {
+        let (m, bm, k, d) = (self.m, self.b, self.k_j, self.d_j);
+        let u = self.u;
+        // q' = q'
+        a[(0, 1)] = 1.0;
+        // M q'' = K_J (theta - q) + D_J (theta' - q')
+        a[(1, 0)] = -k / m;
+        a[(1, 1)] = -d / m;
+        a[(1, 2)] = k / m;
+        match self.motor() {
+            Source::Velocity => {
+                b[1] = d * u / m;
+                b[2] = u;
+            }
+            Source::Acceleration => {
+                a[(1, 3)] = d / m;
+                a[(2, 3)] = 1.0;
+                b[3] = u;
+            }
+            Source::Torque => {
+                a[(1, 3)] = d / m;
+                a[(2, 3)] = 1.0;
+                // B theta'' = tau_m - K_J (theta - q) - D_J (theta' - q')
+                a[(3, 0)] = k / bm;
+                a[(3, 1)] = d / bm;
+                a[(3, 2)] = -k / bm;
+                a[(3, 3)] = -d / bm;
+                b[3] = u / bm;
+            }
+        }
+    }
+}
+
+impl Model for ViscoElasticJoint {
+    const INFO: ModelInfo = ModelInfo {
+        name: "ViscoElasticJoint",
+        description: "Visco-elastic joint (Ozparpucu & Haddadin): link and motor inertia coupled by a \
+                      spring and a damper, driven by a motor velocity, acceleration or torque source",
+        author: "elastic-fmu developers",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            tolerance: 1e-10,
+            step_size: 1e-3,
+        },
+        capabilities: Capabilities::DEFAULT,
+    };
+    const N_STATES: usize = 4;
+
+    fn variables() -> Vec<Var<Self>> {
+        vec![
+            Var::parameter("M", "Link inertia", |m: &mut Self| &mut m.m)
+                .unit("kg.m2")
+                .min(0.0),
+            Var::parameter("B", "Motor inertia (used by the torque source)", |m: &mut Self| {
+                &mut m.b
+            })
+            .unit("kg.m2")
+            .min(0.0),
+            Var::parameter("K_J", "Joint stiffness", |m: &mut Self| &mut m.k_j)
+                .unit("N.m/rad")
+                .min(0.0),
+            Var::parameter("D_J", "Joint damping (damping ratio D = D_J/(2 sqrt(K_J M)))", |m: &mut Self| {
+                &mut m.d_j
+            })
+            .unit("N.m.s/rad")
+            .min(0.0),
+            Var::parameter("source", "Motor model: what the input u is", |m: &mut Self| {
+                &mut m.source
+            })
+            .enumeration(&SOURCE),
+            Var::parameter(
+                "dtheta_max",
+                "Motor velocity limit, the reference of the speed gain epsilon",
+                |m: &mut Self| &mut m.dtheta_max,
+            )
+            .unit("rad/s")
+            .min(0.0),
+            Var::parameter("q0", "Initial link position", |m: &mut Self| &mut m.q0).unit("rad"),
+            Var::parameter("dq0", "Initial link velocity", |m: &mut Self| &mut m.dq0)
+                .unit("rad/s"),
+            Var::parameter("theta0", "Initial motor position", |m: &mut Self| &mut m.theta0)
+                .unit("rad"),
+            Var::parameter(
+                "dtheta0",
+                "Initial motor velocity (acceleration and torque sources; the velocity source takes u)",
+                |m: &mut Self| &mut m.dtheta0,
+            )
+            .unit("rad/s"),
+            Var::input(
+                "u",
+                "Motor velocity theta' [rad/s] (velocity source), acceleration theta'' [rad/s2] \
+                 (acceleration source) or torque tau_m [N.m] (torque source)",
+                |m: &mut Self| &mut m.u,
+            ),
+            Var::output("q", "Link position", |m: &mut Self| &mut m.q)
+                .unit("rad")
+                .depends_on(&[]),
+            Var::output("dq", "Link velocity", |m: &mut Self| &mut m.dq)
+                .unit("rad/s")
+                .depends_on(&[]),
+            Var::output("theta", "Motor position", |m: &mut Self| &mut m.theta)
+                .unit("rad")
+                .depends_on(&[]),
+            Var::output("dtheta", "Motor velocity (equals u under the velocity source)", |m: &mut Self| {
+                &mut m.dtheta
+            })
+            .unit("rad/s")
+            .depends_on(&["u"]),
+            Var::output("phi", "Joint deflection theta - q", |m: &mut Self| &mut m.phi)
+                .unit("rad")
+                .depends_on(&[]),
+            Var::output(
+                "tau_J",
+                "Joint torque on the link, K_J phi + D_J phi'",
+                |m: &mut Self| &mut m.tau_j,
+            )
+            .unit("N.m")
+            .depends_on(&["u"]),
+            Var::output("epsilon", "Speed gain dq/dtheta_max", |m: &mut Self| &mut m.epsilon)
+                .unit("1")
+                .depends_on(&[]),
+        ]
+    }
+
+    fn validate(&self) -> ModelResult {
+        self.physical().validate()?;
+        if Source::from_i32(self.source).is_none() {
+            return Err(format!(
+                "source = {} is not a motor model (1 velocity, 2 acceleration, 3 torque)",
+                self.source
+            ));
+        }
+        if !(self.dtheta_max.is_finite() && self.dtheta_max > 0.0) {
+            return Err(format!(
+                "dtheta_max = {} must be finite and > 0",
+                self.dtheta_max
+            ));
+        }
+        for (name, v) in [
+            ("q0", self.q0),
+            ("dq0", self.dq0),
+            ("theta0", self.theta0),
+            ("dtheta0", self.dtheta0),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("{name} = {v} must be finite"));
+            }
+        }
+        Ok(())
+    }
+
+    fn initialize(&mut self, _ctx: &mut Context) -> ModelResult {
+        self.x = [self.q0, self.dq0, self.theta0, self.dtheta0];
+        self.outputs(0.0);
+        Ok(())
+    }
+
+    fn states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.x);
+    }
+
+    fn set_states(&mut self, x: &[f64]) {
+        self.x.copy_from_slice(x);
+    }
+
+    fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let mut a = DMatrix::zeros(4, 4);
+        let mut b = DVector::zeros(4);
+        self.system(&mut a, &mut b);
+        for (i, d) in dx.iter_mut().enumerate() {
+            *d = b[i] + (0..4).map(|j| a[(i, j)] * x[j]).sum::<f64>();
+        }
+    }
+
+    fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+        self.system(a, b);
+        true
+    }
+
+    fn outputs(&mut self, _t: f64) {
+        let [q, dq, theta, dtheta] = self.x;
+        let dtheta = if self.motor() == Source::Velocity {
+            self.u
+        } else {
+            dtheta
+        };
+        self.q = q;
+        self.dq = dq;
+        self.theta = theta;
+        self.dtheta = dtheta;
+        self.phi = theta - q;
+        self.tau_j = self.k_j * self.phi + self.d_j * (dtheta - dq);
+        self.epsilon = dq / self.dtheta_max;
+    }
+}
