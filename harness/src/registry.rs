@@ -33,6 +33,16 @@ pub const MODELS: &[Entry] = &[
         write: write::<thrower::Thrower>,
     },
     Entry {
+        model: "ViscoElasticJoint",
+        package: "viscoelastic_joint",
+        write: write::<viscoelastic_joint::ViscoElasticJoint>,
+    },
+    Entry {
+        model: "OptimalExcitation",
+        package: "optimal_excitation",
+        write: write::<optimal_excitation::OptimalExcitation>,
+    },
+    Entry {
         model: "ModalArm",
         package: "modal_arm",
         write: write::<modal_arm::ModalArm>,

@@ -1,0 +1,111 @@
+//! `harness bench`: the cost of one fmi2DoStep through the importer, for each FMU.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use crate::import::{Fmu, InstanceOptions};
+use crate::simulate::step_count;
+
+#[derive(Debug, Clone)]
+pub struct BenchResult {
+    pub model: String,
+    pub step: f64,
+    pub steps: usize,
+    pub ns_per_step: f64,
+}
+
+/// Steps `fmu` `steps` times at its default step size (else `1e-3`) and times the doStep calls.
+/// A run restarts (fmi2Reset, outside the timing) when it reaches the default stop time, so that
+/// models whose state runs away over long horizons stay within their intended experiment.
+pub fn bench_fmu(path: &Path, steps: usize) -> Result<BenchResult, String> {
+    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    let d = fmu.description();
+    let h = d.default_experiment.step_size.unwrap_or(1e-3);
+    let start = d.default_experiment.start_time.unwrap_or(0.0);
+    let per_run = d
+        .default_experiment
+        .stop_time
+        .map_or(steps, |stop| step_count(start, stop, h).max(1));
+    let mut inst = fmu
+        .instantiate("bench", InstanceOptions::default())
+        .map_err(|e| e.to_string())?;
+    let e = |e: crate::import::ImportError| e.to_string();
+    let mut elapsed = Duration::ZERO;
+    let mut done = 0;
+    while done < steps {
+        if done > 0 {
+            inst.reset().map_err(e)?;
+        }
+        inst.setup_experiment(d.default_experiment.tolerance, start, None)
+            .map_err(e)?;
+        inst.enter_initialization_mode().map_err(e)?;
+        inst.exit_initialization_mode().map_err(e)?;
+        let n = per_run.min(steps - done);
+        let begin = Instant::now();
+        for k in 0..n {
+            inst.do_step(start + k as f64 * h, h, true).map_err(e)?;
+        }
+        elapsed += begin.elapsed();
+        done += n;
+        inst.terminate().map_err(e)?;
+    }
+    Ok(BenchResult {
+        model: d.model_name.clone(),
+        step: h,
+        steps,
+        ns_per_step: elapsed.as_nanos() as f64 / steps.max(1) as f64,
+    })
+}
+
+/// The same loop through fmpy's `FMU2Slave`, timed in Python: prints ns per doStep.
+const FMPY_LOOP: &str = r#"
+import sys, time
+from fmpy import read_model_description, extract
+from fmpy.fmi2 import FMU2Slave
+path, steps, h = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+md = read_model_description(path)
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                modelIdentifier=md.coSimulation.modelIdentifier, instanceName='bench')
+fmu.instantiate()
+de = md.defaultExperiment
+start = float(de.startTime) if de is not None and de.startTime is not None else 0.0
+tol = float(de.tolerance) if de is not None and de.tolerance is not None else None
+fmu.setupExperiment(tolerance=tol, startTime=start)
+fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+begin = time.perf_counter()
+for k in range(steps):
+    fmu.doStep(currentCommunicationPoint=start + k * h, communicationStepSize=h)
+elapsed = time.perf_counter() - begin
+fmu.terminate()
+fmu.freeInstance()
+print(elapsed / steps * 1e9)
+"#;
+
+/// ns per doStep of the same FMU stepped from fmpy with `python`, or why it could not run.
+/// Runs at most one default experiment's worth of steps.
+pub fn bench_fmpy(python: &str, path: &Path, steps: usize) -> Result<f64, String> {
+    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    let d = fmu.description();
+    let h = d.default_experiment.step_size.unwrap_or(1e-3);
+    let start = d.default_experiment.start_time.unwrap_or(0.0);
+    let steps = d.default_experiment.stop_time.map_or(steps, |stop| {
+        step_count(start, stop, h).clamp(1, steps.max(1))
+    });
+    let out = std::process::Command::new(python)
+        .args(["-c", FMPY_LOOP])
+        .arg(path)
+        .arg(steps.to_string())
+        .arg(format!("{h:?}"))
+        .output()
+        .map_err(|e| format!("cannot run {python}: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err.lines().last().unwrap_or("").to_string();
+        return Err(format!("fmpy loop failed: {last}"));
+    }
+    String::from_utf8_lossy(&out.stdout)
+        .trim()
+        .parse()
+        .map_err(|_| "fmpy loop printed no timing".to_string())
+}

@@ -1,0 +1,180 @@
+//! Errors of the importer: each says what failed and where (file, function, instance).
+
+use std::fmt;
+use std::path::PathBuf;
+
+use super::logger::LogMessage;
+
+/// FMI 2.0 status codes as returned by the FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+    Pending,
+    /// A value outside the standard's enumeration (a broken FMU).
+    Invalid(i32),
+}
+
+impl Status {
+    pub fn from_raw(raw: i32) -> Status {
+        match raw {
+            0 => Status::Ok,
+            1 => Status::Warning,
+            2 => Status::Discard,
+            3 => Status::Error,
+            4 => Status::Fatal,
+            5 => Status::Pending,
+            other => Status::Invalid(other),
+        }
+    }
+
+    pub fn name(self) -> String {
+        match self {
+            Status::Ok => "fmi2OK".into(),
+            Status::Warning => "fmi2Warning".into(),
+            Status::Discard => "fmi2Discard".into(),
+            Status::Error => "fmi2Error".into(),
+            Status::Fatal => "fmi2Fatal".into(),
+            Status::Pending => "fmi2Pending".into(),
+            Status::Invalid(v) => format!("invalid status {v}"),
+        }
+    }
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// Everything that can go wrong while opening, loading or driving an FMU.
+#[derive(Debug)]
+pub enum ImportError {
+    /// Reading or writing a file or directory failed.
+    Io {
+        action: String,
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The FMU is not a readable zip archive.
+    Archive { path: PathBuf, message: String },
+    /// modelDescription.xml is missing or not well-formed / not matching the schema.
+    Xml { path: PathBuf, message: String },
+    /// modelDescription.xml parses but contradicts itself or the standard.
+    Description { path: PathBuf, message: String },
+    /// The shared library is missing or cannot be loaded.
+    Binary { path: PathBuf, message: String },
+    /// The shared library lacks required FMI functions.
+    MissingFunctions { path: PathBuf, names: Vec<String> },
+    /// fmi2Instantiate returned NULL.
+    Instantiate {
+        instance: String,
+        model: String,
+        log: Vec<LogMessage>,
+    },
+    /// An FMI function returned a status other than fmi2OK/fmi2Warning.
+    Call {
+        function: &'static str,
+        instance: String,
+        status: Status,
+        log: Vec<LogMessage>,
+    },
+    /// A request the FMU's description does not allow (unknown name, wrong type, bad value).
+    Usage { instance: String, message: String },
+}
+
+impl ImportError {
+    /// The FMI status of a failed call, if the error is one.
+    pub fn status(&self) -> Option<Status> {
+        match self {
+            ImportError::Call { status, .. } => Some(*status),
+            _ => None,
+        }
+    }
+}
+
+fn write_log(f: &mut fmt::Formatter<'_>, log: &[LogMessage]) -> fmt::Result {
+    if log.is_empty() {
+        return Ok(());
+    }
+    write!(f, "; last messages logged by the FMU:")?;
+    for m in log {
+        write!(f, "\n  {m}")?;
+    }
+    Ok(())
+}
+
+impl fmt::Display for ImportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ImportError::Io {
+                action,
+                path,
+                source,
+            } => write!(f, "{action} {}: {source}", path.display()),
+            ImportError::Archive { path, message } => {
+                write!(
+                    f,
+                    "{} is not a valid FMU archive: {message}",
+                    path.display()
+                )
+            }
+            ImportError::Xml { path, message } => write!(
+                f,
+                "modelDescription.xml of {} cannot be read: {message}",
+                path.display()
+            ),
+            ImportError::Description { path, message } => write!(
+                f,
+                "modelDescription.xml of {} is inconsistent: {message}",
+                path.display()
+            ),
+            ImportError::Binary { path, message } => {
+                write!(f, "binary of {}: {message}", path.display())
+            }
+            ImportError::MissingFunctions { path, names } => write!(
+                f,
+                "binary {} does not export the required FMI 2.0 function(s): {}",
+                path.display(),
+                names.join(", ")
+            ),
+            ImportError::Instantiate {
+                instance,
+                model,
+                log,
+            } => {
+                write!(
+                    f,
+                    "fmi2Instantiate returned NULL for instance '{instance}' of model '{model}'"
+                )?;
+                write_log(f, log)
+            }
+            ImportError::Call {
+                function,
+                instance,
+                status,
+                log,
+            } => {
+                write!(f, "{function} on instance '{instance}' returned {status}")?;
+                write_log(f, log)
+            }
+            ImportError::Usage { instance, message } => {
+                write!(f, "instance '{instance}': {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ImportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ImportError::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+pub type Result<T, E = ImportError> = std::result::Result<T, E>;

@@ -1,0 +1,15 @@
+//! The elastic-fmu harness: an FMI 2.0 Co-Simulation importer, simulation of single FMUs,
+//! packaging of the project's models, verification against closed forms and benchmarks.
+
+pub mod bench;
+pub mod c_fmu;
+pub mod cosim;
+pub mod import;
+pub mod info;
+pub mod input;
+pub mod isolate;
+pub mod package;
+pub mod registry;
+pub mod results;
+pub mod simulate;
+pub mod verify;

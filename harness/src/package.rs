@@ -1,0 +1,119 @@
+//! `harness package`: build every registered model's cdylib in one cargo invocation and write
+//! its FMU.
+//!
+//! The build uses its own target directory (`target/fmu-build`) so that the `export` feature,
+//! which emits the C ABI, never leaks into the rlibs the harness itself links.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::registry::Entry;
+
+/// The workspace root, found from this crate's manifest directory at compile time.
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// `target/fmus` (models) or `target/test-fmus` (fixtures) under `root`.
+pub fn output_dir(root: &Path, fixtures: bool) -> PathBuf {
+    root.join("target")
+        .join(if fixtures { "test-fmus" } else { "fmus" })
+}
+
+/// Builds the cdylibs of `entries` (release, `export` feature) in one cargo call.
+pub fn build(root: &Path, entries: &[Entry]) -> Result<PathBuf, String> {
+    let target_dir = root.join("target").join("fmu-build");
+    if entries.is_empty() {
+        return Ok(target_dir);
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let mut cmd = Command::new(&cargo);
+    cmd.current_dir(root)
+        .args(["build", "--release", "--lib", "--target-dir"])
+        .arg(&target_dir);
+    for e in entries {
+        cmd.args(["-p", e.package]);
+    }
+    let features: Vec<String> = entries
+        .iter()
+        .map(|e| format!("{}/export", e.package))
+        .collect();
+    cmd.args(["--features", &features.join(",")]);
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run {cargo}: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build of the FMU binaries failed ({status})"));
+    }
+    Ok(target_dir)
+}
+
+/// Builds and packages `entries` into `out_dir`; with `exclusive`, other `.fmu` files there are
+/// removed so the directory holds exactly these FMUs. Returns the written paths.
+pub fn package(
+    root: &Path,
+    entries: &[Entry],
+    out_dir: &Path,
+    exclusive: bool,
+) -> Result<Vec<PathBuf>, String> {
+    let target_dir = build(root, entries)?;
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for e in entries {
+        let so = target_dir
+            .join("release")
+            .join(format!("lib{}.so", e.package));
+        let out = out_dir.join(format!("{}.fmu", e.model));
+        (e.write)(&so, &out).map_err(|m| format!("packaging {}: {m}", e.model))?;
+        written.push(out);
+    }
+    if exclusive {
+        remove_stale(out_dir, &written)?;
+    }
+    Ok(written)
+}
+
+/// Removes `.fmu` files in `dir` that are not in `keep`.
+fn remove_stale(dir: &Path, keep: &[PathBuf]) -> Result<(), String> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot list {}: {e}", dir.display()))?;
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|x| x == "fmu") && !keep.contains(&path) {
+            std::fs::remove_file(&path)
+                .map_err(|e| format!("cannot remove stale {}: {e}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_root_is_the_workspace() {
+        let root = workspace_root();
+        assert!(root.join("harness").join("Cargo.toml").is_file());
+        assert!(root.join("Cargo.toml").is_file());
+    }
+
+    #[test]
+    fn stale_fmus_are_removed_and_others_kept() {
+        let dir = std::env::temp_dir().join(format!("harness-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let keep = dir.join("A.fmu");
+        for name in ["A.fmu", "Old.fmu", "notes.txt"] {
+            std::fs::write(dir.join(name), b"x").unwrap();
+        }
+        remove_stale(&dir, std::slice::from_ref(&keep)).unwrap();
+        assert!(keep.exists());
+        assert!(!dir.join("Old.fmu").exists());
+        assert!(dir.join("notes.txt").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
