@@ -4,12 +4,14 @@
 pub mod bench;
 pub mod c_fmu;
 pub mod cosim;
+pub mod figures;
 pub mod import;
 pub mod info;
 pub mod input;
 pub mod isolate;
 pub mod package;
 pub mod registry;
+pub mod reproduce;
 pub mod results;
 pub mod simulate;
 pub mod verify;

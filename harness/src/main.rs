@@ -196,8 +196,20 @@ fn run(command: Command) -> Result<ExitCode, String> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce { model } => {
-            eprintln!("reproduce is not yet available for {model}");
-            Ok(ExitCode::FAILURE)
+            let r = harness::reproduce::find(&model)?;
+            let root = package::workspace_root();
+            package::package(&root, registry::MODELS, &package::output_dir(&root, false), true)?;
+            let ctx = harness::reproduce::Context {
+                fmus: package::output_dir(&root, false),
+                figures: root.join("docs").join("figures"),
+                root,
+            };
+            std::fs::create_dir_all(&ctx.figures)
+                .map_err(|e| format!("cannot create {}: {e}", ctx.figures.display()))?;
+            println!("reproducing {}: {}", r.model, r.what);
+            let summary = (r.run)(&ctx)?;
+            println!("{summary}");
+            Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
             fmus,

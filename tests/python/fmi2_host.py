@@ -19,7 +19,12 @@ except ImportError:  # pragma: no cover
 
 
 class Host:
-    """One loaded FMU; `messages` collects (instance, status, category, message)."""
+    """One loaded FMU; `messages` collects (instance, status, category, message).
+
+    fmpy's native logger proxy has one global slot: the Host created last receives the messages
+    of every instance in the process. Tests that assert on messages create their Host right
+    before the calls they check.
+    """
 
     def __init__(self, path, instance_name="inst", unzip=None):
         self.md = read_model_description(path)
