@@ -257,9 +257,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// Runs a model method with a context that logs through this instance's filter and sink.
+    /// Runs `f` on the core with a context that logs through this instance's filter and sink.
     fn with_context<T>(
         &mut self,
-        f: impl FnOnce(&mut M, &mut Context) -> ModelResult<T>,
+        f: impl FnOnce(&mut Core<M>, &mut Context) -> ModelResult<T>,
     ) -> Logged<T> {
         let filter = self.filter;
         let sink = &mut self.sink;
@@ -278,7 +279,7 @@ impl<M: Model> Instance<M> {
             }
         };
         let mut ctx = Context::new(&mut emit);
-        let result = f(&mut self.core.model, &mut ctx);
+        let result = f(&mut self.core, &mut ctx);
         Logged { result, warned }
     }
 
@@ -429,7 +430,7 @@ impl<M: Model> Instance<M> {
                 format!("fmi2ExitInitializationMode: invalid parameters: {msg}"),
             );
         }
-        let Logged { result, warned } = self.with_context(|m, ctx| m.initialize(ctx));
+        let Logged { result, warned } = self.with_context(|c, ctx| c.model.initialize(ctx));
         if let Err(msg) = result {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(
@@ -477,7 +478,7 @@ impl<M: Model> Instance<M> {
     fn refresh(&mut self) -> Result<(), String> {
         if self.core.lifecycle == Lifecycle::InitializationMode && !self.core.initialized {
             // Values read during initialization follow from the parameters set so far.
-            let Logged { result, .. } = self.with_context(|m, ctx| m.initialize(ctx));
+            let Logged { result, .. } = self.with_context(|c, ctx| c.model.initialize(ctx));
             result?;
             self.core.initialized = true;
             self.outputs_dirty = true;
@@ -697,25 +698,10 @@ impl<M: Model> Instance<M> {
         // Adopt the master's time (within the tolerance), so that t = n*h masters work.
         self.core.time = t;
         let tolerance = self.tolerance();
-        let filter = self.filter;
-        let sink = &mut self.sink;
-        let mut warned = false;
-        let mut emit = |level: LogLevel, msg: &str| {
-            let (status, category) = match level {
-                LogLevel::Event => (Status::Ok, Category::Events),
-                LogLevel::Warning => (Status::Warning, Category::StatusWarning),
-                LogLevel::Debug => (Status::Ok, Category::All),
-            };
-            warned |= status == Status::Warning;
-            if filter.enabled(category) {
-                sink.emit(status, category, msg);
-            }
-        };
-        let mut ctx = Context::new(&mut emit);
-        let core = &mut self.core;
-        let result = core.model.step_begin(t, h, &mut ctx).and_then(|()| {
+        let Logged { result, warned } = self.with_context(|core, ctx| {
+            core.model.step_begin(t, h, ctx)?;
             core.engine
-                .advance(&mut core.model, t, t_end, tolerance, false, &mut ctx)
+                .advance(&mut core.model, t, t_end, tolerance, false, ctx)
         });
         self.outputs_dirty = true;
         match result {
