@@ -129,13 +129,12 @@ pub fn write_png(fig: &Figure, path: &Path) -> Result<(), String> {
                 .map_err(|e| err(&e))?;
             for (i, s) in fig.series.iter().enumerate() {
                 let color = COLORS[i % COLORS.len()];
-                let points: Vec<(f64, f64)> = s
-                    .x
-                    .iter()
-                    .zip(&s.y)
-                    .filter(|(x, y)| x.is_finite() && y.is_finite())
-                    .map(|(&x, &y)| (x, y))
-                    .collect();
+                let points: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .zip(&s.y)
+                        .filter(|(x, y)| x.is_finite() && y.is_finite())
+                        .map(|(&x, &y)| (x, y))
+                        .collect();
                 let style = color.stroke_width(2);
                 let drawn = if s.dashed {
                     chart.draw_series(DashedLineSeries::new(points, 8, 6, style))
@@ -145,7 +144,9 @@ pub fn write_png(fig: &Figure, path: &Path) -> Result<(), String> {
                 drawn
                     .map_err(|e| err(&e))?
                     .label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()
@@ -161,13 +162,17 @@ pub fn write_png(fig: &Figure, path: &Path) -> Result<(), String> {
         if x0 <= 0.0 {
             return Err(format!("figure {}: log x axis needs x > 0", fig.title));
         }
-        draw!(builder
-            .build_cartesian_2d((x0..x1).log_scale(), y_range)
-            .map_err(|e| err(&e))?);
+        draw!(
+            builder
+                .build_cartesian_2d((x0..x1).log_scale(), y_range)
+                .map_err(|e| err(&e))?
+        );
     } else {
-        draw!(builder
-            .build_cartesian_2d(x0..x1, y_range)
-            .map_err(|e| err(&e))?);
+        draw!(
+            builder
+                .build_cartesian_2d(x0..x1, y_range)
+                .map_err(|e| err(&e))?
+        );
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

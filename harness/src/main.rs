@@ -198,7 +198,12 @@ fn run(command: Command) -> Result<ExitCode, String> {
         Command::Reproduce { model } => {
             let r = harness::reproduce::find(&model)?;
             let root = package::workspace_root();
-            package::package(&root, registry::MODELS, &package::output_dir(&root, false), true)?;
+            package::package(
+                &root,
+                registry::MODELS,
+                &package::output_dir(&root, false),
+                true,
+            )?;
             let ctx = harness::reproduce::Context {
                 fmus: package::output_dir(&root, false),
                 figures: root.join("docs").join("figures"),

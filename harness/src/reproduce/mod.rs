@@ -30,15 +30,18 @@ pub const REPRODUCTIONS: &[Reproduction] = &[
 
 /// Finds the reproduction for `model` or says which exist.
 pub fn find(model: &str) -> Result<&'static Reproduction, String> {
-    REPRODUCTIONS.iter().find(|r| r.model == model).ok_or_else(|| {
-        let known: Vec<&str> = REPRODUCTIONS.iter().map(|r| r.model).collect();
-        format!(
-            "no reproduction for {model}; known: {}",
-            if known.is_empty() {
-                "none yet".to_string()
-            } else {
-                known.join(", ")
-            }
-        )
-    })
+    REPRODUCTIONS
+        .iter()
+        .find(|r| r.model == model)
+        .ok_or_else(|| {
+            let known: Vec<&str> = REPRODUCTIONS.iter().map(|r| r.model).collect();
+            format!(
+                "no reproduction for {model}; known: {}",
+                if known.is_empty() {
+                    "none yet".to_string()
+                } else {
+                    known.join(", ")
+                }
+            )
+        })
 }
