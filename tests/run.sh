@@ -9,6 +9,9 @@ echo "== packaging the FMUs (target/fmus) and the test FMUs (target/test-fmus)"
 cargo run --release -q -p harness -- package
 cargo run --release -q -p harness -- package --fixtures
 
+echo "== verification against the closed forms (the main job)"
+cargo run --release -q -p harness -- verify --no-package
+
 echo "== Rust tests"
 cargo test --workspace --release
 
