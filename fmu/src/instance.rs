@@ -76,6 +76,9 @@ impl<M: Model> Core<M> {
 pub trait Scalar: Copy + std::fmt::Debug {
     const BASE: BaseType;
     const CALL: &'static str;
+    /// Names of the FMI 2.0 get and set functions of this type.
+    const GET: &'static str;
+    const SET: &'static str;
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self>;
     fn write<M>(access: &Access<M>, m: &mut M, v: Self);
     /// Checks a value for the variable before anything is written.
@@ -85,6 +88,8 @@ pub trait Scalar: Copy + std::fmt::Debug {
 impl Scalar for f64 {
     const BASE: BaseType = BaseType::Real;
     const CALL: &'static str = "Real";
+    const GET: &'static str = "fmi2GetReal";
+    const SET: &'static str = "fmi2SetReal";
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Real(f) => Some(*f(m)),
@@ -108,6 +113,8 @@ impl Scalar for f64 {
 impl Scalar for i32 {
     const BASE: BaseType = BaseType::Integer;
     const CALL: &'static str = "Integer";
+    const GET: &'static str = "fmi2GetInteger";
+    const SET: &'static str = "fmi2SetInteger";
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Integer(f) | Access::Enumeration(f, _) => Some(*f(m)),
@@ -141,6 +148,8 @@ impl Scalar for i32 {
 impl Scalar for bool {
     const BASE: BaseType = BaseType::Boolean;
     const CALL: &'static str = "Boolean";
+    const GET: &'static str = "fmi2GetBoolean";
+    const SET: &'static str = "fmi2SetBoolean";
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Boolean(f) => Some(*f(m)),
@@ -181,12 +190,12 @@ pub const TIME_MATCH_TOLERANCE: f64 = 1e-9;
 impl<M: Model> Instance<M> {
     /// Creates an instance; fails (with the reason) if the model's declarations are inconsistent.
     pub fn new(name: &str, logging_on: bool, sink: Box<dyn LogSink>) -> Result<Self, String> {
-        description::check::<M>()?;
+        let token = description::checked_token::<M>()?;
         Ok(Instance {
             name: name.to_owned(),
             core: Core::fresh(),
             vars: M::variables(),
-            token: description::token::<M>(),
+            token,
             filter: LogFilter::new(logging_on),
             logging_on_at_instantiate: logging_on,
             sink,
@@ -512,9 +521,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
-        let call = format!("fmi2Get{}", T::CALL);
+        let call = T::GET;
         if let Err(s) = self.require(
-            &call,
+            call,
             &[
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
@@ -534,11 +543,10 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
-        let mut idx = Vec::new();
+        // Value references are positions in the declaration list: check them all first.
         for &vr in vrs {
-            match self.lookup::<T>("Get", vr) {
-                Ok(i) => idx.push(i),
-                Err(msg) => return self.fail(Status::Error, msg),
+            if let Err(msg) = self.lookup::<T>("Get", vr) {
+                return self.fail(Status::Error, msg);
             }
         }
         if let Err(msg) = self.refresh() {
@@ -547,16 +555,16 @@ impl<M: Model> Instance<M> {
                 format!("{call}: cannot compute values: {msg}"),
             );
         }
-        for (o, &i) in out.iter_mut().zip(&idx) {
-            if let Some(v) = T::read(&self.vars[i].access, &mut self.core.model) {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            if let Some(v) = T::read(&self.vars[vr as usize].access, &mut self.core.model) {
                 *o = v;
             }
         }
         if self.filter.tracing() {
-            let pairs: Vec<String> = idx
+            let pairs: Vec<String> = vrs
                 .iter()
                 .zip(out.iter())
-                .map(|(&i, v)| format!("{}={v:?}", self.vars[i].name))
+                .map(|(&vr, v)| format!("{}={v:?}", self.vars[vr as usize].name))
                 .collect();
             self.trace(|| format!("{call}({})", pairs.join(", ")));
         }
@@ -600,9 +608,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> Status {
-        let call = format!("fmi2Set{}", T::CALL);
+        let call = T::SET;
         if let Err(s) = self.require(
-            &call,
+            call,
             &[
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
@@ -622,31 +630,28 @@ impl<M: Model> Instance<M> {
             );
         }
         // Check everything first, so that a rejected call changes nothing.
-        let mut idx = Vec::with_capacity(vrs.len());
         for (&vr, &value) in vrs.iter().zip(values) {
             let checked = self.lookup::<T>("Set", vr).and_then(|i| {
                 let var = &self.vars[i];
-                self.settable(&call, var)?;
-                T::check(&var.access, var.name, value).map_err(|m| format!("{call}: {m}"))?;
-                Ok(i)
+                self.settable(call, var)?;
+                T::check(&var.access, var.name, value).map_err(|m| format!("{call}: {m}"))
             });
-            match checked {
-                Ok(i) => idx.push(i),
-                Err(msg) => return self.fail(Status::Error, msg),
+            if let Err(msg) = checked {
+                return self.fail(Status::Error, msg);
             }
         }
-        for (&i, &value) in idx.iter().zip(values) {
-            T::write(&self.vars[i].access, &mut self.core.model, value);
+        for (&vr, &value) in vrs.iter().zip(values) {
+            T::write(&self.vars[vr as usize].access, &mut self.core.model, value);
         }
         if self.filter.tracing() {
-            let pairs: Vec<String> = idx
+            let pairs: Vec<String> = vrs
                 .iter()
                 .zip(values)
-                .map(|(&i, v)| format!("{}={v:?}", self.vars[i].name))
+                .map(|(&vr, v)| format!("{}={v:?}", self.vars[vr as usize].name))
                 .collect();
             self.trace(|| format!("{call}({})", pairs.join(", ")));
         }
-        if !idx.is_empty() {
+        if !vrs.is_empty() {
             if self.core.lifecycle == Lifecycle::InitializationMode {
                 self.core.initialized = false;
             }

@@ -109,3 +109,103 @@ pub fn bench_fmpy(python: &str, path: &Path, steps: usize) -> Result<f64, String
         .parse()
         .map_err(|_| "fmpy loop printed no timing".to_string())
 }
+
+/// Throughput of the thrower's stiffness sweep: whole throws through the importer, each a fresh
+/// instance stepped at [`SWEEP_STEP`](crate::reproduce::thrower::SWEEP_STEP) until `released`.
+#[derive(Debug, Clone)]
+pub struct SweepBench {
+    pub runs: usize,
+    pub threads: usize,
+    pub seconds: f64,
+    /// fmi2DoStep calls over all runs.
+    pub steps: usize,
+    /// Instantiate + set parameters + initialize + free, per run (timed separately, one thread).
+    pub instantiate_seconds: f64,
+    /// Of that, the declaration check and GUID token every fmi2Instantiate recomputes.
+    pub description_seconds: f64,
+}
+
+impl SweepBench {
+    pub fn runs_per_second(&self) -> f64 {
+        self.runs as f64 / self.seconds
+    }
+}
+
+/// Times `points` throws (B = 0, no velocity limit, k log-spaced over 10..1e5 N/m) of the
+/// Thrower FMU at `path` on `threads` threads.
+pub fn bench_thrower_sweep(
+    path: &Path,
+    points: usize,
+    threads: usize,
+) -> Result<SweepBench, String> {
+    use crate::reproduce::thrower::{K_HI, K_LO, SWEEP_STEP, Setup, ThrowerRun, sweep_fmu};
+    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    let setups: Vec<Setup> = thrower::sweep::log_grid(K_LO, K_HI, points)
+        .into_iter()
+        .map(|k| Setup::paper(k, 0.0))
+        .collect();
+    let bar = indicatif::ProgressBar::hidden();
+    let begin = Instant::now();
+    let samples = sweep_fmu(&fmu, &setups, SWEEP_STEP, threads, &bar)?;
+    let seconds = begin.elapsed().as_secs_f64();
+    let steps = samples
+        .iter()
+        .map(|s| (s.t / SWEEP_STEP).round() as usize)
+        .sum();
+    let n = setups.len().min(200);
+    let begin = Instant::now();
+    for s in &setups[..n] {
+        drop(ThrowerRun::start(&fmu, "bench", s)?);
+    }
+    let instantiate_seconds = begin.elapsed().as_secs_f64() / n.max(1) as f64;
+    // What fmi2Instantiate of an exported model recomputes every time: the declaration check
+    // and the GUID token (a hash of the rendered modelDescription.xml), timed in-process.
+    let begin = Instant::now();
+    for _ in 0..n {
+        fmu::description::check::<thrower::Thrower>()?;
+        std::hint::black_box(fmu::description::token::<thrower::Thrower>());
+    }
+    let description_seconds = begin.elapsed().as_secs_f64() / n.max(1) as f64;
+    Ok(SweepBench {
+        runs: setups.len(),
+        threads,
+        seconds,
+        steps,
+        instantiate_seconds,
+        description_seconds,
+    })
+}
+
+/// Points of the benchmarked thrower sweep.
+pub const THROWER_SWEEP_POINTS: usize = 800;
+
+/// The thrower sweep benchmark on one and on two threads, as printed by `harness bench`; empty
+/// when target/fmus/Thrower.fmu is not packaged.
+pub fn thrower_sweep_report(root: &Path) -> Result<String, String> {
+    let path = crate::package::output_dir(root, false).join("Thrower.fmu");
+    if !path.is_file() {
+        return Ok(String::new());
+    }
+    let mut out = format!(
+        "\nThrower k-sweep: {THROWER_SWEEP_POINTS} throws (fresh instance each, h = {} s until \
+         released)\n",
+        crate::reproduce::thrower::SWEEP_STEP
+    );
+    for threads in [1, 2] {
+        let r = bench_thrower_sweep(&path, THROWER_SWEEP_POINTS, threads)?;
+        let setup = r.instantiate_seconds * r.runs as f64 / threads as f64;
+        out.push_str(&format!(
+            "  {threads} thread(s): {:.3} s, {:.0} throws/s, {} doSteps; per throw: \
+             instantiate+initialize+free {:.0} us (of which description check + GUID token \
+             {:.0} us), stepping {:.0} us ({:.0} ns per doStep)\n",
+            r.seconds,
+            r.runs_per_second(),
+            r.steps,
+            r.instantiate_seconds * 1e6,
+            r.description_seconds * 1e6,
+            (r.seconds - setup) * threads as f64 / r.runs as f64 * 1e6,
+            (r.seconds - setup) * threads as f64 * 1e9 / r.steps.max(1) as f64,
+        ));
+    }
+    Ok(out)
+}

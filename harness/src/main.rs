@@ -256,6 +256,10 @@ fn run(command: Command) -> Result<ExitCode, String> {
                     }
                 }
             }
+            print!(
+                "{}",
+                bench::thrower_sweep_report(&package::workspace_root())?
+            );
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -82,10 +82,16 @@ fn errors_exit_non_zero_with_a_message() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    let out = harness().args(["reproduce", "NoSuchModel"]).output().unwrap();
+    let out = harness()
+        .args(["reproduce", "NoSuchModel"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("no reproduction for NoSuchModel; known:"), "{err}");
+    assert!(
+        err.contains("no reproduction for NoSuchModel; known:"),
+        "{err}"
+    );
 }
 
 #[test]

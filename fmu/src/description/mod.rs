@@ -112,3 +112,24 @@ pub(crate) fn fmi2_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
     let date = date::Civil::from_unix(unix_secs).iso8601();
     Ok(xml::render(&decl, Some(&token_of(&decl)), Some(&date)))
 }
+
+/// [`check`] and [`token`] together, computed once per model type and process: instantiating
+/// an FMU should not render and hash its whole description every time (parameter sweeps
+/// instantiate thousands of times).
+pub fn checked_token<M: Model>() -> Result<String, String> {
+    use std::any::TypeId;
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Cache = Mutex<HashMap<TypeId, Result<String, String>>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(Cache::default);
+    let key = TypeId::of::<M>();
+    if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return hit;
+    }
+    let value = check::<M>().map(|()| token::<M>());
+    if let Ok(mut c) = cache.lock() {
+        c.insert(key, value.clone());
+    }
+    value
+}

@@ -206,7 +206,14 @@ pub unsafe fn instantiate<M: Model>(
                 M::INFO.name
             ));
         }
-        let token = description::token::<M>();
+        let token = match description::checked_token::<M>() {
+            Ok(t) => t,
+            Err(msg) => {
+                return refuse(format!(
+                    "fmi2Instantiate: inconsistent model declarations: {msg}"
+                ));
+            }
+        };
         // SAFETY: fmuGUID is NULL or a NUL-terminated string (FMI contract).
         match unsafe { str_arg(guid) } {
             Some(g) if g == token => {}

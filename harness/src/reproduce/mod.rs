@@ -1,6 +1,10 @@
 //! `harness reproduce <model>`: the papers' figures and tables, computed by co-simulating the
 //! FMUs, written as CSV and PNG into `docs/figures/`. Each model adds one module here.
 
+pub mod thrower;
+pub mod viscoelastic;
+pub mod vsa_arm;
+
 use std::path::PathBuf;
 
 /// What a reproduction may use.
@@ -25,6 +29,21 @@ pub struct Reproduction {
 
 /// Every reproduction `harness reproduce` knows.
 pub const REPRODUCTIONS: &[Reproduction] = &[
+    Reproduction {
+        model: "thrower",
+        what: "Fig. 5-9 of Vejdani & Hurst: stiffness sweeps of Thrower.fmu",
+        run: thrower::run,
+    },
+    Reproduction {
+        model: viscoelastic::MODEL,
+        what: viscoelastic::WHAT,
+        run: viscoelastic::run,
+    },
+    Reproduction {
+        model: "vsa_arm",
+        what: vsa_arm::WHAT,
+        run: vsa_arm::run,
+    },
     // --- model reproductions go here ---
 ];
 

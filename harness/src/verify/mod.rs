@@ -4,6 +4,9 @@
 mod importer;
 mod master;
 mod oscillator;
+pub mod thrower;
+pub mod viscoelastic;
+pub mod vsa_arm;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -103,6 +106,18 @@ pub const SCENARIOS: &[Scenario] = &[
     Scenario {
         name: oscillator::NAME,
         run: oscillator::run,
+    },
+    Scenario {
+        name: viscoelastic::NAME,
+        run: viscoelastic::run,
+    },
+    Scenario {
+        name: thrower::NAME,
+        run: thrower::run,
+    },
+    Scenario {
+        name: vsa_arm::NAME,
+        run: vsa_arm::run,
     },
     // --- model scenarios go here ---
 ];

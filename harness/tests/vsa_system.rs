@@ -1,0 +1,120 @@
+//! docs/examples/vsa_arm.toml through `harness::cosim`: the VSA plant under the sampled modal
+//! limit-cycle controller, with freshly packaged FMUs.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use harness::cosim::cosimulate;
+use harness::package::{package, workspace_root};
+use harness::registry::MODELS;
+use harness::verify::vsa_arm::{
+    H_D, Preset, deviation, energy_deviation, reference_zoh, same_instant_residual, torque_error,
+    vsa_system_file,
+};
+
+/// Packages VsaArm and ModalLimitCycleController once per test binary into a private directory.
+fn fmus() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("harness-vsa-system-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let entries: Vec<_> = MODELS
+            .iter()
+            .filter(|e| e.model == "VsaArm" || e.model == "ModalLimitCycleController")
+            .copied()
+            .collect();
+        assert_eq!(entries.len(), 2);
+        package(&workspace_root(), &entries, &dir, false).unwrap();
+        dir
+    })
+}
+
+#[test]
+fn the_example_names_the_packaged_fmus_and_steps_at_the_controller_period() {
+    let s = harness::cosim::SystemFile::read(&workspace_root().join("docs/examples/vsa_arm.toml"))
+        .unwrap();
+    let files: Vec<_> = s
+        .fmus
+        .iter()
+        .map(|f| f.path.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(files, ["VsaArm.fmu", "ModalLimitCycleController.fmu"]);
+    let period = s.fmus[1].parameters["period"].as_float().unwrap();
+    assert_eq!(s.experiment.step, period);
+    assert_eq!(s.connections.len(), 14);
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "co-simulation of 5 s: run with --release")]
+fn sampled_vsa_loop_tracks_the_torque_and_reaches_the_energy() {
+    let stop = 5.0;
+    let system = vsa_system_file(&workspace_root(), fmus(), stop, Preset::MATCHED).unwrap();
+    let t = cosimulate(&system).unwrap();
+    assert_eq!(t.time.len(), 5001);
+
+    let (e, tau) = torque_error(&t, 3.0).unwrap();
+    let e0 = t.column("ctrl.e_tau1").unwrap()[0].abs();
+    let h_dev = energy_deviation(&t, "ctrl.H", 3.0).unwrap();
+    let h0 = t.column("ctrl.H").unwrap()[0];
+    eprintln!(
+        "VSA system 1 ms: |e1(0)| {e0:.3} N m; steady peak |e| (3-5 s) {e:.3e} N m = {:.4} % of peak |tau| {tau:.3} N m; \
+         H {h0:.5} -> within {:.3} % of H_d",
+        100.0 * e / tau,
+        100.0 * h_dev
+    );
+    assert!(e0 > 1.0, "the run must start with a torque error: {e0}");
+    assert!(
+        e / tau < 1e-3,
+        "steady torque error {e} vs peak torque {tau}"
+    );
+    assert!((h0 - H_D).abs() / H_D > 0.05, "H must start off H_d: {h0}");
+    assert!(h_dev < 0.02, "H off H_d by {h_dev}");
+
+    // No sample of delay: the plant's motor power at t_k uses the controller's tau_m(t_k) ...
+    let same = same_instant_residual(&t).unwrap();
+    assert!(same < 1e-9, "{same}");
+    // ... and the trajectory follows a zero-order-hold loop without delay, not one with.
+    let now = reference_zoh(1e-3, 5000, false).unwrap();
+    let late = reference_zoh(1e-3, 5000, true).unwrap();
+    let (d_now, d_late) = (deviation(&t, &now).unwrap(), deviation(&t, &late).unwrap());
+    eprintln!("max |q - q_ref|: {d_now:.3e} (no delay), {d_late:.3e} (one sample of delay)");
+    assert!(d_now < 1e-6, "{d_now}");
+    assert!(d_late > 100.0 * d_now, "{d_late} vs {d_now}");
+}
+
+#[test]
+fn a_step_other_than_the_period_is_refused() {
+    let mut system = vsa_system_file(&workspace_root(), fmus(), 0.01, Preset::MATCHED).unwrap();
+    system.experiment.step = 2e-3;
+    let e = cosimulate(&system).unwrap_err();
+    assert!(e.contains("period"), "{e}");
+}
+
+/// The `harness verify` rows of this model, on the freshly packaged FMUs (ModalArm included).
+#[test]
+#[cfg_attr(debug_assertions, ignore = "long simulations: run with --release")]
+fn verify_rows_pass() {
+    let dir = std::env::temp_dir().join(format!("harness-vsa-verify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let entries: Vec<_> = MODELS
+        .iter()
+        .filter(|e| ["VsaArm", "ModalLimitCycleController", "ModalArm"].contains(&e.model))
+        .copied()
+        .collect();
+    package(&workspace_root(), &entries, &dir, false).unwrap();
+    let ctx = harness::verify::Context {
+        root: workspace_root(),
+        fmus: dir.clone(),
+        test_fmus: dir.clone(),
+        scratch: dir.clone(),
+    };
+    let scenario = harness::verify::SCENARIOS
+        .iter()
+        .find(|s| s.name == harness::verify::vsa_arm::NAME)
+        .expect("the scenario is registered");
+    let rows = harness::verify::run(&ctx, std::slice::from_ref(scenario));
+    eprint!("{}", harness::verify::table(&rows));
+    assert!(rows.len() >= 15, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r.pass));
+}
