@@ -399,10 +399,18 @@ pub unsafe fn get_boolean<M: Model>(
         let Some(out) = (unsafe { slice_mut(value, n) }) else {
             return null_arg(w, "fmi2GetBoolean", "value", n);
         };
-        let mut b = vec![false; n];
-        let s = w.inst.get(vrs, &mut b);
+        // fmi2Boolean is an int: read into bools, on the stack for the usual short lists.
+        let mut stack = [false; 16];
+        let mut heap = Vec::new();
+        let b: &mut [bool] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, false);
+            &mut heap
+        };
+        let s = w.inst.get(vrs, b);
         if s <= Status::Warning {
-            for (o, v) in out.iter_mut().zip(b) {
+            for (o, &v) in out.iter_mut().zip(b.iter()) {
                 *o = if v { FMI2_TRUE } else { FMI2_FALSE };
             }
         }
