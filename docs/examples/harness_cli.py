@@ -61,15 +61,16 @@ def force(t):
     return f_in[i] + (t - t_in[i]) / (t_in[i + 1] - t_in[i]) * (f_in[i + 1] - f_in[i])
 
 
-# The input is sampled at each communication point and held over the step: propagate the
-# undamped oscillator x'' = F - k x (m = 1) exactly over each step.
+# The input is sampled at each communication point and held over the following step: propagate
+# the undamped oscillator x'' = F - k x (m = 1) exactly over each step. A row shows the input
+# sampled at its own time.
 w = math.sqrt(k)
 x, v, err = 1.0, 0.0, 0.0
 for i in range(len(r) - 1):
     F = force(r["time"][i])
     d = x - F / k
     x, v = F / k + d * math.cos(w * h) + v / w * math.sin(w * h), -d * w * math.sin(w * h) + v * math.cos(w * h)
-    err = max(err, abs(x - r["x"][i + 1]), abs(r["F_applied"][i + 1] - F))
+    err = max(err, abs(x - r["x"][i + 1]), abs(r["F_applied"][i + 1] - force(r["time"][i + 1])))
 print(f"    {len(r)} rows, columns {r.dtype.names}; max |x - exact ZOH response| = {err:.1e}")
 ok &= err < 1e-8
 

@@ -241,11 +241,13 @@ pub fn simulate(fmu: &Fmu, opts: &SimulationOptions) -> Result<ResultTable, Stri
         } else {
             start + (k + 1) as f64 * opts.step
         };
-        if let Some(tab) = &opts.input {
-            apply_inputs(&mut inst, tab, &inputs, t)?;
-        }
         inst.do_step(t, t_next - t, true)
             .map_err(|e| format!("step from t = {t:?}: {e}"))?;
+        // The inputs at t_next (held over the next step) before the row is recorded, so that a
+        // row shows the inputs of its own time and the outputs that depend on them.
+        if let Some(tab) = &opts.input {
+            apply_inputs(&mut inst, tab, &inputs, t_next)?;
+        }
         table.push(t_next, recorder.read(&mut inst)?);
     }
     inst.terminate().map_err(|e| e.to_string())?;
