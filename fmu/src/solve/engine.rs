@@ -30,7 +30,7 @@ use super::Advance;
 use super::dopri::{Controller, Stages};
 use super::events::{adopt, any_crossed, crossed, first_non_finite, margin};
 use super::extrema::{hermite, hermite_extrema};
-use super::linear::{TransitionCache, affine, mul, propagate};
+use super::linear::{TransitionCache, affine, mul, propagate, step_affine};
 use super::roots::{locate, width_at};
 use crate::model::{Context, Model, ModelResult};
 use nalgebra::{DMatrix, DVector};
@@ -185,13 +185,13 @@ impl Work {
         };
         let hs = if n_sub == 1 { h } else { h / n_sub as f64 };
         let tr = cache.get(hs)?;
-        mul(&tr.psi, b.as_slice(), c);
         if !checks {
-            affine(&tr.phi, x, c, x1);
+            step_affine(&tr.phi, &tr.psi, x, b.as_slice(), x1);
             check_states(x1, stop)?;
             std::mem::swap(x, x1);
             return Ok(Segment::Reached);
         }
+        mul(&tr.psi, b.as_slice(), c);
         // Derivatives at the ends of each sub-interval, for the extremum checks.
         affine(a, x, b.as_slice(), dx0);
         let mut ta = t;

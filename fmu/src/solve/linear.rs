@@ -56,6 +56,22 @@ pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
     }
 }
 
+/// `out = phi * x + psi * b` in one pass over both column-major matrices, without allocating:
+/// the whole of an exact step when no indicator needs checking.
+pub fn step_affine(phi: &DMatrix<f64>, psi: &DMatrix<f64>, x: &[f64], b: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    out.fill(0.0);
+    let (p, q) = (phi.as_slice(), psi.as_slice());
+    for j in 0..n {
+        let (xj, bj) = (x[j], b[j]);
+        let pc = &p[j * n..(j + 1) * n];
+        let qc = &q[j * n..(j + 1) * n];
+        for ((o, &pij), &qij) in out.iter_mut().zip(pc).zip(qc) {
+            *o += pij * xj + qij * bj;
+        }
+    }
+}
+
 /// `out = m * x` on column-major storage, without allocating.
 pub fn mul(m: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
     out.fill(0.0);
