@@ -121,7 +121,8 @@ pub struct SweepBench {
     pub steps: usize,
     /// Instantiate + set parameters + initialize + free, per run (timed separately, one thread).
     pub instantiate_seconds: f64,
-    /// Of that, the declaration check and GUID token every fmi2Instantiate recomputes.
+    /// The declaration check and GUID token (computed once per process by the FMU, so not part
+    /// of each instantiation; reported to show what that cache saves).
     pub description_seconds: f64,
 }
 
@@ -196,7 +197,7 @@ pub fn thrower_sweep_report(root: &Path) -> Result<String, String> {
         let setup = r.instantiate_seconds * r.runs as f64 / threads as f64;
         out.push_str(&format!(
             "  {threads} thread(s): {:.3} s, {:.0} throws/s, {} doSteps; per throw: \
-             instantiate+initialize+free {:.0} us (of which description check + GUID token \
+             instantiate+initialize+free {:.0} us (description check + GUID token, cached per process: \
              {:.0} us), stepping {:.0} us ({:.0} ns per doStep)\n",
             r.seconds,
             r.runs_per_second(),
