@@ -121,6 +121,19 @@ impl InputTable {
         values[i] + w * (values[i + 1] - values[i])
     }
 
+    /// Instants where the table steps (a time given twice), in increasing order: a simulation
+    /// puts a communication point on each so the step takes effect exactly there.
+    pub fn step_instants(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = Vec::new();
+        for w in self.times.windows(2) {
+            let eps = SAME_INSTANT * w[1].abs().max(1.0);
+            if (w[1] - w[0]).abs() <= eps && out.last().is_none_or(|&l| (w[1] - l).abs() > eps) {
+                out.push(w[1]);
+            }
+        }
+        out
+    }
+
     /// Piecewise-constant value of column `col` at `t`: the last row at or before `t`.
     pub fn hold(&self, col: usize, t: f64) -> f64 {
         let values = &self.columns[col];
@@ -133,6 +146,14 @@ mod tests {
     use super::*;
 
     const TABLE: &str = "\"time\",\"u\",\"n\"\n0,0,1\n1,2,2\n1,10,3\n3,14,4\n";
+
+    #[test]
+    fn repeated_times_are_step_instants() {
+        let t = InputTable::parse(TABLE).unwrap();
+        assert_eq!(t.step_instants(), vec![1.0]);
+        let t = InputTable::parse("time,u\n0,0\n2,1\n").unwrap();
+        assert!(t.step_instants().is_empty());
+    }
 
     #[test]
     fn interpolates_linearly_between_rows() {

@@ -233,14 +233,35 @@ pub fn simulate(fmu: &Fmu, opts: &SimulationOptions) -> Result<ResultTable, Stri
     inst.exit_initialization_mode().map_err(|e| e.to_string())?;
     table.push(start, recorder.read(&mut inst)?);
 
+    // Steps of the input file (a repeated time) get a communication point of their own, so that
+    // they act at their instant and not at the next grid point.
+    let step_instants = opts
+        .input
+        .as_ref()
+        .map(InputTable::step_instants)
+        .unwrap_or_default();
     let n = step_count(start, opts.stop, opts.step);
     for k in 0..n {
-        let t = start + k as f64 * opts.step;
+        let t0 = start + k as f64 * opts.step;
         let t_next = if k + 1 == n {
             opts.stop
         } else {
             start + (k + 1) as f64 * opts.step
         };
+        let eps = 1e-12 * t_next.abs().max(1.0);
+        let mut t = t0;
+        for &ts in step_instants
+            .iter()
+            .filter(|&&ts| ts > t0 + eps && ts < t_next - eps)
+        {
+            inst.do_step(t, ts - t, true)
+                .map_err(|e| format!("step from t = {t:?}: {e}"))?;
+            if let Some(tab) = &opts.input {
+                apply_inputs(&mut inst, tab, &inputs, ts)?;
+            }
+            table.push(ts, recorder.read(&mut inst)?);
+            t = ts;
+        }
         inst.do_step(t, t_next - t, true)
             .map_err(|e| format!("step from t = {t:?}: {e}"))?;
         // The inputs at t_next (held over the next step) before the row is recorded, so that a

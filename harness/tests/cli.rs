@@ -95,6 +95,36 @@ fn errors_exit_non_zero_with_a_message() {
 }
 
 #[test]
+fn an_input_step_between_grid_points_gets_its_own_communication_point() {
+    let (dir, path) = fmu("input-step");
+    let out = dir.join("out.csv");
+    let input = dir.join("in.csv");
+    std::fs::write(&input, "time,u\n0,0\n0.25,0\n0.25,1\n10,1\n").unwrap();
+    let status = harness()
+        .arg("simulate")
+        .arg(&path)
+        .args([
+            "--stop", "0.5", "--step", "0.1", "--record", "steps", "--input",
+        ])
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let times: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(times.len(), 7, "{csv}");
+    assert!(times.iter().any(|&t| (t - 0.25).abs() < 1e-15), "{csv}");
+    let last_steps = csv.lines().last().unwrap().split(',').nth(1).unwrap();
+    assert_eq!(last_steps, "6", "one extra doStep at the input step: {csv}");
+}
+
+#[test]
 fn info_lists_variables_units_and_capabilities() {
     let (_dir, path) = fmu("info");
     let out = harness().arg("info").arg(&path).output().unwrap();
