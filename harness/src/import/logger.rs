@@ -4,7 +4,7 @@ use std::collections::VecDeque;
 use std::ffi::{CStr, c_char, c_int, c_void};
 use std::fmt;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use super::error::Status;
 use super::ffi::LoggerFn;
@@ -37,6 +37,8 @@ const CAPACITY: usize = 200;
 pub struct LogSink {
     inner: Mutex<Buffer>,
     echo: AtomicBool,
+    /// `Buffer::total`, readable without the lock: every FMI call takes a mark.
+    total: AtomicU64,
 }
 
 #[derive(Debug, Default)]
@@ -51,6 +53,7 @@ impl LogSink {
         LogSink {
             inner: Mutex::default(),
             echo: AtomicBool::new(echo),
+            total: AtomicU64::new(0),
         }
     }
 
@@ -74,11 +77,12 @@ impl LogSink {
         }
         b.messages.push_back(m);
         b.total += 1;
+        self.total.store(b.total, Ordering::Release);
     }
 
     /// Sequence mark to pass to [`LogSink::since`].
     pub fn mark(&self) -> u64 {
-        self.lock().total
+        self.total.load(Ordering::Acquire)
     }
 
     /// Messages received after `mark` (as many as are still kept).
