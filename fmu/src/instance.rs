@@ -448,7 +448,6 @@ impl<M: Model> Instance<M> {
             );
         }
         self.core.initialized = true;
-        self.core.engine.invalidate();
         self.core.lifecycle = Lifecycle::StepComplete;
         self.outputs_dirty = true;
         Self::ok_or_warning(warned)
@@ -560,15 +559,20 @@ impl<M: Model> Instance<M> {
                 *o = v;
             }
         }
+        self.trace_values(call, vrs, out);
+        Status::Ok
+    }
+
+    /// Traces a get/set call with its (already checked) variables and values under `logAll`.
+    fn trace_values<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) {
         if self.filter.tracing() {
             let pairs: Vec<String> = vrs
                 .iter()
-                .zip(out.iter())
+                .zip(values)
                 .map(|(&vr, v)| format!("{}={v:?}", self.vars[vr as usize].name))
                 .collect();
             self.trace(|| format!("{call}({})", pairs.join(", ")));
         }
-        Status::Ok
     }
 
     /// Whether `var` may be set now, or the reason it may not.
@@ -643,19 +647,11 @@ impl<M: Model> Instance<M> {
         for (&vr, &value) in vrs.iter().zip(values) {
             T::write(&self.vars[vr as usize].access, &mut self.core.model, value);
         }
-        if self.filter.tracing() {
-            let pairs: Vec<String> = vrs
-                .iter()
-                .zip(values)
-                .map(|(&vr, v)| format!("{}={v:?}", self.vars[vr as usize].name))
-                .collect();
-            self.trace(|| format!("{call}({})", pairs.join(", ")));
-        }
+        self.trace_values(call, vrs, values);
         if !vrs.is_empty() {
             if self.core.lifecycle == Lifecycle::InitializationMode {
                 self.core.initialized = false;
             }
-            self.core.engine.invalidate();
             self.outputs_dirty = true;
         }
         Status::Ok

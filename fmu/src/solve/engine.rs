@@ -396,14 +396,6 @@ impl Engine {
         e
     }
 
-    /// Parameters, inputs or the mode changed outside `advance`: re-query the dynamics.
-    ///
-    /// `advance` queries `linear` at its start and after every event anyway and compares `A`
-    /// by value with the cached one, so a new input (a new `b`) keeps the cached transitions
-    /// and a changed `A` is always seen. Nothing needs to be dropped here; the call is kept so
-    /// that callers state when the dynamics may have changed.
-    pub fn invalidate(&mut self) {}
-
     /// Number of matrix exponentials computed for cached transitions (diagnostics: a changed
     /// `b` or a repeated step size must not add any).
     pub fn transitions_computed(&self) -> u64 {

@@ -782,7 +782,6 @@ fn new_input_reuses_the_cached_transition() {
     for i in 0..100 {
         let t = f64::from(i) * dt;
         m.u = (3.0 * t).sin(); // a new input every step
-        e.invalidate(); // as the FMI layer does after every input change
         e.advance(&mut m, t, t + dt, 1e-6, false, &mut ctx).unwrap();
     }
     // A few rounding variants of `(t + dt) - t`, each computed once.

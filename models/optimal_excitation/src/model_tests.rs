@@ -203,7 +203,6 @@ fn cosimulate(
     while t < t_f {
         ex.outputs(t);
         joint.u = ex.u;
-        e2.invalidate();
         let grid = ((k + 1) as f64 * h).min(t_f);
         let next = if ex.next_switch_time > t {
             grid.min(ex.next_switch_time)

@@ -126,7 +126,6 @@ fn engine_matches_closed_form_step_by_step() {
                 for k in 0..steps {
                     let u = input(source, k);
                     m.u = u;
-                    engine.invalidate();
                     let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
                     engine
                         .advance(&mut m, t0, t1, 1e-10, false, &mut ctx)
@@ -243,7 +242,6 @@ fn lp_profiles_replay_through_the_joint() {
                 } else {
                     u1
                 };
-                engine.invalidate();
                 engine
                     .advance(
                         &mut m,
