@@ -1,7 +1,7 @@
 """Every FMU of the project from fmpy: model description, the HTML page inside, a short run.
 
 Each FMU runs its own DefaultExperiment (cut to 1 s) with default start values and all outputs
-recorded; the check is that fmpy validates it, the run reaches its stop time and every output is
+recorded, as Co-Simulation and as Model Exchange (fmpy's CVode); the check is that fmpy validates it, the run reaches its stop time and every output is
 finite.
 """
 
@@ -24,15 +24,18 @@ for path in fmus:
         html = z.read("documentation/index.html").decode()
     outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type != "String"]
     stop, step = min(float(ex.stopTime), 1.0), float(ex.stepSize)  # fmpy keeps them as text
-    r = simulate_fmu(str(path), stop_time=stop, output_interval=step, output=outputs)
-    finite = all(np.isfinite(r[n]).all() for n in outputs)
     documented = all(v.name in html for v in md.modelVariables)
-    good = finite and documented and abs(r["time"][-1] - stop) < 1e-9
-    ok = ok and good
-    print(
-        f"{md.modelName:27s} {len(md.modelVariables):3d} variables, step {step:g} s, "
-        f"variable step {'yes' if cs.canHandleVariableCommunicationStepSize else 'no '}, "
-        f"{len(r)} samples to {r['time'][-1]:g} s: {'ok' if good else 'FAILED'}"
-    )
+    for fmi_type in ("CoSimulation", "ModelExchange"):  # both interfaces are in every FMU
+        r = simulate_fmu(str(path), fmi_type=fmi_type, stop_time=stop, output_interval=step,
+                         output=outputs)
+        finite = all(np.isfinite(r[n]).all() for n in outputs)
+        good = finite and documented and abs(r["time"][-1] - stop) < 1e-9
+        ok = ok and good
+        print(
+            f"{md.modelName:27s} {fmi_type:14s} {len(md.modelVariables):3d} variables, "
+            f"step {step:g} s, "
+            f"variable step {'yes' if cs.canHandleVariableCommunicationStepSize else 'no '}, "
+            f"{len(r)} samples to {r['time'][-1]:g} s: {'ok' if good else 'FAILED'}"
+        )
 print("OK" if ok else "FAILED")
 sys.exit(0 if ok else 1)

@@ -17,6 +17,7 @@ FMU = Path(__file__).resolve().parents[2] / "target" / "fmus" / "ModalArm.fmu"
 def max_abs_z(compensate):
     r = simulate_fmu(
         str(FMU),
+        fmi_type="CoSimulation",
         stop_time=3.0,
         output_interval=1e-2,
         relative_tolerance=1e-10,  # fmpy passes it to fmi2SetupExperiment for co-simulation

@@ -17,6 +17,7 @@ out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.gettempdir()) / 
 
 result = simulate_fmu(
     str(FMU),
+    fmi_type="CoSimulation",
     stop_time=0.3,
     output_interval=1e-3,
     start_values={"k": 2693.0},

@@ -29,6 +29,7 @@ def release_velocity(k):
     instance.reset()
     r = simulate_fmu(
         unzipdir,
+        fmi_type="CoSimulation",
         model_description=md,
         fmu_instance=instance,
         stop_time=0.5,

@@ -10,20 +10,27 @@
 //! `set_state` and freeing lead out.
 
 use crate::description;
+use crate::layout::Layout;
 use crate::log::{Category, LogFilter, LogSink, Status};
 use crate::model::{
     Access, BaseType, Causality, Context, LogLevel, Model, ModelResult, Var, Variability,
 };
 use crate::solve::Engine;
+use crate::solve::events::{adopt, crossed};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-/// Where an instance is in the FMI Co-Simulation state machine.
+/// Where an instance is in the FMI state machine (Co-Simulation and Model Exchange).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Lifecycle {
     Instantiated,
     InitializationMode,
-    /// "slaveInitialized" with the last step complete.
+    /// Co-Simulation: "slaveInitialized" with the last step complete (FMI 3.0: Step Mode).
     StepComplete,
+    /// Model Exchange (and FMI 3.0 Co-Simulation with event mode): discrete changes allowed.
+    EventMode,
+    /// Model Exchange: the host integrates the states.
+    ContinuousTimeMode,
     Terminated,
     Error,
     Fatal,
@@ -35,11 +42,123 @@ impl Lifecycle {
             Lifecycle::Instantiated => "instantiated",
             Lifecycle::InitializationMode => "initialization mode",
             Lifecycle::StepComplete => "initialized (stepping)",
+            Lifecycle::EventMode => "event mode",
+            Lifecycle::ContinuousTimeMode => "continuous-time mode",
             Lifecycle::Terminated => "terminated",
             Lifecycle::Error => "error",
             Lifecycle::Fatal => "fatal",
         }
     }
+}
+
+/// The FMI interface an instance was created for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+impl Interface {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        }
+    }
+}
+
+/// The FMI version whose C ABI drives the instance: only the call names in messages differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Api {
+    Fmi2,
+    Fmi3,
+}
+
+/// FMI 2.0 call and attribute names in messages and their FMI 3.0 counterparts (longest
+/// first, so that a prefix never shadows a longer name).
+const FMI3_NAMES: &[(&str, &str)] = &[
+    ("fmuType fmi2ModelExchange", "fmi3InstantiateModelExchange"),
+    ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+    (
+        "fmi2GetNominalsOfContinuousStates",
+        "fmi3GetNominalsOfContinuousStates",
+    ),
+    (
+        "fmi2GetDirectionalDerivative",
+        "fmi3GetDirectionalDerivative",
+    ),
+    ("fmi2EnterContinuousTimeMode", "fmi3EnterContinuousTimeMode"),
+    ("fmi2CompletedIntegratorStep", "fmi3CompletedIntegratorStep"),
+    ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
+    ("fmi2SetContinuousStates", "fmi3SetContinuousStates"),
+    ("fmi2GetContinuousStates", "fmi3GetContinuousStates"),
+    ("fmi2GetEventIndicators", "fmi3GetEventIndicators"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2EnterEventMode", "fmi3EnterEventMode"),
+    ("fmi2SetDebugLogging", "fmi3SetDebugLogging"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2GetInteger", "fmi3GetInt32"),
+    ("fmi2SetInteger", "fmi3SetInt32"),
+    ("fmi2GetBoolean", "fmi3GetBoolean"),
+    ("fmi2SetBoolean", "fmi3SetBoolean"),
+    ("fmi2Terminate", "fmi3Terminate"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2SetTime", "fmi3SetTime"),
+    ("fmi2DoStep", "fmi3DoStep"),
+    ("fmi2Reset", "fmi3Reset"),
+    ("fmi2FreeInstance", "fmi3FreeInstance"),
+    ("canGetAndSetFMUstate", "canGetAndSetFMUState"),
+    ("canSerializeFMUstate", "canSerializeFMUState"),
+    // Argument names (`FMUstate` is `FMUState` in FMI 3.0), after every call name above.
+    ("FMUstate", "FMUState"),
+];
+
+impl Api {
+    /// `message` with its FMI 2.0 call names replaced by this version's.
+    pub fn translate(self, message: &str) -> String {
+        match self {
+            Api::Fmi2 => message.to_owned(),
+            Api::Fmi3 => {
+                let mut out = message.to_owned();
+                if out.contains("fmi2") || out.contains("FMUstate") {
+                    for (old, new) in FMI3_NAMES {
+                        out = out.replace(old, new);
+                    }
+                    out = out.replace("fmi2", "fmi3");
+                }
+                out
+            }
+        }
+    }
+}
+
+/// What `fmi2NewDiscreteStates` (`fmi3UpdateDiscreteStates`) reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// What a Co-Simulation step reports beyond its status (FMI 3.0 `fmi3DoStep` out-arguments).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepInfo {
+    /// An event was located (and handled) in the step.
+    pub event_handling_needed: bool,
+    pub terminate_simulation: bool,
+    /// The step ended before `t + h`, at `last_successful_time`.
+    pub early_return: bool,
+    pub last_successful_time: f64,
 }
 
 /// Everything an FMU state captures: the model value, lifecycle, time, experiment and solver.
@@ -54,10 +173,16 @@ pub struct Core<M> {
     pub engine: Engine,
     /// `Model::initialize` has run since the last change of a parameter in initialization mode.
     pub initialized: bool,
+    pub interface: Interface,
+    /// Model Exchange: reference signs of the event indicators (those at the last event
+    /// handling), against which crossings are found in event mode.
+    pub signs: Vec<i8>,
+    /// Model Exchange: the time event announced at the last event handling.
+    pub next_event: Option<f64>,
 }
 
 impl<M: Model> Core<M> {
-    fn fresh() -> Self {
+    fn fresh(interface: Interface) -> Self {
         let model = M::default();
         Core {
             model,
@@ -68,6 +193,9 @@ impl<M: Model> Core<M> {
             tolerance: None,
             engine: Engine::new::<M>(),
             initialized: false,
+            interface,
+            signs: vec![0; M::N_EVENT_INDICATORS],
+            next_event: None,
         }
     }
 }
@@ -83,6 +211,11 @@ pub trait Scalar: Copy + std::fmt::Debug {
     fn write<M>(access: &Access<M>, m: &mut M, v: Self);
     /// Checks a value for the variable before anything is written.
     fn check<M>(access: &Access<M>, name: &str, v: Self) -> Result<(), String>;
+    /// A computed Real (a state derivative) as this type, if it is Real.
+    fn from_real(v: f64) -> Option<Self> {
+        let _ = v;
+        None
+    }
 }
 
 impl Scalar for f64 {
@@ -100,6 +233,9 @@ impl Scalar for f64 {
         if let Access::Real(f) = access {
             *f(m) = v;
         }
+    }
+    fn from_real(v: f64) -> Option<Self> {
+        Some(v)
     }
     fn check<M>(_: &Access<M>, name: &str, v: Self) -> Result<(), String> {
         if v.is_finite() {
@@ -182,7 +318,17 @@ pub struct Instance<M: Model> {
     logging_on_at_instantiate: bool,
     sink: Box<dyn LogSink>,
     outputs_dirty: bool,
+    layout: Layout,
+    api: Api,
+    /// FMI 3.0 Co-Simulation: the host asked for event mode after located events.
+    event_mode_used: bool,
+    /// FMI 3.0 Co-Simulation: the host allows returning early at events.
+    early_return_allowed: bool,
 }
+
+/// Look-ahead time (relative to max(1, |t|)) that decides the direction of an event indicator
+/// found exactly at zero in Model Exchange event mode.
+const LOOK_AHEAD: f64 = 1e-9;
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's own time.
 pub const TIME_MATCH_TOLERANCE: f64 = 1e-9;
@@ -190,17 +336,46 @@ pub const TIME_MATCH_TOLERANCE: f64 = 1e-9;
 impl<M: Model> Instance<M> {
     /// Creates an instance; fails (with the reason) if the model's declarations are inconsistent.
     pub fn new(name: &str, logging_on: bool, sink: Box<dyn LogSink>) -> Result<Self, String> {
+        Self::create(name, Interface::CoSimulation, Api::Fmi2, logging_on, sink)
+    }
+
+    /// Creates an instance for `interface`, driven through the C ABI of `api`.
+    pub fn create(
+        name: &str,
+        interface: Interface,
+        api: Api,
+        logging_on: bool,
+        sink: Box<dyn LogSink>,
+    ) -> Result<Self, String> {
         let token = description::checked_token::<M>()?;
+        let vars = M::variables();
+        let layout = Layout::new(&vars, M::STATE_NAMES)?;
         Ok(Instance {
             name: name.to_owned(),
-            core: Core::fresh(),
-            vars: M::variables(),
+            core: Core::fresh(interface),
+            vars,
             token,
             filter: LogFilter::new(logging_on),
             logging_on_at_instantiate: logging_on,
             sink,
             outputs_dirty: true,
+            layout,
+            api,
+            event_mode_used: false,
+            early_return_allowed: false,
         })
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.core.interface
+    }
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    /// FMI 3.0 Co-Simulation options of `fmi3InstantiateCoSimulation`.
+    pub fn set_co_simulation_options(&mut self, event_mode_used: bool, early_return: bool) {
+        self.event_mode_used = event_mode_used;
+        self.early_return_allowed = early_return;
     }
 
     pub fn name(&self) -> &str {
@@ -227,7 +402,8 @@ impl<M: Model> Instance<M> {
     pub fn fail(&mut self, status: Status, message: impl AsRef<str>) -> Status {
         let category = Category::for_status(status);
         if self.filter.enabled(category) {
-            self.sink.emit(status, category, message.as_ref());
+            let text = self.api.translate(message.as_ref());
+            self.sink.emit(status, category, &text);
         }
         status
     }
@@ -235,7 +411,7 @@ impl<M: Model> Instance<M> {
     /// Logs a call trace under `logAll` (formatted only when that category is on).
     pub fn trace(&mut self, message: impl FnOnce() -> String) {
         if self.filter.tracing() {
-            let m = message();
+            let m = self.api.translate(&message());
             self.sink.emit(Status::Ok, Category::All, &m);
         }
     }
@@ -448,13 +624,29 @@ impl<M: Model> Instance<M> {
             );
         }
         self.core.initialized = true;
-        self.core.lifecycle = Lifecycle::StepComplete;
+        let event_mode = self.core.interface == Interface::ModelExchange || self.event_mode_used;
+        if event_mode {
+            if let Err(msg) = self.rearm() {
+                self.core.lifecycle = Lifecycle::Error;
+                return self.fail(Status::Error, format!("fmi2ExitInitializationMode: {msg}"));
+            }
+            self.core.lifecycle = Lifecycle::EventMode;
+        } else {
+            self.core.lifecycle = Lifecycle::StepComplete;
+        }
         self.outputs_dirty = true;
         Self::ok_or_warning(warned)
     }
 
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.require("fmi2Terminate", &[Lifecycle::StepComplete]) {
+        if let Err(s) = self.require(
+            "fmi2Terminate",
+            &[
+                Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
+            ],
+        ) {
             return s;
         }
         self.trace(|| "fmi2Terminate".into());
@@ -469,6 +661,8 @@ impl<M: Model> Instance<M> {
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
                 Lifecycle::Terminated,
                 Lifecycle::Error,
             ],
@@ -476,7 +670,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| "fmi2Reset".into());
-        self.core = Core::fresh();
+        self.core = Core::fresh(self.core.interface);
         self.filter = LogFilter::new(self.logging_on_at_instantiate);
         self.outputs_dirty = true;
         Status::Ok
@@ -502,11 +696,26 @@ impl<M: Model> Instance<M> {
     /// Finds the variable of `vr` with base type `T`, or says why not.
     fn lookup<T: Scalar>(&self, call: &str, vr: u32) -> Result<usize, String> {
         let i = vr as usize;
+        if self.layout.derivative_of(vr).is_some() {
+            return if T::BASE == BaseType::Real {
+                Ok(i)
+            } else {
+                Err(format!(
+                    "fmi2{call}{}: value reference {vr} is a state derivative of type Real, not {}",
+                    T::CALL,
+                    T::CALL
+                ))
+            };
+        }
         match self.vars.get(i) {
+            None if i < self.layout.n_total() => Err(format!(
+                "fmi2{call}{}: unknown value reference {vr}",
+                T::CALL
+            )),
             None => Err(format!(
                 "fmi2{call}{}: unknown value reference {vr} (the model has {} variables)",
                 T::CALL,
-                self.vars.len()
+                self.layout.n_total()
             )),
             Some(v) if v.access.base_type() != T::BASE => Err(format!(
                 "fmi2{call}{}: value reference {vr} is {} of type {:?}, not {}",
@@ -526,6 +735,8 @@ impl<M: Model> Instance<M> {
             &[
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
                 Lifecycle::Terminated,
                 Lifecycle::Error,
             ],
@@ -554,8 +765,16 @@ impl<M: Model> Instance<M> {
                 format!("{call}: cannot compute values: {msg}"),
             );
         }
+        let mut dx: Vec<f64> = Vec::new();
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            if let Some(v) = T::read(&self.vars[vr as usize].access, &mut self.core.model) {
+            if let Some(i) = self.layout.derivative_of(vr) {
+                if dx.is_empty() {
+                    dx = self.current_derivatives();
+                }
+                if let Some(v) = T::from_real(dx[i]) {
+                    *o = v;
+                }
+            } else if let Some(v) = T::read(&self.vars[vr as usize].access, &mut self.core.model) {
                 *o = v;
             }
         }
@@ -569,7 +788,7 @@ impl<M: Model> Instance<M> {
             let pairs: Vec<String> = vrs
                 .iter()
                 .zip(values)
-                .map(|(&vr, v)| format!("{}={v:?}", self.vars[vr as usize].name))
+                .map(|(&vr, v)| format!("{}={v:?}", self.var_name(vr)))
                 .collect();
             self.trace(|| format!("{call}({})", pairs.join(", ")));
         }
@@ -579,6 +798,14 @@ impl<M: Model> Instance<M> {
     fn settable(&self, call: &str, var: &Var<M>) -> Result<(), String> {
         use Lifecycle as L;
         let lc = self.core.lifecycle;
+        if lc == L::ContinuousTimeMode
+            && !(var.causality == Causality::Input && var.variability == Variability::Continuous)
+        {
+            return Err(format!(
+                "{call}: {} cannot be set in continuous-time mode (only continuous Real inputs can; enter event mode first)",
+                var.name
+            ));
+        }
         match var.causality {
             Causality::Output | Causality::CalculatedParameter | Causality::Local => {
                 return Err(format!(
@@ -595,11 +822,13 @@ impl<M: Model> Instance<M> {
         }
         match (lc, var.causality) {
             (L::Instantiated | L::InitializationMode, _) => Ok(()),
-            (L::StepComplete, Causality::Input) => Ok(()),
-            (L::StepComplete, Causality::Parameter) if var.variability == Variability::Tunable => {
+            (L::StepComplete | L::EventMode | L::ContinuousTimeMode, Causality::Input) => Ok(()),
+            (L::StepComplete | L::EventMode, Causality::Parameter)
+                if var.variability == Variability::Tunable =>
+            {
                 Ok(())
             }
-            (L::StepComplete, _) => Err(format!(
+            (L::StepComplete | L::EventMode, _) => Err(format!(
                 "{call}: parameter {} is fixed; it can only be set before fmi2ExitInitializationMode",
                 var.name
             )),
@@ -619,6 +848,8 @@ impl<M: Model> Instance<M> {
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
             ],
         ) {
             return s;
@@ -636,7 +867,12 @@ impl<M: Model> Instance<M> {
         // Check everything first, so that a rejected call changes nothing.
         for (&vr, &value) in vrs.iter().zip(values) {
             let checked = self.lookup::<T>("Set", vr).and_then(|i| {
-                let var = &self.vars[i];
+                let Some(var) = self.vars.get(i) else {
+                    return Err(format!(
+                        "{call}: {} is a state derivative; it is computed by the model and cannot be set",
+                        self.var_name(vr)
+                    ));
+                };
                 self.settable(call, var)?;
                 T::check(&var.access, var.name, value).map_err(|m| format!("{call}: {m}"))
             });
@@ -658,8 +894,29 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        self.do_step_info(t, h).0
+    }
+
+    /// [`Instance::do_step`] with what FMI 3.0 reports: with early return allowed (see
+    /// [`Instance::set_co_simulation_options`]) the step ends right after the first located
+    /// event, which the model has already handled.
+    pub fn do_step_info(&mut self, t: f64, h: f64) -> (Status, StepInfo) {
+        let mut info = StepInfo {
+            last_successful_time: self.core.time,
+            ..StepInfo::default()
+        };
+        (self.do_step_inner(t, h, &mut info), info)
+    }
+
+    fn do_step_inner(&mut self, t: f64, h: f64, info: &mut StepInfo) -> Status {
         if let Err(s) = self.require("fmi2DoStep", &[Lifecycle::StepComplete]) {
             return s;
+        }
+        if self.core.interface != Interface::CoSimulation {
+            return self.fail(
+                Status::Error,
+                "fmi2DoStep: this instance was created for Model Exchange",
+            );
         }
         if !t.is_finite() {
             return self.fail(
@@ -699,15 +956,21 @@ impl<M: Model> Instance<M> {
         // Adopt the master's time (within the tolerance), so that t = n*h masters work.
         self.core.time = t;
         let tolerance = self.tolerance();
+        let early = self.early_return_allowed;
         let Logged { result, warned } = self.with_context(|core, ctx| {
             core.model.step_begin(t, h, ctx)?;
             core.engine
-                .advance(&mut core.model, t, t_end, tolerance, false, ctx)
+                .advance(&mut core.model, t, t_end, tolerance, early, ctx)
         });
         self.outputs_dirty = true;
         match result {
-            Ok(_) => {
-                self.core.time = t_end;
+            Ok(adv) => {
+                // An event right at the end counts as reaching it.
+                let reached = adv.time >= t_end - TIME_MATCH_TOLERANCE * t_end.abs().max(1.0);
+                self.core.time = if reached { t_end } else { adv.time };
+                info.last_successful_time = self.core.time;
+                info.early_return = !reached;
+                info.event_handling_needed = adv.event && self.event_mode_used;
                 Self::ok_or_warning(warned)
             }
             Err(msg) => {
@@ -720,6 +983,558 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Name of the variable or generated derivative `vr` (already checked).
+    fn var_name(&self, vr: u32) -> String {
+        match self.vars.get(vr as usize) {
+            Some(v) => v.name.to_owned(),
+            None => match self.layout.derivative_of(vr) {
+                Some(i) => {
+                    Layout::derivative_name(self.vars[self.layout.state_vrs[i] as usize].name)
+                }
+                None => format!("#{vr}"),
+            },
+        }
+    }
+
+    /// Derivatives at the current time, states and inputs.
+    fn current_derivatives(&mut self) -> Vec<f64> {
+        let n = M::N_STATES;
+        let mut x = vec![0.0; n];
+        let mut dx = vec![0.0; n];
+        if n > 0 {
+            self.core.model.states(&mut x);
+            self.core.model.derivatives(self.core.time, &x, &mut dx);
+        }
+        dx
+    }
+
+    /// Takes the reference signs of the indicators and the next time event at the current
+    /// time (after initialization and after each event handling).
+    fn rearm(&mut self) -> Result<(), String> {
+        let t = self.core.time;
+        let z = self.indicators()?;
+        self.core.signs.resize(z.len(), 0);
+        adopt(&mut self.core.signs, &z);
+        self.core.next_event = self.core.model.next_time_event(t);
+        Ok(())
+    }
+
+    /// Event indicators at the current time and states (an error if one is not finite).
+    fn indicators(&mut self) -> Result<Vec<f64>, String> {
+        let t = self.core.time;
+        let mut x = vec![0.0; M::N_STATES];
+        self.core.model.states(&mut x);
+        let mut z = vec![0.0; M::N_EVENT_INDICATORS];
+        if !z.is_empty() {
+            self.core.model.event_indicators(t, &x, &mut z);
+        }
+        match z.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(format!(
+                "event indicator {i} is not finite ({}) at t = {t}",
+                z[i]
+            )),
+            None => Ok(z),
+        }
+    }
+
+    /// Indicators that are exactly zero at an event instant while their reference sign is
+    /// not: an integrator's root finder may stop right on the zero (a position that reaches a
+    /// limit exactly). Such an indicator counts as crossed when a short look ahead along the
+    /// derivatives shows it moving to the other side; a touch (moving back, or not at all) is no
+    /// crossing, as in Co-Simulation. Returns `(index, new side)`.
+    fn landed_on_zero(&mut self, x: &[f64], z: &[f64]) -> Vec<(usize, i8)> {
+        let candidates: Vec<usize> = (0..z.len())
+            .filter(|&i| z[i] == 0.0 && self.core.signs.get(i).is_some_and(|&s| s != 0))
+            .collect();
+        if candidates.is_empty() {
+            return Vec::new();
+        }
+        let t = self.core.time;
+        let n = x.len();
+        let mut dx = vec![0.0; n];
+        if n > 0 {
+            self.core.model.derivatives(t, x, &mut dx);
+        }
+        let dt = LOOK_AHEAD * t.abs().max(1.0);
+        let ahead: Vec<f64> = x.iter().zip(&dx).map(|(xi, di)| xi + dt * di).collect();
+        let mut z_ahead = vec![0.0; z.len()];
+        self.core
+            .model
+            .event_indicators(t + dt, &ahead, &mut z_ahead);
+        candidates
+            .into_iter()
+            .filter_map(|i| {
+                let reference = self.core.signs[i];
+                let v = z_ahead[i];
+                let side = if v > 0.0 {
+                    1
+                } else if v < 0.0 {
+                    -1
+                } else {
+                    0
+                };
+                (side != 0 && side != reference).then_some((i, side))
+            })
+            .collect()
+    }
+
+    /// Model Exchange calls are refused by Co-Simulation instances.
+    fn require_me(&mut self, call: &str, allowed: &[Lifecycle]) -> Result<(), Status> {
+        if self.core.interface != Interface::ModelExchange {
+            return Err(self.fail(
+                Status::Error,
+                format!("{call}: this instance was created for Co-Simulation; Model Exchange calls need fmuType fmi2ModelExchange"),
+            ));
+        }
+        self.require(call, allowed)
+    }
+
+    /// Checks an array length against what the model has.
+    fn require_len(
+        &mut self,
+        call: &str,
+        what: &str,
+        got: usize,
+        want: usize,
+    ) -> Result<(), Status> {
+        if got == want {
+            Ok(())
+        } else {
+            Err(self.fail(
+                Status::Error,
+                format!("{call}: {got} {what} passed, but the model has {want}"),
+            ))
+        }
+    }
+
+    pub fn set_time(&mut self, t: f64) -> Status {
+        let call = "fmi2SetTime";
+        if let Err(s) =
+            self.require_me(call, &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode])
+        {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(Status::Error, format!("{call}: time {t} is not finite"));
+        }
+        self.trace(|| format!("{call}(time={t})"));
+        self.core.time = t;
+        self.outputs_dirty = true;
+        Status::Ok
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        let call = "fmi2SetContinuousStates";
+        if let Err(s) =
+            self.require_me(call, &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode])
+        {
+            return s;
+        }
+        if let Err(s) = self.require_len(call, "states", x.len(), M::N_STATES) {
+            return s;
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: state {i} ({}) is not finite: {}",
+                    self.var_name(self.layout.state_vrs[i]),
+                    x[i]
+                ),
+            );
+        }
+        self.trace(|| format!("{call}({x:?})"));
+        self.core.model.set_states(x);
+        self.outputs_dirty = true;
+        Status::Ok
+    }
+
+    /// The lifecycle states in which the continuous part can be read.
+    const READABLE: [Lifecycle; 5] = [
+        Lifecycle::InitializationMode,
+        Lifecycle::EventMode,
+        Lifecycle::ContinuousTimeMode,
+        Lifecycle::Terminated,
+        Lifecycle::Error,
+    ];
+
+    /// Brings the model up to date for reading its continuous part (initialization mode runs
+    /// `initialize` first).
+    fn prepare_read(&mut self, call: &str) -> Result<(), Status> {
+        self.refresh().map_err(|msg| {
+            self.fail(
+                Status::Error,
+                format!("{call}: cannot compute values: {msg}"),
+            )
+        })
+    }
+
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
+        let call = "fmi2GetContinuousStates";
+        if let Err(s) = self
+            .require_me(call, &Self::READABLE)
+            .and_then(|()| self.require_len(call, "states", out.len(), M::N_STATES))
+            .and_then(|()| self.prepare_read(call))
+        {
+            return s;
+        }
+        self.core.model.states(out);
+        Status::Ok
+    }
+
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        let call = "fmi2GetDerivatives";
+        if let Err(s) = self
+            .require_me(call, &Self::READABLE)
+            .and_then(|()| self.require_len(call, "derivatives", out.len(), M::N_STATES))
+            .and_then(|()| self.prepare_read(call))
+        {
+            return s;
+        }
+        let dx = self.current_derivatives();
+        out.copy_from_slice(&dx);
+        if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: the derivative of state {i} is not finite ({}) at t = {}",
+                    dx[i], self.core.time
+                ),
+            );
+        }
+        Status::Ok
+    }
+
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
+        let call = "fmi2GetEventIndicators";
+        if let Err(s) = self
+            .require_me(call, &Self::READABLE)
+            .and_then(|()| {
+                self.require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
+            })
+            .and_then(|()| self.prepare_read(call))
+        {
+            return s;
+        }
+        match self.indicators() {
+            Ok(z) => {
+                out.copy_from_slice(&z);
+                Status::Ok
+            }
+            Err(msg) => self.fail(Status::Error, format!("{call}: {msg}")),
+        }
+    }
+
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        let call = "fmi2GetNominalsOfContinuousStates";
+        if let Err(s) = self
+            .require_me(
+                call,
+                &[
+                    Lifecycle::Instantiated,
+                    Lifecycle::InitializationMode,
+                    Lifecycle::EventMode,
+                    Lifecycle::ContinuousTimeMode,
+                    Lifecycle::Terminated,
+                    Lifecycle::Error,
+                ],
+            )
+            .and_then(|()| self.require_len(call, "nominals", out.len(), M::N_STATES))
+        {
+            return s;
+        }
+        for (o, &vr) in out.iter_mut().zip(&self.layout.state_vrs) {
+            *o = self.vars[vr as usize].nominal.unwrap_or(1.0);
+        }
+        Status::Ok
+    }
+
+    pub fn enter_event_mode(&mut self) -> Status {
+        let call = "fmi2EnterEventMode";
+        let allowed: &[Lifecycle] = match self.core.interface {
+            Interface::ModelExchange => &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode],
+            Interface::CoSimulation => &[Lifecycle::StepComplete],
+        };
+        if let Err(s) = self.require(call, allowed) {
+            return s;
+        }
+        if self.core.interface == Interface::CoSimulation && !self.event_mode_used {
+            return self.fail(
+                Status::Error,
+                format!("{call}: the instance was created with eventModeUsed = false"),
+            );
+        }
+        let t = self.core.time;
+        self.trace(|| format!("{call} at t = {t}"));
+        self.core.lifecycle = Lifecycle::EventMode;
+        Status::Ok
+    }
+
+    /// Handles the events due at the current time: crossed indicators (against their signs at
+    /// the last event handling) and the announced time event. The model handles an instant in
+    /// one call, so no further iteration is ever needed.
+    pub fn new_discrete_states(&mut self) -> (Status, EventInfo) {
+        let call = "fmi2NewDiscreteStates";
+        let mut info = EventInfo::default();
+        if let Err(s) = self.require(call, &[Lifecycle::EventMode]) {
+            return (s, info);
+        }
+        if self.core.interface == Interface::CoSimulation {
+            // Co-Simulation (FMI 3.0 event mode): the events of the step were handled inside
+            // it; only the next time event is reported.
+            info.next_event_time = self.core.model.next_time_event(self.core.time);
+            return (Status::Ok, info);
+        }
+        if let Err(msg) = self.refresh() {
+            self.core.lifecycle = Lifecycle::Error;
+            return (self.fail(Status::Error, format!("{call}: {msg}")), info);
+        }
+        let t = self.core.time;
+        let n = M::N_STATES;
+        let mut x0 = vec![0.0; n];
+        self.core.model.states(&mut x0);
+        let z = match self.indicators() {
+            Ok(z) => z,
+            Err(msg) => {
+                self.core.lifecycle = Lifecycle::Error;
+                return (self.fail(Status::Error, format!("{call}: {msg}")), info);
+            }
+        };
+        let mut hit = vec![false; z.len()];
+        crossed(&self.core.signs, &z, &mut hit);
+        let landed = self.landed_on_zero(&x0, &z);
+        for &(i, _) in &landed {
+            hit[i] = true;
+        }
+        let state_event = hit.iter().any(|&c| c);
+        let due = self
+            .core
+            .next_event
+            .is_some_and(|te| t >= te - TIME_MATCH_TOLERANCE * te.abs().max(1.0));
+        let signs = &self.core.signs;
+        let detail = if self.filter.tracing() {
+            format!(" (indicators {z:?}, reference signs {signs:?})")
+        } else {
+            String::new()
+        };
+        self.trace(|| {
+            format!("{call} at t = {t}: state event {state_event}, time event {due}{detail}")
+        });
+        let Logged { result, warned } = self.with_context(|core, ctx| {
+            if state_event {
+                core.model.event(t, &hit, ctx)?;
+            }
+            if due {
+                core.model.time_event(t, ctx)?;
+            }
+            Ok(())
+        });
+        if let Err(msg) = result.and_then(|()| self.rearm()) {
+            self.core.lifecycle = Lifecycle::Error;
+            return (
+                self.fail(
+                    Status::Error,
+                    format!("{call} at t = {t}: event handling failed: {msg}"),
+                ),
+                info,
+            );
+        }
+
+        // An indicator handled at exactly zero keeps the side it was moving to, so that its
+        // leaving zero later is not a second crossing.
+        for &(i, side) in &landed {
+            if self.core.signs.get(i).is_some() {
+                let now = self.indicators().ok().and_then(|z| z.get(i).copied());
+                if now == Some(0.0) {
+                    self.core.signs[i] = side;
+                }
+            }
+        }
+        let mut x1 = vec![0.0; n];
+        self.core.model.states(&mut x1);
+        info.values_of_continuous_states_changed = x0 != x1;
+        info.next_event_time = self.core.next_event;
+        self.outputs_dirty = true;
+        (Self::ok_or_warning(warned), info)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        let call = "fmi2EnterContinuousTimeMode";
+        if let Err(s) = self.require_me(call, &[Lifecycle::EventMode]) {
+            return s;
+        }
+        self.trace(|| call.into());
+        self.core.lifecycle = Lifecycle::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// FMI 3.0 Co-Simulation: back from event mode to stepping.
+    pub fn enter_step_mode(&mut self) -> Status {
+        let call = "fmi2EnterStepMode";
+        if let Err(s) = self.require(call, &[Lifecycle::EventMode]) {
+            return s;
+        }
+        if self.core.interface != Interface::CoSimulation {
+            return self.fail(
+                Status::Error,
+                format!("{call}: the instance was created for Model Exchange"),
+            );
+        }
+        self.core.lifecycle = Lifecycle::StepComplete;
+        Status::Ok
+    }
+
+    /// Returns `(status, enter_event_mode, terminate_simulation)`. The model has no step
+    /// events: its events are state and time events the host locates.
+    pub fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
+        let call = "fmi2CompletedIntegratorStep";
+        if let Err(s) = self.require_me(call, &[Lifecycle::ContinuousTimeMode]) {
+            return (s, false, false);
+        }
+        (Status::Ok, false, false)
+    }
+
+    /// `dv_unknown = J dv_known` for unknowns among the state derivatives and the state
+    /// variables, knowns among the states and the Real inputs, with the model's exact Jacobian.
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        let call = "fmi2GetDirectionalDerivative";
+        if let Err(s) = self.require(
+            call,
+            &[
+                Lifecycle::InitializationMode,
+                Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
+                Lifecycle::Terminated,
+                Lifecycle::Error,
+            ],
+        ) {
+            return s;
+        }
+        if !M::INFO.capabilities.provides_directional_derivative {
+            return self.fail(
+                Status::Error,
+                format!("{call} is not supported: providesDirectionalDerivative is false"),
+            );
+        }
+        if knowns.len() != seed.len() || unknowns.len() != out.len() {
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: {} knowns with {} seed values, {} unknowns with {} result values",
+                    knowns.len(),
+                    seed.len(),
+                    unknowns.len(),
+                    out.len()
+                ),
+            );
+        }
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return self.fail(
+                Status::Error,
+                format!("{call}: seed value {i} is not finite ({})", seed[i]),
+            );
+        }
+        // Columns: 0..n states, n.. Real inputs.
+        let n = M::N_STATES;
+        let mut cols = Vec::with_capacity(knowns.len());
+        for &vr in knowns {
+            let col = self
+                .layout
+                .state_of(vr)
+                .or_else(|| self.layout.input_of(vr).map(|j| n + j));
+            match col {
+                Some(c) => cols.push(c),
+                None => {
+                    let what = if (vr as usize) < self.layout.n_total() {
+                        self.var_name(vr)
+                    } else {
+                        format!("value reference {vr}")
+                    };
+                    return self.fail(
+                        Status::Error,
+                        format!(
+                            "{call}: known {what} is neither a continuous state nor a Real input"
+                        ),
+                    );
+                }
+            }
+        }
+        enum Row {
+            Derivative(usize),
+            State(usize),
+        }
+        let mut rows = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            let row = match (self.layout.derivative_of(vr), self.layout.state_of(vr)) {
+                (Some(i), _) => Row::Derivative(i),
+                (None, Some(i)) => Row::State(i),
+                (None, None) => {
+                    let what = if (vr as usize) < self.layout.n_total() {
+                        self.var_name(vr)
+                    } else {
+                        format!("value reference {vr}")
+                    };
+                    return self.fail(Status::Error, format!("{call}: unknown {what} is neither a state derivative nor a state; directional derivatives are provided for those"));
+                }
+            };
+            rows.push(row);
+        }
+        if let Err(s) = self.prepare_read(call) {
+            return s;
+        }
+        let m = self.layout.real_inputs.len();
+        let mut dfdx = DMatrix::zeros(n, n);
+        let mut dfdu = DMatrix::zeros(n, m);
+        let mut x = vec![0.0; n];
+        self.core.model.states(&mut x);
+        if !self
+            .core
+            .model
+            .jacobian(self.core.time, &x, &mut dfdx, &mut dfdu)
+        {
+            return self.fail(
+                Status::Error,
+                format!("{call}: the model provides no Jacobian here"),
+            );
+        }
+        for (o, row) in out.iter_mut().zip(&rows) {
+            *o = match *row {
+                Row::Derivative(i) => cols
+                    .iter()
+                    .zip(seed)
+                    .map(|(&c, &s)| {
+                        if c < n {
+                            dfdx[(i, c)] * s
+                        } else {
+                            dfdu[(i, c - n)] * s
+                        }
+                    })
+                    .sum(),
+                Row::State(i) => cols
+                    .iter()
+                    .zip(seed)
+                    .filter(|(c, _)| **c == i)
+                    .map(|(_, s)| *s)
+                    .sum(),
+            };
+        }
+        self.trace(|| {
+            format!(
+                "{call}: {} unknowns, {} knowns",
+                unknowns.len(),
+                knowns.len()
+            )
+        });
+        Status::Ok
+    }
+
     /// A copy of everything an FMU state holds.
     pub fn get_state(&mut self) -> Result<Core<M>, Status> {
         self.require(
@@ -728,6 +1543,8 @@ impl<M: Model> Instance<M> {
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
                 Lifecycle::Terminated,
                 Lifecycle::Error,
             ],
@@ -748,6 +1565,8 @@ impl<M: Model> Instance<M> {
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
                 Lifecycle::Terminated,
                 Lifecycle::Error,
             ],
@@ -756,6 +1575,16 @@ impl<M: Model> Instance<M> {
         }
         if !M::INFO.capabilities.can_get_and_set_fmu_state {
             return self.fail(Status::Error, "fmi2SetFMUstate: this FMU does not support FMU states (canGetAndSetFMUstate=false)");
+        }
+        if state.interface != self.core.interface {
+            return self.fail(
+                Status::Error,
+                format!(
+                    "fmi2SetFMUstate: the state was taken from a {} instance; this one is {}",
+                    state.interface.describe(),
+                    self.core.interface.describe()
+                ),
+            );
         }
         self.trace(|| format!("fmi2SetFMUstate to t = {}", state.time));
         self.core = state.clone();
@@ -771,6 +1600,8 @@ impl<M: Model> Instance<M> {
                 Lifecycle::Instantiated,
                 Lifecycle::InitializationMode,
                 Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
                 Lifecycle::Terminated,
                 Lifecycle::Error,
             ],
@@ -787,5 +1618,182 @@ impl<M: Model> Instance<M> {
     /// Rejects a call that this FMU does not provide, saying why.
     pub fn unsupported(&mut self, call: &str, why: &str) -> Status {
         self.fail(Status::Error, format!("{call} is not supported: {why}"))
+    }
+
+    /// FMI 3.0 `fmi3GetAdjointDerivative`: `out = J^T seed`, the transpose product with the
+    /// Jacobian of [`Instance::directional_derivative`] (rows: the unknowns, columns: the
+    /// knowns), so `out[j] = sum_i seed[i] J[i][j]`; `seed` has one value per unknown and `out`
+    /// one per known.
+    pub fn adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        let call = "fmi3GetAdjointDerivative";
+        if unknowns.len() != seed.len() || knowns.len() != out.len() {
+            return self.fail(
+                Status::Error,
+                format!(
+                    "{call}: {} unknowns with {} seed values, {} knowns with {} result values",
+                    unknowns.len(),
+                    seed.len(),
+                    knowns.len(),
+                    out.len()
+                ),
+            );
+        }
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return self.fail(
+                Status::Error,
+                format!("{call}: seed value {i} is not finite ({})", seed[i]),
+            );
+        }
+        let jac = match self.jacobian_of(call, unknowns, knowns) {
+            Ok(j) => j,
+            Err(s) => return s,
+        };
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = (0..unknowns.len()).map(|i| seed[i] * jac[(i, j)]).sum();
+        }
+        self.trace(|| {
+            format!(
+                "{call}: {} unknowns, {} knowns",
+                unknowns.len(),
+                knowns.len()
+            )
+        });
+        Status::Ok
+    }
+
+    /// The Jacobian `d unknowns / d knowns` (rows: unknowns, columns: knowns) for unknowns
+    /// among the state derivatives and the states and knowns among the states and the Real
+    /// inputs, from [`Model::jacobian`]: the same matrix [`Instance::directional_derivative`]
+    /// multiplies with.
+    fn jacobian_of(
+        &mut self,
+        call: &str,
+        unknowns: &[u32],
+        knowns: &[u32],
+    ) -> Result<DMatrix<f64>, Status> {
+        self.require(
+            call,
+            &[
+                Lifecycle::InitializationMode,
+                Lifecycle::StepComplete,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
+                Lifecycle::Terminated,
+                Lifecycle::Error,
+            ],
+        )?;
+        if !M::INFO.capabilities.provides_directional_derivative {
+            return Err(self.fail(
+                Status::Error,
+                format!("{call} is not supported: providesAdjointDerivatives is false"),
+            ));
+        }
+        let n = M::N_STATES;
+        let describe = |this: &Self, vr: u32| {
+            if (vr as usize) < this.layout.n_total() {
+                this.var_name(vr)
+            } else {
+                format!("value reference {vr}")
+            }
+        };
+        // Columns: 0..n states, n.. Real inputs.
+        let mut cols = Vec::with_capacity(knowns.len());
+        for &vr in knowns {
+            match self
+                .layout
+                .state_of(vr)
+                .or_else(|| self.layout.input_of(vr).map(|j| n + j))
+            {
+                Some(c) => cols.push(c),
+                None => {
+                    let what = describe(self, vr);
+                    return Err(self.fail(
+                        Status::Error,
+                        format!(
+                            "{call}: known {what} is neither a continuous state nor a Real input"
+                        ),
+                    ));
+                }
+            }
+        }
+        // Rows: Ok(i) the derivative of state i, Err(i) state i itself.
+        let mut rows = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            match (self.layout.derivative_of(vr), self.layout.state_of(vr)) {
+                (Some(i), _) => rows.push(Ok(i)),
+                (None, Some(i)) => rows.push(Err(i)),
+                (None, None) => {
+                    let what = describe(self, vr);
+                    return Err(self.fail(
+                        Status::Error,
+                        format!("{call}: unknown {what} is neither a state derivative nor a state; derivatives are provided for those"),
+                    ));
+                }
+            }
+        }
+        self.prepare_read(call)?;
+        let m = self.layout.real_inputs.len();
+        let mut dfdx = DMatrix::zeros(n, n);
+        let mut dfdu = DMatrix::zeros(n, m);
+        let mut x = vec![0.0; n];
+        self.core.model.states(&mut x);
+        if !self
+            .core
+            .model
+            .jacobian(self.core.time, &x, &mut dfdx, &mut dfdu)
+        {
+            return Err(self.fail(
+                Status::Error,
+                format!("{call}: the model provides no Jacobian here"),
+            ));
+        }
+        let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
+        for (r, row) in rows.iter().enumerate() {
+            for (k, &c) in cols.iter().enumerate() {
+                jac[(r, k)] = match *row {
+                    Ok(i) if c < n => dfdx[(i, c)],
+                    Ok(i) => dfdu[(i, c - n)],
+                    Err(i) => f64::from(u8::from(c == i)),
+                };
+            }
+        }
+        Ok(jac)
+    }
+
+    /// FMI 3.0: the event indicators read as variables (`eventIndicator_<k>`), in any
+    /// interface, as `fmi2GetEventIndicators` computes them.
+    pub fn read_event_indicators(&mut self, call: &str, out: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .require(
+                call,
+                &[
+                    Lifecycle::InitializationMode,
+                    Lifecycle::StepComplete,
+                    Lifecycle::EventMode,
+                    Lifecycle::ContinuousTimeMode,
+                    Lifecycle::Terminated,
+                    Lifecycle::Error,
+                ],
+            )
+            .and_then(|()| {
+                self.require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
+            })
+            .and_then(|()| self.prepare_read(call))
+        {
+            return s;
+        }
+        match self.indicators() {
+            Ok(z) => {
+                out.copy_from_slice(&z);
+                Status::Ok
+            }
+            Err(msg) => self.fail(Status::Error, format!("{call}: {msg}")),
+        }
     }
 }

@@ -1,19 +1,22 @@
 //! elastic-fmu's model-independent FMI exporter.
 //!
 //! A model crate implements [`Model`] (physics and one declaration of its variables) and calls
-//! [`export_fmi2!`] in its FMU build; everything FMI — modelDescription.xml, the C ABI, the state
-//! machine, logging, FMU state snapshots, solvers with event location and packaging — lives here,
-//! once, for all models.
+//! [`export_fmi!`] (the FMI 2.0 and 3.0 C ABIs) in its FMU build; everything FMI —
+//! modelDescription.xml, the C ABI, the state machine, logging, FMU state snapshots, solvers with
+//! event location and packaging — lives here, once, for all models.
 
 pub mod description;
 pub mod documentation;
 pub mod fmi2;
+pub mod fmi3;
 pub mod instance;
+pub mod layout;
 pub mod log;
 pub mod model;
 pub mod package;
 pub mod snapshot;
 pub mod solve;
+pub mod testing;
 pub mod units;
 
 pub use model::*;

@@ -400,6 +400,10 @@ pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static
     const N_STATES: usize;
     /// Number of event indicators (state events).
     const N_EVENT_INDICATORS: usize = 0;
+    /// Names of the declared Real outputs or locals that show the continuous states, in the order
+    /// of [`Model::states`] (`N_STATES` names). `outputs` must keep each equal to its state: Model
+    /// Exchange lists them as the states, with generated `der(<name>)` variables as derivatives.
+    const STATE_NAMES: &'static [&'static str] = &[];
 
     /// The variable declarations; value reference = position in this list.
     fn variables() -> Vec<Var<Self>>;
@@ -427,6 +431,22 @@ pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static
     /// propagates exactly with the matrix exponential. Returns false for nonlinear dynamics.
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         let _ = (a, b);
+        false
+    }
+
+    /// The exact Jacobian of [`Model::derivatives`] at `(t, x)` with the current inputs and mode:
+    /// `dfdx` (N_STATES x N_STATES) with respect to the states and `dfdu` (N_STATES x number of
+    /// Real inputs, in declaration order) with respect to the Real inputs. Both are zeroed by the
+    /// caller. Returns false when the model does not provide it (then
+    /// `providesDirectionalDerivative` must be false).
+    fn jacobian(
+        &self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut DMatrix<f64>,
+        dfdu: &mut DMatrix<f64>,
+    ) -> bool {
+        let _ = (t, x, dfdx, dfdu);
         false
     }
 

@@ -51,6 +51,83 @@ pub fn write_fmu<M: Model>(
         })
 }
 
+/// Writes the FMI 3.0 FMU of model `M` to `out`, like [`write_fmu`]: the FMI 3.0
+/// modelDescription.xml (Model Exchange and Co-Simulation), `shared_object` as
+/// `binaries/x86_64-linux/<INFO.name>.so` (the FMI 3.0 platform tuple) and the documentation.
+///
+/// The same shared object serves both FMUs when the model exports both ABIs
+/// ([`crate::export_fmi!`]).
+pub fn write_fmu3<M: Model>(
+    shared_object: &Path,
+    out: &Path,
+    extra_docs: &[(&str, Vec<u8>)],
+) -> Result<(), String> {
+    description::check::<M>()?;
+    for (name, _) in extra_docs {
+        doc_name_ok(name)?;
+    }
+    let secs = date::generation_time()?;
+    let xml = description::fmi3_xml_at::<M>(secs)?;
+    let binary = fs::read(shared_object)
+        .map_err(|e| format!("cannot read the binary {}: {e}", shared_object.display()))?;
+    let bytes = zip_bytes3::<M>(secs, &xml, &binary, extra_docs)
+        .map_err(|e| format!("cannot write the FMU {}: {e}", out.display()))?;
+    write_atomically(out, &bytes)
+}
+
+/// The FMI 3.0 platform directory of the binary (`<arch>-<os>`, FMI 3.0 section 2.5.1.1).
+pub const FMI3_PLATFORM: &str = "x86_64-linux";
+
+/// Writes `bytes` next to `out` and renames the file into place.
+fn write_atomically(out: &Path, bytes: &[u8]) -> Result<(), String> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
+    }
+    let mut tmp = out.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = Path::new(&tmp);
+    fs::write(tmp, bytes)
+        .and_then(|()| fs::rename(tmp, out))
+        .map_err(|e| {
+            let _ = fs::remove_file(tmp);
+            format!("cannot write the FMU {}: {e}", out.display())
+        })
+}
+
+fn zip_bytes3<M: Model>(
+    secs: i64,
+    xml: &str,
+    binary: &[u8],
+    extra_docs: &[(&str, Vec<u8>)],
+) -> zip::result::ZipResult<Vec<u8>> {
+    let file = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(zip_time(secs))
+        .unix_permissions(0o644);
+    let dir = file.unix_permissions(0o755);
+    let executable = file.unix_permissions(0o755);
+
+    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    zip.start_file("modelDescription.xml", file)?;
+    zip.write_all(xml.as_bytes())?;
+    zip.add_directory("binaries/", dir)?;
+    zip.add_directory(format!("binaries/{FMI3_PLATFORM}/"), dir)?;
+    zip.start_file(
+        format!("binaries/{FMI3_PLATFORM}/{}.so", M::INFO.name),
+        executable,
+    )?;
+    zip.write_all(binary)?;
+    zip.add_directory("documentation/", dir)?;
+    zip.start_file("documentation/index.html", file)?;
+    zip.write_all(documentation::html3::<M>().as_bytes())?;
+    for (name, bytes) in extra_docs {
+        zip.start_file(format!("documentation/{name}"), file)?;
+        zip.write_all(bytes)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
 /// Documentation file names: relative, `/`-separated, no `..`, not the generated index.
 fn doc_name_ok(name: &str) -> Result<(), String> {
     let bad = name.is_empty()
@@ -209,6 +286,50 @@ mod tests {
         let html = String::from_utf8(read(&mut zip, "documentation/index.html")).unwrap();
         assert_eq!(html, documentation::html::<Demo>());
         // No temporary file is left behind.
+        assert_eq!(fs::read_dir(out.parent().unwrap()).unwrap().count(), 1);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn fmi3_fmu_has_the_fmi3_layout() {
+        let dir = scratch("layout3");
+        let so = dir.join("libdemo.so");
+        fs::write(&so, b"\x7fELF both ABIs").unwrap();
+        let out = dir.join("fmi3").join("Demo.fmu");
+        write_fmu3::<Demo>(&so, &out, &[("notes.txt", b"hi".to_vec())]).unwrap();
+        let mut zip = zip::ZipArchive::new(fs::File::open(&out).unwrap()).unwrap();
+        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/",
+                "binaries/x86_64-linux/",
+                "binaries/x86_64-linux/Demo.so",
+                "documentation/",
+                "documentation/index.html",
+                "documentation/notes.txt",
+                "modelDescription.xml",
+            ]
+        );
+        assert_eq!(
+            read(&mut zip, "binaries/x86_64-linux/Demo.so"),
+            b"\x7fELF both ABIs"
+        );
+        let xml = String::from_utf8(read(&mut zip, "modelDescription.xml")).unwrap();
+        let root = crate::description::tests::parse(&xml);
+        assert_eq!(root.attr("fmiVersion"), Some("3.0"));
+        assert_eq!(
+            root.attr("instantiationToken"),
+            Some(description::token::<Demo>().as_str())
+        );
+        let html = String::from_utf8(read(&mut zip, "documentation/index.html")).unwrap();
+        assert!(html.contains("binaries/x86_64-linux/Demo.so"), "{html}");
+        assert!(!html.contains("linux64"));
+        assert!(
+            html.contains("<tr><th>FMI version</th><td>3.0, Model Exchange and Co-Simulation</td>"),
+            "{html}"
+        );
         assert_eq!(fs::read_dir(out.parent().unwrap()).unwrap().count(), 1);
         let _ = fs::remove_dir_all(&dir);
     }

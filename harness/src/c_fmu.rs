@@ -1,6 +1,6 @@
-//! A tiny FMI 2.0 Co-Simulation FMU written in C (tests/c_fmu/), built on demand with the
-//! system C compiler. It exercises the importer independently of the project's own exporter,
-//! in the test suite and in `harness verify`.
+//! Tiny Co-Simulation FMUs written in C, built on demand with the system C compiler: an FMI 2.0
+//! one (tests/c_fmu/) and an FMI 3.0 one (tests/c_fmu3/). They exercise the importer
+//! independently of the project's own exporter, in the test suite and in `harness verify`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -40,18 +40,29 @@ pub fn write_zip(out: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
     Ok(())
 }
 
-/// Compiles the C model into `dir/<name>.so` with `cc` (or `$CC`).
+/// Compiles the FMI 2.0 C model into `dir/<name>.so` with `cc` (or `$CC`).
 pub fn compile(dir: &Path, name: &str, defines: &[&str]) -> Result<PathBuf, String> {
+    compile_source(dir, "dahlquist.c", DAHLQUIST_C, name, defines)
+}
+
+/// Writes `source` to `dir/<file>` and compiles it into `dir/<name>.so`.
+fn compile_source(
+    dir: &Path,
+    file: &str,
+    source: &str,
+    name: &str,
+    defines: &[&str],
+) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let src = dir.join("dahlquist.c");
-    std::fs::write(&src, DAHLQUIST_C)
-        .map_err(|e| format!("cannot write {}: {e}", src.display()))?;
+    let src = dir.join(file);
+    std::fs::write(&src, source).map_err(|e| format!("cannot write {}: {e}", src.display()))?;
     let so = dir.join(format!("{name}.so"));
     let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
     let mut cmd = Command::new(&compiler);
     cmd.args(["-shared", "-fPIC", "-O2", "-o"])
         .arg(&so)
-        .arg(&src);
+        .arg(&src)
+        .arg("-lm");
     for d in defines {
         cmd.arg(format!("-D{d}"));
     }
@@ -86,6 +97,48 @@ pub fn build_dahlquist(dir: &Path, file_name: &str, variant: &Variant) -> Result
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", xml.as_bytes())];
     if !variant.omit_binary {
         entries.push(("binaries/linux64/dahlquist.so", &binary));
+    }
+    let out = dir.join(file_name);
+    write_zip(&out, &entries)?;
+    Ok(out)
+}
+
+/// Source of the FMI 3.0 FMU's binary.
+pub const DECAY3_C: &str = include_str!("../tests/c_fmu3/decay3.c");
+/// Its hand-written FMI 3.0 model description.
+pub const DECAY3_XML: &str = include_str!("../tests/c_fmu3/modelDescription.xml");
+
+/// Variations of the FMI 3.0 FMU used by the error-path tests.
+#[derive(Debug, Clone, Default)]
+pub struct Variant3 {
+    /// Leave the required `fmi3EvaluateDiscreteStates` out of the binary.
+    pub omit_evaluate_discrete_states: bool,
+    /// Do not put the binary into the archive.
+    pub omit_binary: bool,
+    /// Put the binary where FMI 2.0 has it (binaries/linux64) instead of binaries/x86_64-linux.
+    pub fmi2_platform_dir: bool,
+    /// Replace the model description.
+    pub xml: Option<String>,
+}
+
+/// Builds `dir/<file_name>` (an FMI 3.0 .fmu) from the C model and its description.
+pub fn build_decay3(dir: &Path, file_name: &str, variant: &Variant3) -> Result<PathBuf, String> {
+    let (defines, so_name): (&[&str], &str) = if variant.omit_evaluate_discrete_states {
+        (&["OMIT_EVALUATE_DISCRETE_STATES"], "decay3-incomplete")
+    } else {
+        (&[], "decay3")
+    };
+    let so = compile_source(&dir.join("build3"), "decay3.c", DECAY3_C, so_name, defines)?;
+    let binary = std::fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
+    let xml = variant.xml.as_deref().unwrap_or(DECAY3_XML);
+    let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", xml.as_bytes())];
+    if !variant.omit_binary {
+        let at = if variant.fmi2_platform_dir {
+            "binaries/linux64/decay3.so"
+        } else {
+            "binaries/x86_64-linux/decay3.so"
+        };
+        entries.push((at, &binary));
     }
     let out = dir.join(file_name);
     write_zip(&out, &entries)?;

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::import::{Fmu, ModelDescription};
+use crate::import::{FmiVersion, Fmu, ModelDescription};
 
 fn opt(v: &Option<String>) -> &str {
     v.as_deref().unwrap_or("")
@@ -21,7 +21,12 @@ pub fn describe(fmu: &Fmu) -> String {
         let _ = writeln!(o, "Description  {desc}");
     }
     let _ = writeln!(o, "FMI version  {}", d.fmi_version);
-    let _ = writeln!(o, "GUID         {}", d.guid);
+    let fmi3 = d.fmi == FmiVersion::Fmi3;
+    if fmi3 {
+        let _ = writeln!(o, "Token        {}", d.guid);
+    } else {
+        let _ = writeln!(o, "GUID         {}", d.guid);
+    }
     for (label, value) in [
         ("Author", &d.author),
         ("Version", &d.version),
@@ -63,6 +68,36 @@ pub fn describe(fmu: &Fmu) -> String {
             "  {:<40} {}",
             "maxOutputDerivativeOrder", cs.max_output_derivative_order
         );
+        if fmi3 {
+            for (flag, on) in [
+                ("hasEventMode", cs.has_event_mode),
+                (
+                    "mightReturnEarlyFromDoStep",
+                    cs.might_return_early_from_do_step,
+                ),
+                (
+                    "canReturnEarlyAfterIntermediateUpdate",
+                    cs.can_return_early_after_intermediate_update,
+                ),
+                (
+                    "providesIntermediateUpdate",
+                    cs.provides_intermediate_update,
+                ),
+                (
+                    "providesAdjointDerivatives",
+                    cs.provides_adjoint_derivatives,
+                ),
+                (
+                    "providesEvaluateDiscreteStates",
+                    cs.provides_evaluate_discrete_states,
+                ),
+            ] {
+                let _ = writeln!(o, "  {flag:<40} {on}");
+            }
+            if let Some(h) = cs.fixed_internal_step_size {
+                let _ = writeln!(o, "  {:<40} {h:?}", "fixedInternalStepSize");
+            }
+        }
     }
     if let Some(me) = &d.model_exchange_identifier {
         let _ = writeln!(o, "Model Exchange (modelIdentifier {me})");
@@ -147,7 +182,10 @@ pub fn describe(fmu: &Fmu) -> String {
             v.value_reference.to_string(),
             v.declared_type
                 .clone()
-                .unwrap_or_else(|| v.ty.as_xml().to_string()),
+                .unwrap_or_else(|| match v.fmi3_type {
+                    Some(t) => t.as_xml().to_string(),
+                    None => v.ty.as_xml().to_string(),
+                }),
             v.causality.as_xml().to_string(),
             v.variability.as_xml().to_string(),
             v.start.as_ref().map_or(String::new(), |s| s.to_string()),
@@ -170,6 +208,21 @@ pub fn describe(fmu: &Fmu) -> String {
             .map(|(c, w)| format!("{c:<w$}"))
             .collect();
         let _ = writeln!(o, "  {}", line.join("  ").trim_end());
+    }
+    if !d.skipped_variables.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nNot accessible through the importer  {}",
+            d.skipped_variables.join(", ")
+        );
+    }
+    if fmi3 && !d.event_indicators.is_empty() {
+        let names: Vec<&str> = d
+            .event_indicators
+            .iter()
+            .map(|u| d.variables[u.variable].name.as_str())
+            .collect();
+        let _ = writeln!(o, "\nEvent indicators  {}", names.join(", "));
     }
     if !d.outputs.is_empty() {
         let _ = writeln!(o, "\nOutputs and their direct dependencies");

@@ -134,6 +134,19 @@ impl InputTable {
         out
     }
 
+    /// Instants where a held (piecewise-constant) input changes: every distinct row time after
+    /// the first, in increasing order.
+    pub fn row_instants(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = Vec::new();
+        for &t in self.times.iter().skip(1) {
+            let eps = SAME_INSTANT * t.abs().max(1.0);
+            if out.last().is_none_or(|&l| (t - l).abs() > eps) && (t - self.times[0]).abs() > eps {
+                out.push(t);
+            }
+        }
+        out
+    }
+
     /// Piecewise-constant value of column `col` at `t`: the last row at or before `t`.
     pub fn hold(&self, col: usize, t: f64) -> f64 {
         let values = &self.columns[col];
@@ -146,6 +159,12 @@ mod tests {
     use super::*;
 
     const TABLE: &str = "\"time\",\"u\",\"n\"\n0,0,1\n1,2,2\n1,10,3\n3,14,4\n";
+
+    #[test]
+    fn held_inputs_change_at_every_row_time() {
+        let t = InputTable::parse(TABLE).unwrap();
+        assert_eq!(t.row_instants(), vec![1.0, 3.0]);
+    }
 
     #[test]
     fn repeated_times_are_step_instants() {

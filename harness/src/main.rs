@@ -305,7 +305,8 @@ fn verify_all(no_package: bool) -> Result<ExitCode, String> {
         root: root.clone(),
         scratch: scratch.clone(),
     };
-    let rows = verify::run(&ctx, verify::SCENARIOS);
+    let mut rows = verify::run(&ctx, verify::SCENARIOS);
+    rows.extend(verify::fmi3::run(&ctx));
     let _ = std::fs::remove_dir_all(&scratch);
     print!("{}", verify::table(&rows));
     let path = verify::write_report(&root, &rows)?;

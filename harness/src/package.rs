@@ -23,6 +23,11 @@ pub fn output_dir(root: &Path, fixtures: bool) -> PathBuf {
         .join(if fixtures { "test-fmus" } else { "fmus" })
 }
 
+/// Where the FMI 3.0 FMUs of `out_dir` (an [`output_dir`]) go: its `fmi3` subdirectory.
+pub fn fmi3_dir(out_dir: &Path) -> PathBuf {
+    out_dir.join("fmi3")
+}
+
 /// Builds the cdylibs of `entries` (release, `export` feature) in one cargo call.
 pub fn build(root: &Path, entries: &[Entry]) -> Result<PathBuf, String> {
     let target_dir = root.join("target").join("fmu-build");
@@ -51,8 +56,9 @@ pub fn build(root: &Path, entries: &[Entry]) -> Result<PathBuf, String> {
     Ok(target_dir)
 }
 
-/// Builds and packages `entries` into `out_dir`; with `exclusive`, other `.fmu` files there are
-/// removed so the directory holds exactly these FMUs. Returns the written paths.
+/// Builds and packages `entries` into `out_dir` (FMI 2.0) and [`fmi3_dir`]`(out_dir)` (FMI 3.0,
+/// from the same shared objects); with `exclusive`, other `.fmu` files there are removed so the
+/// directories hold exactly these FMUs. Returns the written paths (FMI 2.0 first).
 pub fn package(
     root: &Path,
     entries: &[Entry],
@@ -62,7 +68,10 @@ pub fn package(
     let target_dir = build(root, entries)?;
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let dir3 = fmi3_dir(out_dir);
+    std::fs::create_dir_all(&dir3).map_err(|e| format!("cannot create {}: {e}", dir3.display()))?;
     let mut written = Vec::new();
+    let mut written3 = Vec::new();
     for e in entries {
         let so = target_dir
             .join("release")
@@ -70,10 +79,15 @@ pub fn package(
         let out = out_dir.join(format!("{}.fmu", e.model));
         (e.write)(&so, &out).map_err(|m| format!("packaging {}: {m}", e.model))?;
         written.push(out);
+        let out3 = dir3.join(format!("{}.fmu", e.model));
+        (e.write3)(&so, &out3).map_err(|m| format!("packaging {} (FMI 3.0): {m}", e.model))?;
+        written3.push(out3);
     }
     if exclusive {
         remove_stale(out_dir, &written)?;
+        remove_stale(&dir3, &written3)?;
     }
+    written.extend(written3);
     Ok(written)
 }
 

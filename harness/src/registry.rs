@@ -1,5 +1,6 @@
 //! Which FMUs `harness package` builds: one entry per model crate, each naming the cargo
-//! package (whose `export` feature emits the C ABI) and the function that writes its FMU.
+//! package (whose `export` feature emits the C ABI) and the functions that write its FMI 2.0
+//! and FMI 3.0 FMUs (both from the same shared object).
 
 use std::path::Path;
 
@@ -13,6 +14,8 @@ pub struct Entry {
     /// Cargo package name; its cdylib is `lib<package>.so`.
     pub package: &'static str,
     pub write: WriteFmu,
+    /// Writes the FMI 3.0 FMU (`target/fmus/fmi3/<model>.fmu`).
+    pub write3: WriteFmu,
 }
 
 /// Packages model `M` with the exporter's packaging and no extra documentation.
@@ -20,42 +23,55 @@ pub fn write<M: fmu::Model>(shared_object: &Path, out: &Path) -> Result<(), Stri
     fmu::package::write_fmu::<M>(shared_object, out, &[])
 }
 
-/// The project's models, packaged into `target/fmus/`.
+/// Packages model `M` as an FMI 3.0 FMU with the exporter's packaging.
+pub fn write3<M: fmu::Model>(shared_object: &Path, out: &Path) -> Result<(), String> {
+    fmu::package::write_fmu3::<M>(shared_object, out, &[])
+}
+
+/// The project's models, packaged into `target/fmus/` and `target/fmus/fmi3/`.
 ///
 /// To add a model: add its crate to harness/Cargo.toml `[dependencies]` (without the `export`
 /// feature) and one line here, e.g.
-/// `Entry { model: "Thrower", package: "thrower", write: write::<thrower::Thrower> },`
+/// `Entry { model: "Thrower", package: "thrower", write: write::<thrower::Thrower>,
+/// write3: write3::<thrower::Thrower> },` (its lib.rs calls `fmu::export_fmi!`, which emits the
+/// FMI 2.0 and 3.0 functions).
 pub const MODELS: &[Entry] = &[
     // --- model entries go here ---
     Entry {
         model: "Thrower",
         package: "thrower",
         write: write::<thrower::Thrower>,
+        write3: write3::<thrower::Thrower>,
     },
     Entry {
         model: "ViscoElasticJoint",
         package: "viscoelastic_joint",
         write: write::<viscoelastic_joint::ViscoElasticJoint>,
+        write3: write3::<viscoelastic_joint::ViscoElasticJoint>,
     },
     Entry {
         model: "OptimalExcitation",
         package: "optimal_excitation",
         write: write::<optimal_excitation::OptimalExcitation>,
+        write3: write3::<optimal_excitation::OptimalExcitation>,
     },
     Entry {
         model: "ModalArm",
         package: "modal_arm",
         write: write::<modal_arm::ModalArm>,
+        write3: write3::<modal_arm::ModalArm>,
     },
     Entry {
         model: "VsaArm",
         package: "vsa_arm",
         write: write::<vsa_arm::VsaArm>,
+        write3: write3::<vsa_arm::VsaArm>,
     },
     Entry {
         model: "ModalLimitCycleController",
         package: "modal_controller",
         write: write::<modal_controller::ModalLimitCycleController>,
+        write3: write3::<modal_controller::ModalLimitCycleController>,
     },
 ];
 
@@ -64,6 +80,7 @@ pub const FIXTURES: &[Entry] = &[Entry {
     model: "Oscillator",
     package: "oscillator",
     write: write::<oscillator::Oscillator>,
+    write3: write3::<oscillator::Oscillator>,
 }];
 
 #[cfg(test)]

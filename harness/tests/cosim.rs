@@ -188,3 +188,45 @@ fn bad_connections_are_reported() {
     .unwrap_err();
     assert!(e.contains("no variable 'kk'"), "{e}");
 }
+
+#[test]
+fn input_file_steps_and_held_changes_become_communication_points() {
+    let dir = setup("input-instants");
+    // A step at t = 0.33 (a repeated time) and a held input that changes at t = 0.25: neither is
+    // on the 0.1 s grid.
+    std::fs::write(dir.join("step.csv"), "time,u\n0,0\n0.33,0\n0.33,1\n2,1\n").unwrap();
+    std::fs::write(dir.join("held.csv"), "time,u\n0,0\n0.25,2\n").unwrap();
+    let toml = r#"
+        record = ["a.x", "b.x"]
+        [experiment]
+        stop = 1.0
+        step = 0.1
+        [[fmu]]
+        name = "a"
+        path = "Dahlquist.fmu"
+        parameters = { k = 0.0 }
+        [[fmu]]
+        name = "b"
+        path = "Dahlquist.fmu"
+        parameters = { k = 0.0 }
+        [[input]]
+        to = "a.u"
+        csv = "step.csv"
+        [[input]]
+        to = "b.u"
+        csv = "held.csv"
+        interpolation = "hold"
+    "#;
+    let t = run(&dir, toml).unwrap();
+    // x' = u integrates a piecewise-constant u exactly when its changes are communication points.
+    assert!((t.last("a.x").unwrap() - (1.0 + 0.67)).abs() < 1e-12);
+    assert!((t.last("b.x").unwrap() - (1.0 + 0.75 * 2.0)).abs() < 1e-12);
+    for instant in [0.25, 0.33] {
+        assert!(
+            t.time.iter().any(|&x| (x - instant).abs() < 1e-15),
+            "no communication point at {instant}: {:?}",
+            t.time
+        );
+    }
+    assert_eq!(t.time.len(), 11 + 2);
+}

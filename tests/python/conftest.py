@@ -32,17 +32,26 @@ def pytest_generate_tests(metafunc):
         metafunc.parametrize("any_fmu", [str(p) for p in fmus], ids=[p.stem for p in fmus])
 
 
-@pytest.fixture(scope="session")
-def fmi2_header_functions():
-    """The function names of fmi2Functions.h as shipped with fmpy (not our own list)."""
+def header_functions(version):
+    """The function names of fmi{version}Functions.h as shipped with fmpy (not our own list)."""
     import re
 
     import fmpy
 
-    header = Path(fmpy.__file__).parent / "c-code" / "fmi2Functions.h"
-    names = re.findall(r"#define\s+(fmi2\w+)\s+fmi2FullName\(", header.read_text())
+    header = Path(fmpy.__file__).parent / "c-code" / f"fmi{version}Functions.h"
+    names = re.findall(rf"#define\s+(fmi{version}\w+)\s+fmi{version}FullName\(", header.read_text())
     assert len(names) > 40, names
     return set(names)
+
+
+@pytest.fixture(scope="session")
+def fmi2_header_functions():
+    return header_functions(2)
+
+
+@pytest.fixture(scope="session")
+def fmi3_header_functions():
+    return header_functions(3)
 
 
 def extract(fmu, dest):

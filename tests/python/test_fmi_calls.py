@@ -31,14 +31,28 @@ def status_of(f, *args):
         return int(str(e).split("status ")[1].split()[0])
 
 
-def test_instantiate_refuses_foreign_guid_and_model_exchange(host):
+def test_instantiate_refuses_foreign_guid_and_unknown_types(host):
     with pytest.raises(Exception):
         host.instantiate(guid="{00000000-0000-0000-0000-000000000000}")
     assert "does not match" in host.last()
     s = host.slave()
-    comp = s.fmi2Instantiate(b"me", 0, host.md.guid.encode(), b"", ctypes.byref(host.callbacks), 0, 0)
+    comp = s.fmi2Instantiate(b"bad", 7, host.md.guid.encode(), b"", ctypes.byref(host.callbacks), 0, 0)
     assert comp is None
-    assert "Co-Simulation only" in host.last()
+    assert "neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)" in host.last()
+    # A Model Exchange instance refuses Co-Simulation calls, and the other way round.
+    me = s.fmi2Instantiate(b"me", 0, host.md.guid.encode(), b"", ctypes.byref(host.callbacks), 0, 0)
+    assert me is not None
+    s.component = me
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert status_of(s.doStep, 0.0, 0.1) == fmi2Error
+    assert "not allowed in state event mode" in host.last()
+    s.freeInstance()
+    cs = host.instantiate()
+    set_time = cs.dll.fmi2SetTime
+    set_time.argtypes, set_time.restype = [ctypes.c_void_p, ctypes.c_double], ctypes.c_int
+    assert set_time(cs.component, 0.5) == fmi2Error
+    assert "created for Co-Simulation" in host.last()
     # NULL callbacks: NULL, and no crash.
     assert s.fmi2Instantiate(b"x", 1, host.md.guid.encode(), b"", None, 0, 0) is None
 

@@ -28,6 +28,7 @@ T_STEP, T_LC = 5.0, 12.0
 def run_fmu(stop, tolerance=TOL, **start_values):
     return simulate_fmu(
         fmu_path("ModalArm"),
+        fmi_type="CoSimulation",
         stop_time=stop,
         output_interval=DT,
         relative_tolerance=tolerance,

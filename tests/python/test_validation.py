@@ -28,14 +28,18 @@ def test_fmutool_check(any_fmu):
     assert not bad, out
 
 
-def test_exports_exactly_the_fmi2_functions(any_fmu, fmi2_header_functions, tmp_path):
+def test_exports_exactly_the_fmi_functions(any_fmu, fmi2_header_functions, fmi3_header_functions,
+                                           tmp_path):
+    """Every function of fmi2Functions.h (Model Exchange and Co-Simulation) and, since the same
+    binary serves the FMI 3.0 FMU, of fmi3Functions.h; nothing else."""
     md = read_model_description(any_fmu)
     so = extract(any_fmu, tmp_path) / "binaries" / "linux64" / (md.coSimulation.modelIdentifier + ".so")
     assert so.is_file(), f"{so.name} missing: the binary must be named after the modelIdentifier"
     out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True)
     defined = {l.split()[-1] for l in out.stdout.splitlines() if l.split() and l.split()[-2] == "T"}
-    assert defined == fmi2_header_functions, (
-        f"missing: {sorted(fmi2_header_functions - defined)}; extra: {sorted(defined - fmi2_header_functions)}"
+    expected = fmi2_header_functions | fmi3_header_functions
+    assert defined == expected, (
+        f"missing: {sorted(expected - defined)}; extra: {sorted(defined - expected)}"
     )
 
 

@@ -4,6 +4,7 @@
 
 use super::values::{Value, allowed_initial, has_start, type_name};
 use super::{Decl, names, text};
+use crate::layout::Layout;
 use crate::model::{Access, Causality, Var, Variability};
 use crate::units;
 use std::collections::HashSet;
@@ -37,7 +38,37 @@ pub fn problems<M: Clone>(decl: &Decl<M>) -> Vec<String> {
         dependencies(&who, var, decl, &mut out);
     }
     enumerations(decl, &mut out);
+    states(decl, &mut out);
     out
+}
+
+/// The state list names continuous Real outputs or locals, one per state; no declared name
+/// collides with a generated `der(...)` name.
+fn states<M>(decl: &Decl<M>, out: &mut Vec<String>) {
+    let id = decl.info.name;
+    if decl.state_names.len() != decl.n_states {
+        out.push(format!(
+            "model {id}: STATE_NAMES lists {} variables but the model has {} states",
+            decl.state_names.len(),
+            decl.n_states
+        ));
+    }
+    if let Err(msg) = Layout::new(&decl.vars, decl.state_names) {
+        out.push(format!("model {id}: {msg}"));
+    }
+    for name in decl.state_names {
+        let generated = Layout::derivative_name(name);
+        if decl.vars.iter().any(|v| v.name == generated) {
+            out.push(format!(
+                "variable {generated:?}: the name is reserved for the derivative of state {name:?}"
+            ));
+        }
+    }
+    if u32::try_from(decl.vars.len() + decl.n_states).is_err() {
+        out.push(format!(
+            "model {id}: too many variables for 32-bit value references"
+        ));
+    }
 }
 
 fn model_info<M>(decl: &Decl<M>, out: &mut Vec<String>) {

@@ -13,6 +13,9 @@ pub mod names;
 pub mod text;
 pub mod values;
 mod xml;
+mod xml3;
+
+pub use xml3::{Fmi3Vars, Phase, type_name3};
 
 #[cfg(test)]
 pub(crate) mod test_model;
@@ -31,6 +34,9 @@ pub(crate) struct Decl<M> {
     pub vars: Vec<Var<M>>,
     pub defaults: M,
     pub n_event_indicators: usize,
+    /// Names of the variables showing the continuous states ([`Model::STATE_NAMES`]).
+    pub state_names: &'static [&'static str],
+    pub n_states: usize,
 }
 
 impl<M: Model> Decl<M> {
@@ -40,6 +46,8 @@ impl<M: Model> Decl<M> {
             vars: M::variables(),
             defaults: M::default(),
             n_event_indicators: M::N_EVENT_INDICATORS,
+            state_names: M::STATE_NAMES,
+            n_states: M::N_STATES,
         }
     }
 }
@@ -67,6 +75,15 @@ impl<M> Decl<M> {
             }
         }
         out
+    }
+
+    /// 1-based indices of the state variables, in state order (unknown names are skipped; the
+    /// check reports them).
+    pub fn state_indices(&self) -> Vec<usize> {
+        self.state_names
+            .iter()
+            .filter_map(|n| self.index_of(n))
+            .collect()
     }
 
     /// 1-based index in ModelVariables of the variable called `name`.
@@ -132,4 +149,35 @@ pub fn checked_token<M: Model>() -> Result<String, String> {
         c.insert(key, value.clone());
     }
     value
+}
+
+/// Where the FMI 3.0-only variables (time, event indicators) of model `M` sit among the value
+/// references.
+pub fn fmi3_vars<M: Model>() -> Result<Fmi3Vars, String> {
+    Fmi3Vars::new(&M::variables(), M::STATE_NAMES, M::N_EVENT_INDICATORS)
+}
+
+/// The complete FMI 3.0 modelDescription.xml (after [`check`]); its `instantiationToken` is
+/// the FMI 2.0 `guid`, so both descriptions name the same build of the declarations.
+pub fn fmi3_xml<M: Model>() -> Result<String, String> {
+    fmi3_xml_at::<M>(date::generation_time()?)
+}
+
+/// [`fmi3_xml`] with `generationDateAndTime` at `unix_secs`.
+pub(crate) fn fmi3_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
+    check::<M>()?;
+    let decl = Decl::<M>::of();
+    let v3 = Fmi3Vars::new(&decl.vars, decl.state_names, decl.n_event_indicators)?;
+    let date = date::Civil::from_unix(unix_secs).iso8601();
+    Ok(xml3::render(&decl, &v3, &token_of(&decl), &date))
+}
+
+/// The dependencies of the unknown `vr` of model `M` in `phase`, as the FMI 3.0 description
+/// states them: `None` if `vr` is no unknown of that phase; else the value references and
+/// whether the description lists them (`false`: the attribute is omitted, so the unknown may
+/// depend on every known, which is the list returned).
+pub fn fmi3_dependencies<M: Model>(vr: u32, phase: Phase) -> Option<(Vec<u32>, bool)> {
+    let decl = Decl::<M>::of();
+    let v3 = Fmi3Vars::new(&decl.vars, decl.state_names, decl.n_event_indicators).ok()?;
+    xml3::dependencies(&decl, &v3, vr, phase)
 }

@@ -75,6 +75,7 @@ impl Model for Demo {
     };
     const N_STATES: usize = 2;
     const N_EVENT_INDICATORS: usize = 1;
+    const STATE_NAMES: &'static [&'static str] = &["x", "v"];
 
     fn variables() -> Vec<Var<Self>> {
         vec![

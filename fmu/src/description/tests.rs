@@ -195,7 +195,23 @@ fn variables_value_references_and_attributes() {
     let root = parse(&demo_xml());
     let vars = Demo::variables();
     let svs = &root.child("ModelVariables").children;
-    assert_eq!(svs.len(), vars.len());
+    // The declared variables, then one generated derivative per state.
+    assert_eq!(svs.len(), vars.len() + Demo::N_STATES);
+    for (k, state) in Demo::STATE_NAMES.iter().enumerate() {
+        let sv = &svs[vars.len() + k];
+        assert_eq!(sv.attr("name"), Some(format!("der({state})").as_str()));
+        assert_eq!(
+            sv.attr("valueReference"),
+            Some((vars.len() + k).to_string().as_str())
+        );
+        assert_eq!(sv.attr("causality"), Some("local"));
+        assert_eq!(sv.attr("variability"), Some("continuous"));
+        let state_index = vars.iter().position(|v| v.name == *state).unwrap() + 1;
+        assert_eq!(
+            typed(sv).attr("derivative"),
+            Some(state_index.to_string().as_str())
+        );
+    }
     for (i, (sv, var)) in svs.iter().zip(&vars).enumerate() {
         assert_eq!(sv.name, "ScalarVariable");
         assert_eq!(sv.attr("name"), Some(var.name));
@@ -378,9 +394,21 @@ fn model_structure_indices_and_dependencies() {
             idx("x"),
             idx("v"),
             idx("f_spring"),
-            idx("phase")
+            idx("phase"),
+            idx("der(x)"),
+            idx("der(v)"),
         ]
     );
+    let der: Vec<&str> = ms
+        .child("Derivatives")
+        .children
+        .iter()
+        .map(|u| u.attr("index").unwrap())
+        .collect();
+    assert_eq!(der, [idx("der(x)"), idx("der(v)")]);
+    let me = root.child("ModelExchange");
+    assert_eq!(me.attr("modelIdentifier"), Some("Demo"));
+    assert_eq!(me.attr("completedIntegratorStepNotNeeded"), Some("true"));
 }
 
 #[test]

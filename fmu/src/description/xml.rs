@@ -8,6 +8,7 @@ use super::values::{
     Value, effective_initial, enum_type, has_start, integer_bound, real, type_name,
 };
 use super::{Decl, GENERATION_TOOL, names, text::escape};
+use crate::layout::Layout;
 use crate::log::Category;
 use crate::model::{Access, Causality, Initial, Var};
 use crate::units;
@@ -101,6 +102,7 @@ pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) 
             )
             .set("numberOfEventIndicators", decl.n_event_indicators),
     );
+    model_exchange(&mut w, decl);
     co_simulation(&mut w, decl);
     unit_definitions(&mut w, decl);
     type_definitions(&mut w, decl);
@@ -118,6 +120,26 @@ pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) 
     model_structure(&mut w, decl);
     w.close("fmiModelDescription");
     w.out
+}
+
+fn model_exchange<M>(w: &mut Writer, decl: &Decl<M>) {
+    let c = &decl.info.capabilities;
+    w.empty(
+        "ModelExchange",
+        Attrs::default()
+            .set("modelIdentifier", decl.info.name)
+            .set("needsExecutionTool", false)
+            // No step events: fmi2CompletedIntegratorStep never asks for event mode.
+            .set("completedIntegratorStepNotNeeded", true)
+            .set("canBeInstantiatedOnlyOncePerProcess", false)
+            .set("canNotUseMemoryManagementFunctions", true)
+            .set("canGetAndSetFMUstate", c.can_get_and_set_fmu_state)
+            .set("canSerializeFMUstate", c.can_serialize_fmu_state)
+            .set(
+                "providesDirectionalDerivative",
+                c.provides_directional_derivative,
+            ),
+    );
 }
 
 fn co_simulation<M>(w: &mut Writer, decl: &Decl<M>) {
@@ -237,6 +259,27 @@ fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>) {
         w.empty(type_name(&var.access), type_attrs(var, start));
         w.close("ScalarVariable");
     }
+    // The state derivatives, generated after the declared variables.
+    let n = decl.vars.len();
+    for (k, state) in decl.state_indices().into_iter().enumerate() {
+        let name = Layout::derivative_name(decl.vars[state - 1].name);
+        w.comment(&format!("index {}", n + k + 1));
+        w.open(
+            "ScalarVariable",
+            Attrs::default()
+                .set("name", &name)
+                .set("valueReference", n + k)
+                .set(
+                    "description",
+                    format!("Time derivative of {}", decl.vars[state - 1].name),
+                )
+                .set("causality", "local")
+                .set("variability", "continuous")
+                .set("initial", "calculated"),
+        );
+        w.empty("Real", Attrs::default().set("derivative", state));
+        w.close("ScalarVariable");
+    }
     w.close("ModelVariables");
 }
 
@@ -266,9 +309,11 @@ fn model_structure<M>(w: &mut Writer, decl: &Decl<M>) {
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, v)| (i + 1, v))
         .collect();
-    // FMI 2.0 CS: outputs with initial approx/calculated, and all calculated parameters, in
-    // ModelVariables order (no Derivatives are exposed, so no states).
-    let initial_unknowns: Vec<usize> = decl
+    let states = decl.state_indices();
+    let derivatives: Vec<usize> = (0..states.len()).map(|k| decl.vars.len() + k + 1).collect();
+    // Outputs with initial approx/calculated, all calculated parameters, the states (all
+    // calculated) and all derivatives, in ModelVariables order.
+    let mut initial_unknowns: Vec<usize> = decl
         .vars
         .iter()
         .enumerate()
@@ -281,7 +326,11 @@ fn model_structure<M>(w: &mut Writer, decl: &Decl<M>) {
             _ => false,
         })
         .map(|(i, _)| i + 1)
+        .chain(states.iter().copied())
+        .chain(derivatives.iter().copied())
         .collect();
+    initial_unknowns.sort_unstable();
+    initial_unknowns.dedup();
     if outputs.is_empty() && initial_unknowns.is_empty() {
         w.empty("ModelStructure", Attrs::default());
         return;
@@ -303,6 +352,13 @@ fn model_structure<M>(w: &mut Writer, decl: &Decl<M>) {
             w.empty("Unknown", attrs);
         }
         w.close("Outputs");
+    }
+    if !derivatives.is_empty() {
+        w.open("Derivatives", Attrs::default());
+        for index in derivatives {
+            w.empty("Unknown", Attrs::default().set("index", index));
+        }
+        w.close("Derivatives");
     }
     if !initial_unknowns.is_empty() {
         w.open("InitialUnknowns", Attrs::default());

@@ -8,7 +8,7 @@
 
 use super::types::*;
 use crate::description;
-use crate::instance::{Core, Instance, Lifecycle};
+use crate::instance::{Api, Core, Instance, Interface, Lifecycle};
 use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
 use crate::snapshot;
@@ -200,12 +200,15 @@ pub unsafe fn instantiate<M: Model>(
         if name.is_empty() {
             return refuse("fmi2Instantiate: instanceName is NULL or empty".into());
         }
-        if fmu_type != FMI2_CO_SIMULATION {
-            return refuse(format!(
-                "fmi2Instantiate: {} provides Co-Simulation only (fmuType = {fmu_type} requested)",
-                M::INFO.name
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE => Interface::ModelExchange,
+            other => {
+                return refuse(format!(
+                    "fmi2Instantiate: fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ));
+            }
+        };
         let token = match description::checked_token::<M>() {
             Ok(t) => t,
             Err(msg) => {
@@ -224,7 +227,13 @@ pub unsafe fn instantiate<M: Model>(
             }
             None => return refuse("fmi2Instantiate: fmuGUID is NULL".into()),
         }
-        let inst = match Instance::<M>::new(name, logging_on != FMI2_FALSE, Box::new(sink)) {
+        let inst = match Instance::<M>::create(
+            name,
+            interface,
+            Api::Fmi2,
+            logging_on != FMI2_FALSE,
+            Box::new(sink),
+        ) {
             Ok(i) => i,
             Err(msg) => {
                 // The sink moved into the failed constructor call; report through a new one.
@@ -784,6 +793,150 @@ pub unsafe fn status_discard<M: Model>(c: Fmi2Component, call: &str) -> Fmi2Stat
             Status::Discard,
             format!("{call}: fmi2DoStep never returns fmi2Pending, so there is no such status"),
         )
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// `fmi2SetContinuousStates` and the other calls taking one array of Reals.
+///
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn real_array_in<M: Model>(
+    c: Fmi2Component,
+    call: &str,
+    x: *const Fmi2Real,
+    n: usize,
+    f: fn(&mut Instance<M>, &[f64]) -> Status,
+) -> Fmi2Status {
+    let body = |w: &mut Fmi2Instance<M>| {
+        // SAFETY: x holds n values (FMI contract).
+        let Some(v) = (unsafe { slice(x, n) }) else {
+            return null_arg(w, call, "the array", n);
+        };
+        f(&mut w.inst, v)
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// `fmi2GetDerivatives`, `fmi2GetEventIndicators`, `fmi2GetContinuousStates`,
+/// `fmi2GetNominalsOfContinuousStates`.
+///
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn real_array_out<M: Model>(
+    c: Fmi2Component,
+    call: &str,
+    x: *mut Fmi2Real,
+    n: usize,
+    f: fn(&mut Instance<M>, &mut [f64]) -> Status,
+) -> Fmi2Status {
+    let body = |w: &mut Fmi2Instance<M>| {
+        // SAFETY: x has room for n values (FMI contract).
+        let Some(v) = (unsafe { slice_mut(x, n) }) else {
+            return null_arg(w, call, "the array", n);
+        };
+        f(&mut w.inst, v)
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_time<M: Model>(c: Fmi2Component, t: Fmi2Real) -> Fmi2Status {
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, "fmi2SetTime", |w| w.inst.set_time(t)) }
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: Fmi2Component,
+    info: *mut Fmi2EventInfo,
+) -> Fmi2Status {
+    let call = "fmi2NewDiscreteStates";
+    let body = |w: &mut Fmi2Instance<M>| {
+        if info.is_null() {
+            return w
+                .inst
+                .fail(Status::Error, format!("{call}: eventInfo is NULL"));
+        }
+        let (status, e) = w.inst.new_discrete_states();
+        let b = |v: bool| if v { FMI2_TRUE } else { FMI2_FALSE };
+        // SAFETY: non-NULL, points to an fmi2EventInfo the host owns (FMI contract).
+        let out = unsafe { &mut *info };
+        *out = Fmi2EventInfo {
+            new_discrete_states_needed: b(e.new_discrete_states_needed),
+            terminate_simulation: b(e.terminate_simulation),
+            nominals_of_continuous_states_changed: b(e.nominals_of_continuous_states_changed),
+            values_of_continuous_states_changed: b(e.values_of_continuous_states_changed),
+            next_event_time_defined: b(e.next_event_time.is_some()),
+            next_event_time: e.next_event_time.unwrap_or(0.0),
+        };
+        status
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: Fmi2Component,
+    enter_event_mode: *mut Fmi2Boolean,
+    terminate: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    let call = "fmi2CompletedIntegratorStep";
+    let body = |w: &mut Fmi2Instance<M>| {
+        if enter_event_mode.is_null() || terminate.is_null() {
+            return w.inst.fail(
+                Status::Error,
+                format!("{call}: enterEventMode or terminateSimulation is NULL"),
+            );
+        }
+        let (status, enter, term) = w.inst.completed_integrator_step();
+        // SAFETY: both non-NULL and writable (FMI contract).
+        unsafe {
+            *enter_event_mode = if enter { FMI2_TRUE } else { FMI2_FALSE };
+            *terminate = if term { FMI2_TRUE } else { FMI2_FALSE };
+        }
+        status
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn directional_derivative<M: Model>(
+    c: Fmi2Component,
+    unknowns: *const Fmi2ValueReference,
+    n_unknowns: usize,
+    knowns: *const Fmi2ValueReference,
+    n_knowns: usize,
+    dv_known: *const Fmi2Real,
+    dv_unknown: *mut Fmi2Real,
+) -> Fmi2Status {
+    let call = "fmi2GetDirectionalDerivative";
+    let body = |w: &mut Fmi2Instance<M>| {
+        // SAFETY: the arrays hold the announced numbers of elements (FMI contract).
+        let args = unsafe {
+            (
+                slice(unknowns, n_unknowns),
+                slice(knowns, n_knowns),
+                slice(dv_known, n_knowns),
+                slice_mut(dv_unknown, n_unknowns),
+            )
+        };
+        match args {
+            (Some(u), Some(k), Some(dk), Some(du)) => w.inst.directional_derivative(u, k, dk, du),
+            _ => w.inst.fail(
+                Status::Error,
+                format!("{call}: an array argument is NULL but elements were announced"),
+            ),
+        }
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }

@@ -1,4 +1,4 @@
-//! FMI 2.0 Co-Simulation: the C ABI.
+//! FMI 2.0 Model Exchange and Co-Simulation: the C ABI.
 //!
 //! [`export_fmi2!`](crate::export_fmi2) emits every function of `fmi2Functions.h` for one model,
 //! each a thin `extern "C"` shim over [`abi`]. A model crate invokes it only in its FMU build
@@ -55,9 +55,6 @@ pub const FUNCTIONS: [&str; 44] = [
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
 ];
-
-/// Why the Model Exchange functions refuse (the FMU is Co-Simulation only for now).
-pub const NO_MODEL_EXCHANGE: &str = "this FMU provides Co-Simulation only";
 
 /// Emits the FMI 2.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
 ///
@@ -293,19 +290,17 @@ macro_rules! export_fmi2 {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Fmi2Component,
-                _unknowns: *const Fmi2ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const Fmi2ValueReference,
-                _n_knowns: usize,
-                _dv_known: *const Fmi2Real,
-                _dv_unknown: *mut Fmi2Real,
+                unknowns: *const Fmi2ValueReference,
+                n_unknowns: usize,
+                knowns: *const Fmi2ValueReference,
+                n_knowns: usize,
+                dv_known: *const Fmi2Real,
+                dv_unknown: *mut Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        "fmi2GetDirectionalDerivative",
-                        "providesDirectionalDerivative is false",
+                    abi::directional_derivative::<M>(
+                        c, unknowns, n_unknowns, knowns, n_knowns, dv_known, dv_unknown,
                     )
                 }
             }
@@ -313,31 +308,25 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(c, "fmi2EnterEventMode", $crate::fmi2::NO_MODEL_EXCHANGE)
+                    abi::lifecycle_call::<M>(c, "fmi2EnterEventMode", Instance::enter_event_mode)
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: Fmi2Component,
-                _info: *mut Fmi2EventInfo,
+                info: *mut Fmi2EventInfo,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        "fmi2NewDiscreteStates",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
-                    )
-                }
+                unsafe { abi::new_discrete_states::<M>(c, info) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
+                    abi::lifecycle_call::<M>(
                         c,
                         "fmi2EnterContinuousTimeMode",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                        Instance::enter_continuous_time_mode,
                     )
                 }
             }
@@ -345,91 +334,99 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: Fmi2Component,
                 _no_set_prior: Fmi2Boolean,
-                _enter_event_mode: *mut Fmi2Boolean,
-                _terminate: *mut Fmi2Boolean,
+                enter_event_mode: *mut Fmi2Boolean,
+                terminate: *mut Fmi2Boolean,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        "fmi2CompletedIntegratorStep",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
-                    )
-                }
+                unsafe { abi::completed_integrator_step::<M>(c, enter_event_mode, terminate) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, _t: Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, t: Fmi2Real) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::unsupported::<M>(c, "fmi2SetTime", $crate::fmi2::NO_MODEL_EXCHANGE) }
+                unsafe { abi::set_time::<M>(c, t) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
                 c: Fmi2Component,
-                _x: *const Fmi2Real,
-                _nx: usize,
+                x: *const Fmi2Real,
+                nx: usize,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
+                    abi::real_array_in::<M>(
                         c,
                         "fmi2SetContinuousStates",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                        x,
+                        nx,
+                        Instance::set_continuous_states,
                     )
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDerivatives(
                 c: Fmi2Component,
-                _dx: *mut Fmi2Real,
-                _nx: usize,
+                x: *mut Fmi2Real,
+                n: usize,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(c, "fmi2GetDerivatives", $crate::fmi2::NO_MODEL_EXCHANGE)
+                    abi::real_array_out::<M>(
+                        c,
+                        "fmi2GetDerivatives",
+                        x,
+                        n,
+                        Instance::get_derivatives,
+                    )
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
                 c: Fmi2Component,
-                _z: *mut Fmi2Real,
-                _ni: usize,
+                x: *mut Fmi2Real,
+                n: usize,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
+                    abi::real_array_out::<M>(
                         c,
                         "fmi2GetEventIndicators",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                        x,
+                        n,
+                        Instance::get_event_indicators,
                     )
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
                 c: Fmi2Component,
-                _x: *mut Fmi2Real,
-                _nx: usize,
+                x: *mut Fmi2Real,
+                n: usize,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
+                    abi::real_array_out::<M>(
                         c,
                         "fmi2GetContinuousStates",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                        x,
+                        n,
+                        Instance::get_continuous_states,
                     )
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
                 c: Fmi2Component,
-                _x: *mut Fmi2Real,
-                _nx: usize,
+                x: *mut Fmi2Real,
+                n: usize,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::unsupported::<M>(
+                    abi::real_array_out::<M>(
                         c,
                         "fmi2GetNominalsOfContinuousStates",
-                        $crate::fmi2::NO_MODEL_EXCHANGE,
+                        x,
+                        n,
+                        Instance::get_nominals,
                     )
                 }
             }

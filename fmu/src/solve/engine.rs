@@ -448,8 +448,8 @@ impl Engine {
                 .next_time_event(now)
                 .filter(|&te| te > now && te <= t_end);
             let stop = time_event.unwrap_or(t_end);
-            w.a.fill(0.0);
-            w.b.fill(0.0);
+            w.a.as_mut_slice().fill(0.0);
+            w.b.as_mut_slice().fill(0.0);
             let segment = if n > 0 && model.linear(&mut w.a, &mut w.b) {
                 w.linear_segment(model, &self.signs, now, stop)?
             } else {

@@ -56,12 +56,31 @@ pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Systems up to this size take the register-accumulating path of [`step_affine`].
+const SMALL: usize = 8;
+
 /// `out = phi * x + psi * b` in one pass over both column-major matrices, without allocating:
 /// the whole of an exact step when no indicator needs checking.
 pub fn step_affine(phi: &DMatrix<f64>, psi: &DMatrix<f64>, x: &[f64], b: &[f64], out: &mut [f64]) {
     let n = out.len();
-    out.fill(0.0);
     let (p, q) = (phi.as_slice(), psi.as_slice());
+    if n <= SMALL {
+        // Accumulating in a local array keeps the sums in registers (writing through `out`
+        // would make each column wait for the previous one's stores); same order of additions,
+        // so the same result to the bit.
+        let mut acc = [0.0f64; SMALL];
+        for j in 0..n {
+            let (xj, bj) = (x[j], b[j]);
+            let pc = &p[j * n..(j + 1) * n];
+            let qc = &q[j * n..(j + 1) * n];
+            for ((o, &pij), &qij) in acc.iter_mut().zip(pc).zip(qc) {
+                *o += pij * xj + qij * bj;
+            }
+        }
+        out.copy_from_slice(&acc[..n]);
+        return;
+    }
+    out.fill(0.0);
     for j in 0..n {
         let (xj, bj) = (x[j], b[j]);
         let pc = &p[j * n..(j + 1) * n];

@@ -211,6 +211,19 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
         });
     }
 
+    // Instants where a CSV input steps (or, held, changes): each gets a communication point.
+    let mut input_instants: Vec<f64> = csv_inputs
+        .iter()
+        .flat_map(|i| {
+            if i.interpolation == Interpolation::Linear && i.base == BaseType::Real {
+                i.table.step_instants()
+            } else {
+                i.table.row_instants()
+            }
+        })
+        .collect();
+    input_instants.sort_by(f64::total_cmp);
+
     // Recorded variables.
     let mut recorders: Vec<(Recorder, Vec<String>)> = Vec::new();
     let mut names = Vec::new();
@@ -274,6 +287,13 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
     while t < end {
         let next_grid = (start + (grid + 1) as f64 * h).min(e.stop);
         let mut t_next = next_grid;
+        let eps = SAME_INSTANT * t.abs().max(1.0);
+        let first = input_instants.partition_point(|&ti| ti <= t + eps);
+        if let Some(&ti) = input_instants.get(first) {
+            if ti < t_next - SAME_INSTANT * ti.abs().max(1.0) {
+                t_next = ti;
+            }
+        }
         for m in members.iter_mut() {
             if m.events.is_empty() {
                 continue;

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use super::logger::LogMessage;
 
-/// FMI 2.0 status codes as returned by the FMU.
+/// FMI status codes as returned by the FMU (the same numbers in FMI 2.0 and 3.0; 3.0 has no
+/// Pending).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
     Ok,
@@ -32,13 +33,18 @@ impl Status {
     }
 
     pub fn name(self) -> String {
+        self.name_in("fmi2")
+    }
+
+    /// The status's C name with the given prefix (`fmi2` or `fmi3`).
+    pub fn name_in(self, prefix: &str) -> String {
         match self {
-            Status::Ok => "fmi2OK".into(),
-            Status::Warning => "fmi2Warning".into(),
-            Status::Discard => "fmi2Discard".into(),
-            Status::Error => "fmi2Error".into(),
-            Status::Fatal => "fmi2Fatal".into(),
-            Status::Pending => "fmi2Pending".into(),
+            Status::Ok => format!("{prefix}OK"),
+            Status::Warning => format!("{prefix}Warning"),
+            Status::Discard => format!("{prefix}Discard"),
+            Status::Error => format!("{prefix}Error"),
+            Status::Fatal => format!("{prefix}Fatal"),
+            Status::Pending => format!("{prefix}Pending"),
             Status::Invalid(v) => format!("invalid status {v}"),
         }
     }
@@ -68,9 +74,15 @@ pub enum ImportError {
     /// The shared library is missing or cannot be loaded.
     Binary { path: PathBuf, message: String },
     /// The shared library lacks required FMI functions.
-    MissingFunctions { path: PathBuf, names: Vec<String> },
-    /// fmi2Instantiate returned NULL.
+    MissingFunctions {
+        path: PathBuf,
+        /// "FMI 2.0" or "FMI 3.0".
+        standard: &'static str,
+        names: Vec<String>,
+    },
+    /// fmi2Instantiate or fmi3InstantiateCoSimulation returned NULL.
     Instantiate {
+        function: &'static str,
         instance: String,
         model: String,
         log: Vec<LogMessage>,
@@ -84,6 +96,14 @@ pub enum ImportError {
     },
     /// A request the FMU's description does not allow (unknown name, wrong type, bad value).
     Usage { instance: String, message: String },
+    /// An FMI 3.0 FMU asked to end the simulation (terminateSimulation) during a step or an
+    /// event iteration; `time` is the last time it reached.
+    Terminated {
+        function: &'static str,
+        instance: String,
+        time: f64,
+        log: Vec<LogMessage>,
+    },
 }
 
 impl ImportError {
@@ -135,20 +155,25 @@ impl fmt::Display for ImportError {
             ImportError::Binary { path, message } => {
                 write!(f, "binary of {}: {message}", path.display())
             }
-            ImportError::MissingFunctions { path, names } => write!(
+            ImportError::MissingFunctions {
+                path,
+                standard,
+                names,
+            } => write!(
                 f,
-                "binary {} does not export the required FMI 2.0 function(s): {}",
+                "binary {} does not export the required {standard} function(s): {}",
                 path.display(),
                 names.join(", ")
             ),
             ImportError::Instantiate {
+                function,
                 instance,
                 model,
                 log,
             } => {
                 write!(
                     f,
-                    "fmi2Instantiate returned NULL for instance '{instance}' of model '{model}'"
+                    "{function} returned NULL for instance '{instance}' of model '{model}'"
                 )?;
                 write_log(f, log)
             }
@@ -158,7 +183,28 @@ impl fmt::Display for ImportError {
                 status,
                 log,
             } => {
-                write!(f, "{function} on instance '{instance}' returned {status}")?;
+                let prefix = if function.starts_with("fmi3") {
+                    "fmi3"
+                } else {
+                    "fmi2"
+                };
+                write!(
+                    f,
+                    "{function} on instance '{instance}' returned {}",
+                    status.name_in(prefix)
+                )?;
+                write_log(f, log)
+            }
+            ImportError::Terminated {
+                function,
+                instance,
+                time,
+                log,
+            } => {
+                write!(
+                    f,
+                    "instance '{instance}' asked to terminate the simulation in {function} at t = {time:?}"
+                )?;
                 write_log(f, log)
             }
             ImportError::Usage { instance, message } => {

@@ -47,6 +47,7 @@ macro_rules! fmi2_functions {
         /// those the safe API does not wrap yet, so that a non-conforming binary is reported
         /// at load time.
         #[allow(dead_code)]
+        #[derive(Clone, Copy)]
         pub struct Functions {
             $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
         }

@@ -1,304 +1,331 @@
-//! A safe API over one FMI 2.0 Co-Simulation instance.
+//! A safe API over one Co-Simulation instance of an FMI 2.0 or FMI 3.0 FMU.
 //!
-//! Every call checks the returned status: fmi2OK and fmi2Warning are success, anything else is
-//! an [`ImportError::Call`] naming the function, the instance, the status and the messages the
-//! FMU logged during the call.
+//! Every call checks the returned status: OK and Warning are success, anything else is an
+//! [`ImportError::Call`] naming the function, the instance, the status and the messages the FMU
+//! logged during the call. The FMI 2.0-shaped calls work for both versions, so that a master
+//! written against them drives an FMI 3.0 FMU unchanged; the FMI 3.0 extras (early return,
+//! Event Mode) are separate calls that an FMI 2.0 instance answers with a usage error.
 
-use std::ffi::{CStr, CString, c_int};
+use std::ffi::CString;
 use std::ptr::NonNull;
-use std::sync::Arc;
 
-use super::Binary;
-use super::description::{BaseType, ModelDescription, ScalarVariable, Value};
-use super::error::{ImportError, Result, Status};
-use super::ffi::{
-    CallbackFunctions, Component, FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
-    Fmi2Boolean, Fmi2String, FmuStatePtr, Functions, ValueReference, fmi2_bool,
-};
-use super::logger::{self, LogMessage, LogSink, LoggerEnv};
+use super::description::{BaseType, FmiVersion, ModelDescription, ScalarVariable, Value};
+use super::error::{ImportError, Result};
+use super::ffi::ValueReference;
+use super::fmi3::{DiscreteStates, Instance3};
+use super::instance2::Instance2;
+use super::logger::LogMessage;
 
 /// How an instance is created.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct InstanceOptions {
-    /// `visible` argument of fmi2Instantiate.
+    /// `visible` argument of fmi2Instantiate / fmi3InstantiateCoSimulation.
     pub visible: bool,
-    /// `loggingOn` argument of fmi2Instantiate.
+    /// `loggingOn` argument of the instantiate function.
     pub logging_on: bool,
     /// Print each message to stderr as it arrives (it is stored either way).
     pub echo_log: bool,
 }
 
-/// A saved FMU state; free it with [`Instance::free_fmu_state`] (fmi2FreeInstance frees the
+/// FMI 3.0 Co-Simulation modes chosen at instantiation. Both off (the default) behaves like
+/// FMI 2.0; FMI 2.0 FMUs accept only the default.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CoSimulationOptions {
+    /// `eventModeUsed`: the FMU stops at events (eventHandlingNeeded) and the importer runs
+    /// Event Mode; needs `hasEventMode="true"`.
+    pub event_mode_used: bool,
+    /// `earlyReturnAllowed`: fmi3DoStep may stop before the end of the step.
+    pub early_return_allowed: bool,
+}
+
+/// How one FMI 3.0 step ended (for FMI 2.0: always the full step, no event).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepOutcome {
+    /// The FMU stopped before the end of the step (only with early return allowed).
+    pub early_return: bool,
+    /// Time the FMU reached: the end of the step unless it returned early.
+    pub last_successful_time: f64,
+    /// The FMU asked to end the simulation.
+    pub terminate_simulation: bool,
+    /// The FMU reported an event that needs Event Mode.
+    pub event_handling_needed: bool,
+    /// The event iteration run after the step (with Event Mode in use).
+    pub event: Option<EventUpdate>,
+}
+
+/// The result of one event iteration (fmi3EnterEventMode, fmi3UpdateDiscreteStates until no
+/// further update is needed, fmi3EnterStepMode).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Number of fmi3UpdateDiscreteStates calls.
+    pub iterations: usize,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    pub values_changed: bool,
+    /// The next time event the FMU announced.
+    pub next_event_time: Option<f64>,
+}
+
+/// A saved FMU state; free it with [`Instance::free_fmu_state`] (freeing the instance frees the
 /// ones left over).
 #[derive(Debug)]
 #[must_use]
 pub struct FmuState {
-    ptr: NonNull<std::ffi::c_void>,
+    pub(super) ptr: NonNull<std::ffi::c_void>,
 }
 
-/// One FMU instance. Dropping it calls fmi2FreeInstance.
-pub struct Instance {
-    component: NonNull<std::ffi::c_void>,
-    name: String,
-    description: Arc<ModelDescription>,
-    sink: Arc<LogSink>,
-    // Must outlive the component: the FMU may keep pointers to both.
-    _callbacks: Box<CallbackFunctions>,
-    _env: Box<LoggerEnv>,
-    binary: Arc<Binary>,
-}
-
-// SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not concurrent;
-// `&mut self` on every call guarantees that, and the log sink is behind a Mutex.
-unsafe impl Send for Instance {}
-
-impl std::fmt::Debug for Instance {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Instance")
-            .field("name", &self.name)
-            .field("model", &self.description.model_name)
-            .finish()
-    }
-}
-
-fn cstring(text: &str, what: &str, instance: &str) -> Result<CString> {
+pub(super) fn cstring(text: &str, what: &str, instance: &str) -> Result<CString> {
     CString::new(text).map_err(|_| ImportError::Usage {
         instance: instance.to_string(),
         message: format!("{what} contains a NUL character"),
     })
 }
 
+/// Both boxed: the instances hold their function tables (hundreds of bytes) and an `Instance`
+/// is moved around by value.
+enum Backend {
+    Fmi2(Box<Instance2>),
+    Fmi3(Box<Instance3>),
+}
+
+/// One FMU instance. Dropping it frees it (fmi2FreeInstance / fmi3FreeInstance).
+pub struct Instance {
+    backend: Backend,
+}
+
+impl std::fmt::Debug for Instance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name())
+            .field("model", &self.description().model_name)
+            .field("fmi", &self.fmi_version())
+            .finish()
+    }
+}
+
+/// Forwards a call to whichever version the instance is.
+macro_rules! forward {
+    ($self:ident . $method:ident ( $($arg:expr),* )) => {
+        match &mut $self.backend {
+            Backend::Fmi2(i) => i.$method($($arg),*),
+            Backend::Fmi3(i) => i.$method($($arg),*),
+        }
+    };
+}
+
+macro_rules! forward_ref {
+    ($self:ident . $method:ident ( $($arg:expr),* )) => {
+        match &$self.backend {
+            Backend::Fmi2(i) => i.$method($($arg),*),
+            Backend::Fmi3(i) => i.$method($($arg),*),
+        }
+    };
+}
+
 impl Instance {
-    pub(super) fn new(
-        binary: Arc<Binary>,
-        description: Arc<ModelDescription>,
-        name: &str,
-        resource_uri: &str,
-        options: InstanceOptions,
-    ) -> Result<Instance> {
-        let c_name = cstring(name, "instance name", name)?;
-        let c_guid = cstring(&description.guid, "guid", name)?;
-        let c_resources = cstring(resource_uri, "resource location", name)?;
-        let sink = Arc::new(LogSink::new(options.echo_log));
-        let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-        let callbacks = Box::new(CallbackFunctions {
-            logger: Some(logger::host_logger()),
-            allocate_memory: Some(logger::harness_fmi2_allocate),
-            free_memory: Some(logger::harness_fmi2_free),
-            step_finished: None,
-            component_environment: (&mut *env as *mut LoggerEnv).cast(),
-        });
-        // SAFETY: all strings are NUL-terminated and live across the call; the callbacks and
-        // the logger environment are boxed and kept by the instance for its whole life.
-        let component = unsafe {
-            (binary.functions.instantiate)(
-                c_name.as_ptr(),
-                FMI2_CO_SIMULATION,
-                c_guid.as_ptr(),
-                c_resources.as_ptr(),
-                &*callbacks,
-                fmi2_bool(options.visible),
-                fmi2_bool(options.logging_on),
-            )
-        };
-        let Some(component) = NonNull::new(component) else {
-            return Err(ImportError::Instantiate {
-                instance: name.to_string(),
-                model: description.model_name.clone(),
-                log: sink.messages(),
-            });
-        };
-        Ok(Instance {
-            component,
-            name: name.to_string(),
-            description,
-            sink,
-            _callbacks: callbacks,
-            _env: env,
-            binary,
-        })
+    pub(super) fn fmi2(inner: Instance2) -> Instance {
+        Instance {
+            backend: Backend::Fmi2(Box::new(inner)),
+        }
+    }
+
+    pub(super) fn fmi3(inner: Instance3) -> Instance {
+        Instance {
+            backend: Backend::Fmi3(Box::new(inner)),
+        }
     }
 
     pub fn name(&self) -> &str {
-        &self.name
+        forward_ref!(self.name())
     }
 
     pub fn description(&self) -> &ModelDescription {
-        &self.description
+        forward_ref!(self.description())
+    }
+
+    /// The standard the instance's FMU follows.
+    pub fn fmi_version(&self) -> FmiVersion {
+        match self.backend {
+            Backend::Fmi2(_) => FmiVersion::Fmi2,
+            Backend::Fmi3(_) => FmiVersion::Fmi3,
+        }
+    }
+
+    /// The FMI 3.0 modes the instance was created with (the default for FMI 2.0).
+    pub fn co_simulation_options(&self) -> CoSimulationOptions {
+        match &self.backend {
+            Backend::Fmi2(_) => CoSimulationOptions::default(),
+            Backend::Fmi3(i) => i.options(),
+        }
     }
 
     /// All messages the FMU logged that are still kept (the most recent 200).
     pub fn log(&self) -> Vec<LogMessage> {
-        self.sink.messages()
+        forward_ref!(self.log())
     }
 
     pub fn clear_log(&self) {
-        self.sink.clear();
+        match &self.backend {
+            Backend::Fmi2(i) => i.clear_log(),
+            Backend::Fmi3(i) => i.sink().clear(),
+        }
     }
 
     /// Print messages to stderr as they arrive.
     pub fn set_echo_log(&self, echo: bool) {
-        self.sink.set_echo(echo);
+        match &self.backend {
+            Backend::Fmi2(i) => i.set_echo_log(echo),
+            Backend::Fmi3(i) => i.sink().set_echo(echo),
+        }
     }
 
     fn usage(&self, message: impl Into<String>) -> ImportError {
         ImportError::Usage {
-            instance: self.name.clone(),
+            instance: self.name().to_string(),
             message: message.into(),
         }
     }
 
-    /// Runs one FMI call and turns its status into a `Result`.
-    fn call(
-        &mut self,
-        function: &'static str,
-        f: impl FnOnce(&Functions, Component) -> c_int,
-    ) -> Result<Status> {
-        let mark = self.sink.mark();
-        let raw = f(&self.binary.functions, self.component.as_ptr());
-        let status = Status::from_raw(raw);
-        match status {
-            Status::Ok | Status::Warning => Ok(status),
-            _ => Err(ImportError::Call {
-                function,
-                instance: self.name.clone(),
-                status,
-                log: self.sink.since(mark),
-            }),
-        }
-    }
-
-    fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        if vrs != values {
-            return Err(self.usage(format!(
-                "{function}: {vrs} value references but {values} values"
-            )));
-        }
-        Ok(())
-    }
-
-    /// fmi2SetDebugLogging; an empty `categories` means all categories.
+    /// fmi2SetDebugLogging / fmi3SetDebugLogging; an empty `categories` means all categories.
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| cstring(c, "log category", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        self.call("fmi2SetDebugLogging", |f, c| {
-            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
-            unsafe { (f.set_debug_logging)(c, fmi2_bool(logging_on), ptrs.len(), ptrs.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_debug_logging(logging_on, categories))
     }
 
-    /// fmi2SetupExperiment.
+    /// fmi2SetupExperiment; for FMI 3.0 the values are passed to fmi3EnterInitializationMode.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<()> {
-        self.call("fmi2SetupExperiment", |f, c| {
-            // SAFETY: scalar arguments on a live component.
-            unsafe {
-                (f.setup_experiment)(
-                    c,
-                    fmi2_bool(tolerance.is_some()),
-                    tolerance.unwrap_or(0.0),
-                    start_time,
-                    fmi2_bool(stop_time.is_some()),
-                    stop_time.unwrap_or(0.0),
-                )
-            }
-        })?;
-        Ok(())
+        forward!(self.setup_experiment(tolerance, start_time, stop_time))
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi2EnterInitializationMode", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.enter_initialization_mode)(c) }
-        })?;
-        Ok(())
+        forward!(self.enter_initialization_mode())
     }
 
+    /// Leaves Initialization Mode; an FMI 3.0 instance with Event Mode in use also runs the
+    /// initial event iteration and enters Step Mode.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi2ExitInitializationMode", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.exit_initialization_mode)(c) }
-        })?;
-        Ok(())
+        forward!(self.exit_initialization_mode())
     }
 
     pub fn terminate(&mut self) -> Result<()> {
-        self.call("fmi2Terminate", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.terminate)(c) }
-        })?;
-        Ok(())
+        forward!(self.terminate())
     }
 
     pub fn reset(&mut self) -> Result<()> {
-        self.call("fmi2Reset", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.reset)(c) }
-        })?;
-        Ok(())
+        forward!(self.reset())
     }
 
-    /// fmi2DoStep from `current_time` over `step`.
+    /// A step from `current_time` over `step`, completed over the whole interval: an FMI 3.0
+    /// FMU that returns early is stepped on from where it stopped (events in between handled
+    /// when Event Mode is in use). A request of the FMU to terminate is an
+    /// [`ImportError::Terminated`].
     pub fn do_step(
         &mut self,
         current_time: f64,
         step: f64,
         no_set_fmu_state_prior: bool,
     ) -> Result<()> {
-        self.call("fmi2DoStep", |f, c| {
-            // SAFETY: scalar arguments on a live component.
-            unsafe { (f.do_step)(c, current_time, step, fmi2_bool(no_set_fmu_state_prior)) }
-        })?;
-        Ok(())
+        forward!(self.do_step(current_time, step, no_set_fmu_state_prior))
     }
 
-    /// fmi2CancelStep (only meaningful for asynchronous FMUs).
+    /// One step as the FMU reports it: early return and the time reached, termination request,
+    /// and (with Event Mode in use) the event iteration that followed. For FMI 2.0 a plain
+    /// fmi2DoStep that reached the end of the step.
+    pub fn do_step_reporting(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<StepOutcome> {
+        match &mut self.backend {
+            Backend::Fmi2(i) => {
+                i.do_step(current_time, step, no_set_fmu_state_prior)?;
+                Ok(StepOutcome {
+                    last_successful_time: current_time + step,
+                    ..StepOutcome::default()
+                })
+            }
+            Backend::Fmi3(i) => i.do_step_reporting(current_time, step, no_set_fmu_state_prior),
+        }
+    }
+
+    /// fmi2CancelStep (only meaningful for asynchronous FMI 2.0 FMUs; FMI 3.0 has none).
     pub fn cancel_step(&mut self) -> Result<()> {
-        self.call("fmi2CancelStep", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.cancel_step)(c) }
-        })?;
-        Ok(())
+        match &mut self.backend {
+            Backend::Fmi2(i) => i.cancel_step(),
+            Backend::Fmi3(_) => Err(self.usage("FMI 3.0 has no fmi3CancelStep")),
+        }
     }
 
-    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime); for FMI 3.0 the lastSuccessfulTime of the
+    /// last fmi3DoStep.
     pub fn last_successful_time(&mut self) -> Result<f64> {
-        let mut t = 0.0;
-        self.call("fmi2GetRealStatus", |f, c| {
-            // SAFETY: `t` is a valid out pointer for the duration of the call.
-            unsafe { (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) }
-        })?;
-        Ok(t)
+        match &mut self.backend {
+            Backend::Fmi2(i) => i.last_successful_time(),
+            Backend::Fmi3(i) => Ok(i.last_successful_time()),
+        }
     }
 
-    /// fmi2GetBooleanStatus(fmi2Terminated): the FMU wants the simulation to end.
+    /// Whether the FMU wants the simulation to end (fmi2GetBooleanStatus(fmi2Terminated); for
+    /// FMI 3.0 any terminateSimulation it reported).
     pub fn terminated(&mut self) -> Result<bool> {
-        let mut b: Fmi2Boolean = 0;
-        self.call("fmi2GetBooleanStatus", |f, c| {
-            // SAFETY: `b` is a valid out pointer for the duration of the call.
-            unsafe { (f.get_boolean_status)(c, FMI2_TERMINATED, &mut b) }
-        })?;
-        Ok(b != 0)
+        match &mut self.backend {
+            Backend::Fmi2(i) => i.terminated(),
+            Backend::Fmi3(i) => Ok(i.terminated()),
+        }
+    }
+
+    // ----- FMI 3.0 Event Mode -----
+
+    fn fmi3_mut(&mut self, what: &str) -> Result<&mut Instance3> {
+        match &mut self.backend {
+            Backend::Fmi3(i) => Ok(i),
+            Backend::Fmi2(i) => Err(ImportError::Usage {
+                instance: i.name().to_string(),
+                message: format!("{what} is an FMI 3.0 function; this FMU is FMI 2.0"),
+            }),
+        }
+    }
+
+    /// fmi3EnterEventMode (needs Event Mode in use).
+    pub fn enter_event_mode(&mut self) -> Result<()> {
+        self.fmi3_mut("fmi3EnterEventMode")?.enter_event_mode()
+    }
+
+    /// One fmi3UpdateDiscreteStates call.
+    pub fn update_discrete_states(&mut self) -> Result<DiscreteStates> {
+        self.fmi3_mut("fmi3UpdateDiscreteStates")?
+            .update_discrete_states()
+    }
+
+    /// fmi3EnterStepMode.
+    pub fn enter_step_mode(&mut self) -> Result<()> {
+        self.fmi3_mut("fmi3EnterStepMode")?.enter_step_mode()
+    }
+
+    /// The whole event iteration: enter Event Mode, update discrete states until no further
+    /// update is needed, enter Step Mode (unless the FMU asked to terminate).
+    pub fn handle_event(&mut self) -> Result<EventUpdate> {
+        self.fmi3_mut("fmi3EnterEventMode")?.handle_event()
+    }
+
+    /// The next time event an FMI 3.0 FMU announced in its last event iteration.
+    pub fn next_event_time(&self) -> Option<f64> {
+        match &self.backend {
+            Backend::Fmi2(_) => None,
+            Backend::Fmi3(i) => i.next_event_time(),
+        }
     }
 
     // ----- values by value reference -----
 
-    /// fmi2GetReal into `out` (same length as `vrs`); no allocation, for tight loops.
+    /// Reals into `out` (same length as `vrs`); no allocation, for tight loops.
     pub fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
-        self.check_lengths("fmi2GetReal", vrs.len(), out.len())?;
-        self.call("fmi2GetReal", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements; `out` is writable.
-            unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.get_real_into(vrs, out))
     }
 
     pub fn get_real(&mut self, vrs: &[ValueReference]) -> Result<Vec<f64>> {
@@ -308,95 +335,40 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
-        self.check_lengths("fmi2SetReal", vrs.len(), values.len())?;
-        self.call("fmi2SetReal", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements.
-            unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_real(vrs, values))
     }
 
     pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
-        let mut out = vec![0; vrs.len()];
-        self.call("fmi2GetInteger", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
-            unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
-        })?;
-        Ok(out)
+        forward!(self.get_integer(vrs))
     }
 
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
-        self.check_lengths("fmi2SetInteger", vrs.len(), values.len())?;
-        self.call("fmi2SetInteger", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements.
-            unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_integer(vrs, values))
     }
 
     pub fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
-        let mut out: Vec<Fmi2Boolean> = vec![0; vrs.len()];
-        self.call("fmi2GetBoolean", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
-            unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
-        })?;
-        Ok(out.into_iter().map(|b| b != 0).collect())
+        forward!(self.get_boolean(vrs))
     }
 
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
-        self.check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
-        let raw: Vec<Fmi2Boolean> = values.iter().map(|&b| fmi2_bool(b)).collect();
-        self.call("fmi2SetBoolean", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements.
-            unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_boolean(vrs, values))
     }
 
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
-        let mut ptrs: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
-        self.call("fmi2GetString", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
-            unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr()) }
-        })?;
-        let mut out = Vec::with_capacity(ptrs.len());
-        for (vr, p) in vrs.iter().zip(ptrs) {
-            if p.is_null() {
-                return Err(self.usage(format!(
-                    "fmi2GetString returned NULL for value reference {vr}"
-                )));
-            }
-            // SAFETY: the FMU returned a NUL-terminated string valid until its next call;
-            // it is copied right away.
-            out.push(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
-        }
-        Ok(out)
+        forward!(self.get_string(vrs))
     }
 
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
-        self.check_lengths("fmi2SetString", vrs.len(), values.len())?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| cstring(v, "string value", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        self.call("fmi2SetString", |f, c| {
-            // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
-            unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_string(vrs, values))
     }
 
     // ----- values by name -----
 
     /// The declared variable called `name`.
     pub fn variable(&self, name: &str) -> Result<&ScalarVariable> {
-        self.description.variable(name).ok_or_else(|| {
-            self.usage(format!(
-                "model '{}' has no variable '{name}'",
-                self.description.model_name
-            ))
-        })
+        let d = self.description();
+        d.variable(name)
+            .ok_or_else(|| self.usage(format!("model '{}' has no variable '{name}'", d.model_name)))
     }
 
     /// Reads a variable by name.
@@ -432,7 +404,7 @@ impl Instance {
     pub fn set_text(&mut self, name: &str, text: &str) -> Result<()> {
         let v = self.variable(name)?;
         let value = self
-            .description
+            .description()
             .parse_value(v, text)
             .map_err(|m| self.usage(m))?;
         self.set(name, &value)
@@ -440,123 +412,42 @@ impl Instance {
 
     // ----- FMU state -----
 
-    fn require_capability(&self, ok: bool, what: &str, flag: &str) -> Result<()> {
-        if ok {
-            Ok(())
-        } else {
-            Err(self.usage(format!(
-                "model '{}' does not support {what} ({flag}=\"false\")",
-                self.description.model_name
-            )))
-        }
-    }
-
-    fn can_get_set(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_get_and_set_fmu_state);
-        self.require_capability(ok, "saving and restoring its state", "canGetAndSetFMUstate")
-    }
-
-    fn can_serialize(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_serialize_fmu_state);
-        self.require_capability(ok, "serializing its state", "canSerializeFMUstate")
-    }
-
-    /// fmi2GetFMUstate into a new state.
+    /// Saves the FMU's state into a new state (fmi2GetFMUstate / fmi3GetFMUState).
     pub fn get_fmu_state(&mut self) -> Result<FmuState> {
-        self.can_get_set()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi2GetFMUstate", |f, c| {
-            // SAFETY: `ptr` is NULL, asking the FMU for a new state; the out pointer is valid.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))
+        forward!(self.get_fmu_state())
     }
 
-    /// fmi2GetFMUstate overwriting an existing state.
+    /// Saves the FMU's state, overwriting an existing state.
     pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
-        self.can_get_set()?;
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi2GetFMUstate", |f, c| {
-            // SAFETY: `ptr` is a state this instance created; the FMU may replace it.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        state.ptr = NonNull::new(ptr)
-            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))?;
-        Ok(())
+        forward!(self.update_fmu_state(state))
     }
 
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<()> {
-        self.can_get_set()?;
-        self.call("fmi2SetFMUstate", |f, c| {
-            // SAFETY: a state created by this instance and not yet freed.
-            unsafe { (f.set_fmu_state)(c, state.ptr.as_ptr()) }
-        })?;
-        Ok(())
+        forward!(self.set_fmu_state(state))
     }
 
     pub fn free_fmu_state(&mut self, state: FmuState) -> Result<()> {
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi2FreeFMUstate", |f, c| {
-            // SAFETY: a state created by this instance; it is consumed here, so never reused.
-            unsafe { (f.free_fmu_state)(c, &mut ptr) }
-        })?;
-        Ok(())
+        forward!(self.free_fmu_state(state))
     }
 
-    /// fmi2SerializedFMUstateSize + fmi2SerializeFMUstate.
+    /// The serialized form of `state`.
     pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
-        self.can_serialize()?;
-        let mut size = 0usize;
-        self.call("fmi2SerializedFMUstateSize", |f, c| {
-            // SAFETY: a live state of this instance; `size` is a valid out pointer.
-            unsafe { (f.serialized_fmu_state_size)(c, state.ptr.as_ptr(), &mut size) }
-        })?;
-        let mut bytes = vec![0u8; size];
-        self.call("fmi2SerializeFMUstate", |f, c| {
-            // SAFETY: `bytes` has exactly `size` writable bytes.
-            unsafe {
-                (f.serialize_fmu_state)(c, state.ptr.as_ptr(), bytes.as_mut_ptr().cast(), size)
-            }
-        })?;
-        Ok(bytes)
+        forward!(self.serialize_fmu_state(state))
     }
 
-    /// fmi2DeSerializeFMUstate into a new state.
+    /// A new state from serialized bytes.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
-        self.can_serialize()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi2DeSerializeFMUstate", |f, c| {
-            // SAFETY: `bytes` is readable for its length; `ptr` is NULL, asking for a new state.
-            unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr().cast(), bytes.len(), &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi2DeSerializeFMUstate returned OK but no state"))
+        forward!(self.deserialize_fmu_state(bytes))
     }
 
-    /// fmi2FreeInstance now (also done on drop); returns what the FMU logged while freeing.
+    /// Frees the instance now (also done on drop); returns what the FMU logged while freeing.
     pub fn free(self) -> Vec<LogMessage> {
-        let sink = self.sink.clone();
+        let sink = match &self.backend {
+            Backend::Fmi2(i) => i.sink(),
+            Backend::Fmi3(i) => i.sink(),
+        };
         let mark = sink.mark();
         drop(self);
         sink.since(mark)
-    }
-}
-
-impl Drop for Instance {
-    fn drop(&mut self) {
-        // SAFETY: the component is live and freed exactly once, here; the callbacks and logger
-        // environment it may use are fields dropped only after this body.
-        unsafe { (self.binary.functions.free_instance)(self.component.as_ptr()) };
     }
 }

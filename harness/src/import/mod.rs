@@ -1,5 +1,5 @@
-//! The FMI 2.0 Co-Simulation importer: open an FMU, read its description, load its binary and
-//! drive instances through a safe API.
+//! The FMI 2.0 and FMI 3.0 Co-Simulation importer: open an FMU, read its description, load its
+//! binary and drive instances through one safe API, whatever the version.
 //!
 //! `unsafe` code of the harness lives only in this module (the C ABI layer).
 
@@ -7,7 +7,9 @@ mod archive;
 pub mod description;
 mod error;
 mod ffi;
+pub mod fmi3;
 mod instance;
+mod instance2;
 mod logger;
 
 use std::path::{Path, PathBuf};
@@ -16,12 +18,15 @@ use std::sync::{Arc, Mutex};
 use libloading::Library;
 
 pub use description::{
-    BaseType, Causality, DescriptionError, Initial, ModelDescription, ScalarVariable, Value,
-    Variability, VariableType,
+    BaseType, Causality, DescriptionError, Fmi3Type, FmiVersion, Initial, ModelDescription,
+    ScalarVariable, Value, Variability, VariableType,
 };
 pub use error::{ImportError, Result, Status};
 pub use ffi::{MODEL_EXCHANGE_FUNCTIONS, REQUIRED_FUNCTIONS};
-pub use instance::{FmuState, Instance, InstanceOptions};
+pub use fmi3::DiscreteStates;
+pub use instance::{
+    CoSimulationOptions, EventUpdate, FmuState, Instance, InstanceOptions, StepOutcome,
+};
 pub use logger::LogMessage;
 
 use archive::ExtractedDir;
@@ -45,7 +50,8 @@ impl std::fmt::Debug for Fmu {
 }
 
 impl Fmu {
-    /// Unzips `path` and parses its modelDescription.xml. The FMU must provide Co-Simulation.
+    /// Unzips `path` and parses its modelDescription.xml (FMI 2.0 or 3.0, by its
+    /// `fmiVersion`). The FMU must provide Co-Simulation.
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu> {
         let source = path.as_ref().to_path_buf();
         let dir = ExtractedDir::unpack(&source)?;
@@ -99,18 +105,44 @@ impl Fmu {
             .map_or("", |cs| cs.model_identifier.as_str())
     }
 
+    /// The standard the FMU follows.
+    pub fn fmi_version(&self) -> FmiVersion {
+        self.description.fmi
+    }
+
+    /// The binaries/ folder for this platform: `linux64` in FMI 2.0, `x86_64-linux` in 3.0.
+    pub fn platform_dir(&self) -> &'static str {
+        match self.description.fmi {
+            FmiVersion::Fmi2 => "linux64",
+            FmiVersion::Fmi3 => "x86_64-linux",
+        }
+    }
+
     /// Where the binary for this platform sits inside the unpacked FMU.
     pub fn binary_path(&self) -> PathBuf {
         self.dir
             .path()
             .join("binaries")
-            .join("linux64")
+            .join(self.platform_dir())
             .join(format!("{}.so", self.model_identifier()))
     }
 
     /// `file://` URI of the unpacked `resources/` directory, for fmi2Instantiate.
     pub fn resource_uri(&self) -> String {
         file_uri(&self.dir.path().join("resources"))
+    }
+
+    /// Absolute path of the unpacked `resources/` directory with a trailing separator, as
+    /// fmi3InstantiateCoSimulation takes it.
+    pub fn resource_path(&self) -> String {
+        let mut p = self
+            .dir
+            .path()
+            .join("resources")
+            .to_string_lossy()
+            .into_owned();
+        p.push('/');
+        p
     }
 
     /// Loads the binary and resolves its functions (once; later calls return the same).
@@ -124,23 +156,77 @@ impl Fmu {
         Ok(binary)
     }
 
-    /// Creates a Co-Simulation instance named `name`.
+    /// Creates a Co-Simulation instance named `name` (for FMI 3.0 without Event Mode and
+    /// early return, which is how an FMI 2.0 instance behaves).
     pub fn instantiate(&self, name: &str, options: InstanceOptions) -> Result<Instance> {
-        let binary = self.load()?;
-        Instance::new(
-            binary,
-            self.description.clone(),
-            name,
-            &self.resource_uri(),
-            options,
-        )
+        self.instantiate_with(name, options, CoSimulationOptions::default())
     }
+
+    /// Creates a Co-Simulation instance with the FMI 3.0 modes in `co_simulation`. Event Mode
+    /// needs `hasEventMode="true"`; an FMI 2.0 FMU accepts only the default modes.
+    pub fn instantiate_with(
+        &self,
+        name: &str,
+        options: InstanceOptions,
+        co_simulation: CoSimulationOptions,
+    ) -> Result<Instance> {
+        let usage = |message: String| ImportError::Usage {
+            instance: name.to_string(),
+            message,
+        };
+        let cs = self.description.co_simulation.as_ref();
+        if co_simulation.event_mode_used && !cs.is_some_and(|c| c.has_event_mode) {
+            return Err(usage(format!(
+                "model '{}' has no Event Mode in Co-Simulation (hasEventMode is not \"true\"{})",
+                self.description.model_name,
+                if self.description.fmi == FmiVersion::Fmi2 {
+                    "; FMI 2.0 has none"
+                } else {
+                    ""
+                }
+            )));
+        }
+        if co_simulation.early_return_allowed && self.description.fmi == FmiVersion::Fmi2 {
+            return Err(usage(
+                "early return from a step is an FMI 3.0 feature; this FMU is FMI 2.0".into(),
+            ));
+        }
+        let binary = self.load()?;
+        match binary.api {
+            Api::Fmi2(functions) => Ok(Instance::fmi2(instance2::Instance2::new(
+                binary.clone(),
+                functions,
+                self.description.clone(),
+                name,
+                &self.resource_uri(),
+                options,
+            )?)),
+            Api::Fmi3(functions) => Ok(Instance::fmi3(fmi3::Instance3::new(fmi3::Setup {
+                binary: binary.clone(),
+                functions,
+                description: self.description.clone(),
+                name,
+                resource_path: &self.resource_path(),
+                options,
+                co_simulation,
+            })?)),
+        }
+    }
+}
+
+/// The function table of either version.
+#[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)] // one per loaded binary, copied once per instance
+enum Api {
+    Fmi2(ffi::Functions),
+    Fmi3(fmi3::Functions),
 }
 
 /// A loaded FMU binary with every required function resolved.
 pub struct Binary {
-    functions: ffi::Functions,
-    /// Model Exchange functions the binary does not export (allowed for a CS-only FMU).
+    api: Api,
+    /// Functions of other interfaces the binary does not export (allowed for a CS-only FMU):
+    /// Model Exchange for FMI 2.0; Model Exchange and Scheduled Execution for FMI 3.0.
     missing_model_exchange: Vec<String>,
     version: String,
     path: PathBuf,
@@ -154,16 +240,17 @@ impl Binary {
     fn load(fmu: &Fmu) -> Result<Binary> {
         let path = fmu.binary_path();
         let source = fmu.source.clone();
+        let platform = fmu.platform_dir();
         if !path.is_file() {
-            let present = list_binaries(fmu.dir.path());
+            let present = list_binaries(fmu.dir.path(), platform);
             return Err(ImportError::Binary {
                 path: source,
                 message: format!(
-                    "binaries/linux64/{}.so (from modelIdentifier=\"{}\") is not in the archive; it contains {}",
+                    "binaries/{platform}/{}.so (from modelIdentifier=\"{}\") is not in the archive; it contains {}",
                     fmu.model_identifier(),
                     fmu.model_identifier(),
                     if present.is_empty() {
-                        "no binaries/linux64/*.so".to_string()
+                        format!("no binaries/{platform}/*.so")
                     } else {
                         present.join(", ")
                     }
@@ -183,33 +270,64 @@ impl Binary {
             message: format!("cannot load {}: {e}", path.display()),
         })?;
         let library: Library = library.into();
-        // SAFETY: the library is an FMI 2.0 binary by the FMU's contract; the symbols are typed
-        // as in fmi2FunctionTypes.h.
-        let functions = unsafe { ffi::Functions::resolve(&library) }.map_err(|names| {
-            ImportError::MissingFunctions {
-                path: path.clone(),
-                names,
+        let (api, version_ptr, expected, other) = match fmu.description.fmi {
+            FmiVersion::Fmi2 => {
+                // SAFETY: the library is an FMI 2.0 binary by the FMU's contract; the symbols
+                // are typed as in fmi2FunctionTypes.h.
+                let functions = unsafe { ffi::Functions::resolve(&library) }.map_err(|names| {
+                    ImportError::MissingFunctions {
+                        path: path.clone(),
+                        standard: "FMI 2.0",
+                        names,
+                    }
+                })?;
+                // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
+                let version = unsafe { (functions.get_version)() };
+                (
+                    Api::Fmi2(functions),
+                    version,
+                    ("2.", "fmi2GetVersion", "2.0"),
+                    MODEL_EXCHANGE_FUNCTIONS,
+                )
             }
-        })?;
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static NUL-terminated string.
-        let version_ptr = unsafe { (functions.get_version)() };
+            FmiVersion::Fmi3 => {
+                // SAFETY: the description says FMI 3.0, so the library follows
+                // fmi3FunctionTypes.h and the symbols are typed as there.
+                let functions = unsafe { fmi3::Functions::resolve(&library) }.map_err(|names| {
+                    ImportError::MissingFunctions {
+                        path: path.clone(),
+                        standard: "FMI 3.0",
+                        names,
+                    }
+                })?;
+                // SAFETY: fmi3GetVersion takes no arguments and returns a static string.
+                let version = unsafe { (functions.get_version)() };
+                (
+                    Api::Fmi3(functions),
+                    version,
+                    ("3.", "fmi3GetVersion", "3.0"),
+                    fmi3::OTHER_INTERFACE_FUNCTIONS,
+                )
+            }
+        };
         let version = if version_ptr.is_null() {
             String::new()
         } else {
-            // SAFETY: non-NULL pointer to the FMU's static version string.
+            // SAFETY: non-NULL pointer to the FMU's static, NUL-terminated version string.
             unsafe { std::ffi::CStr::from_ptr(version_ptr) }
                 .to_string_lossy()
                 .into_owned()
         };
-        if !version.starts_with("2.") {
+        let (prefix, function, wanted) = expected;
+        if !version.starts_with(prefix) {
             return Err(ImportError::Binary {
                 path: source,
-                message: format!("fmi2GetVersion returned \"{version}\", expected \"2.0\""),
+                message: format!("{function} returned \"{version}\", expected \"{wanted}\""),
             });
         }
-        let missing_model_exchange = ffi::missing_symbols(&library, MODEL_EXCHANGE_FUNCTIONS);
+        let missing_model_exchange = ffi::missing_symbols(&library, other);
         Ok(Binary {
-            functions,
+            api,
             missing_model_exchange,
             version,
             path,
@@ -218,7 +336,7 @@ impl Binary {
         })
     }
 
-    /// The string fmi2GetVersion returned.
+    /// The string fmi2GetVersion / fmi3GetVersion returned.
     pub fn version(&self) -> &str {
         &self.version
     }
@@ -232,13 +350,13 @@ impl Binary {
     }
 }
 
-fn list_binaries(dir: &Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir.join("binaries").join("linux64")) else {
+fn list_binaries(dir: &Path, platform: &str) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir.join("binaries").join(platform)) else {
         return Vec::new();
     };
     let mut names: Vec<String> = entries
         .filter_map(|e| e.ok())
-        .map(|e| format!("binaries/linux64/{}", e.file_name().to_string_lossy()))
+        .map(|e| format!("binaries/{platform}/{}", e.file_name().to_string_lossy()))
         .collect();
     names.sort();
     names
@@ -278,5 +396,21 @@ mod tests {
             REQUIRED_FUNCTIONS.len() + MODEL_EXCHANGE_FUNCTIONS.len(),
             44
         );
+    }
+
+    #[test]
+    fn the_fmi3_tables_cover_every_function_of_the_header() {
+        // fmi3Functions.h declares 75 functions: 62 common and Co-Simulation ones, 13 of Model
+        // Exchange and Scheduled Execution (incl. their instantiate functions).
+        assert_eq!(fmi3::REQUIRED_FUNCTIONS.len(), 62);
+        assert_eq!(
+            fmi3::REQUIRED_FUNCTIONS.len() + fmi3::OTHER_INTERFACE_FUNCTIONS.len(),
+            75
+        );
+        let mut all: Vec<&str> = fmi3::REQUIRED_FUNCTIONS.to_vec();
+        all.extend(fmi3::OTHER_INTERFACE_FUNCTIONS);
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 75);
     }
 }

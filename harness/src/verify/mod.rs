@@ -1,6 +1,7 @@
 //! `harness verify`: every scenario compares FMU results with an independent reference (a
 //! closed form or an exact recurrence) and reports one row per compared quantity.
 
+pub mod fmi3;
 mod importer;
 mod master;
 mod oscillator;

@@ -10,6 +10,7 @@
 
 use crate::modal::{ModalBasis, ModalRate, modal_basis, modal_rate, modal_second_rate};
 use crate::rigid::{ArmParams, solve2};
+use crate::scalar::Real;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -56,40 +57,41 @@ impl Default for ModalController {
 
 /// Everything the controller computes at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClosedLoop {
+pub struct ClosedLoop<T: Real = f64> {
     /// Link accelerations of the closed loop.
-    pub ddq: Vector2<f64>,
+    pub ddq: Vector2<T>,
     /// Joint torques (2) commanded to the plant.
-    pub tau: Vector2<f64>,
+    pub tau: Vector2<T>,
     /// Modal coordinates `z = W^-1 (q - q_d)` (6).
-    pub z: Vector2<f64>,
+    pub z: Vector2<T>,
     /// Modal velocities `z' = W^-1 (q' - W' z)` (8).
-    pub dz: Vector2<f64>,
+    pub dz: Vector2<T>,
     /// Modal accelerations of (16) (`u_z - 2 xi sqrt(lambda) z' - lambda z` when decoupled).
-    pub ddz: Vector2<f64>,
+    pub ddz: Vector2<T>,
     /// The modal basis at `q`.
-    pub basis: ModalBasis,
+    pub basis: ModalBasis<T>,
     /// Its time derivative.
-    pub rate: ModalRate,
+    pub rate: ModalRate<T>,
     /// Modal input `u_z` applied: external input plus, on the limit-cycle mode, (26).
-    pub u_z: Vector2<f64>,
+    pub u_z: Vector2<T>,
     /// Modal coupling `gamma` (14) (also when it is not compensated).
-    pub gamma: Vector2<f64>,
+    pub gamma: Vector2<T>,
     /// Modal energy (24) of the chosen mode.
-    pub energy: f64,
+    pub energy: T,
 }
 
 /// Modal energy (24): `H = z'^2 / (2 lambda) + z^2 / 2`.
-pub fn modal_energy(lambda: f64, z: f64, dz: f64) -> f64 {
-    dz * dz / (2.0 * lambda) + 0.5 * z * z
+pub fn modal_energy<T: Real>(lambda: T, z: T, dz: T) -> T {
+    dz * dz / (T::c(2.0) * lambda) + T::c(0.5) * z * z
 }
 
 /// Limit-cycle input (26) with the corrected compensation term `lambda'/(2 lambda^2) z'`:
 /// `u = lambda (-k_V (H - H_d) z' + lambda' / (2 lambda^2) z')`, so that
 /// `H' = -k_V (H - H_d) z'^2` (27) for an undamped mode.
-pub fn limit_cycle_input(ec: &EnergyControl, lambda: f64, dlambda: f64, z: f64, dz: f64) -> f64 {
+pub fn limit_cycle_input<T: Real>(ec: &EnergyControl, lambda: T, dlambda: T, z: T, dz: T) -> T {
     let h = modal_energy(lambda, z, dz);
-    lambda * (-ec.k_v * (h - ec.h_d) * dz + dlambda / (2.0 * lambda * lambda) * dz)
+    lambda
+        * (T::c(-ec.k_v) * (h - T::c(ec.h_d)) * dz + dlambda / (T::c(2.0) * lambda * lambda) * dz)
 }
 
 impl ModalController {
@@ -138,15 +140,16 @@ impl ModalController {
     }
 
     /// Evaluates the closed loop (1)+(2)+(15)(+26) at link state `(q, q')` with the external
-    /// modal input `u_ext`.
-    pub fn evaluate(
+    /// modal input `u_ext`. Generic over the scalar: with dual numbers it gives the exact
+    /// derivatives of the closed loop, through the algebraic loop and the energy controller.
+    pub fn evaluate<T: Real>(
         &self,
         arm: &ArmParams,
-        q: &Vector2<f64>,
-        dq: &Vector2<f64>,
-        u_ext: &Vector2<f64>,
-    ) -> Result<ClosedLoop, String> {
-        let k = Matrix2::from_diagonal(&self.kd);
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        u_ext: &Vector2<T>,
+    ) -> Result<ClosedLoop<T>, String> {
+        let k = Matrix2::from_diagonal(&self.kd.map(T::c));
         let zero = Matrix2::zeros();
         let m = arm.mass_matrix(q);
         let mq = arm.mass_matrix_partials(q);
@@ -156,13 +159,13 @@ impl ModalController {
         let w_inv_t = m * w; // W^-T = M W, from W^T M W = I
         let dm = mq[0] * dq[0] + mq[1] * dq[1];
         let rate = modal_rate(&k, &m, &basis, &zero, &dm);
-        let q_err = q - self.q_d;
+        let q_err = q - self.q_d.map(T::c);
         let z = w.transpose() * m * q_err;
         let dz = w.transpose() * m * (dq - rate.w * z);
         let xi = self.effective_xi();
         let zeta = Vector2::new(
-            2.0 * xi[0] * basis.lambda[0].sqrt(),
-            2.0 * xi[1] * basis.lambda[1].sqrt(),
+            T::c(2.0 * xi[0]) * basis.lambda[0].sqrt(),
+            T::c(2.0 * xi[1]) * basis.lambda[1].sqrt(),
         );
         // (10): D_d = W^-T diag(2 xi sqrt(lambda)) W^-1
         let d = w_inv_t * Matrix2::from_diagonal(&zeta) * w_inv_t.transpose();
@@ -187,7 +190,7 @@ impl ModalController {
             let wq = modal_rate(&k, &m, &basis, &zero, mqi).w;
             jac.set_column(i, &(wq * z));
         }
-        let gamma0 = (m * rate2_0.w + d * rate.w) * z + 2.0 * m * rate.w * dz;
+        let gamma0 = (m * rate2_0.w + d * rate.w) * z + m * T::c(2.0) * rate.w * dz;
 
         let base = w_inv_t * u_z - d * dq - k * q_err;
         let ddq = if self.compensate_gamma {
@@ -195,10 +198,11 @@ impl ModalController {
         } else {
             solve2(&m, &base)
         };
-        if !(ddq[0].is_finite() && ddq[1].is_finite()) {
+        if !(ddq[0].value().is_finite() && ddq[1].value().is_finite()) {
             return Err(format!(
                 "the decoupling loop (I - J) q'' is singular at q = ({}, {})",
-                q[0], q[1]
+                q[0].value(),
+                q[1].value()
             ));
         }
         let gamma = gamma0 + m * jac * ddq;

@@ -8,28 +8,30 @@
 //! differentiated normalization).
 
 use crate::rigid::solve2;
+use crate::scalar::Real;
 use nalgebra::{Matrix2, Vector2};
 
 /// Eigenvalues (ascending) and M-orthonormal eigenvectors (columns of `w`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModalBasis {
-    pub lambda: Vector2<f64>,
-    pub w: Matrix2<f64>,
+pub struct ModalBasis<T: Real = f64> {
+    pub lambda: Vector2<T>,
+    pub w: Matrix2<T>,
 }
 
 /// A time derivative (first or second) of a [`ModalBasis`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModalRate {
-    pub lambda: Vector2<f64>,
-    pub w: Matrix2<f64>,
+pub struct ModalRate<T: Real = f64> {
+    pub lambda: Vector2<T>,
+    pub w: Matrix2<T>,
 }
 
 /// Smallest relative eigenvalue gap accepted: Appendix A needs simple eigenvalues.
 const MIN_RELATIVE_GAP: f64 = 1e-9;
 
 /// Solves `K w = lambda M w`, `W^T M W = I` for symmetric `K` and symmetric positive definite
-/// `M`, with the conventions of this module.
-pub fn modal_basis(k: &Matrix2<f64>, m: &Matrix2<f64>) -> Result<ModalBasis, String> {
+/// `M`, with the conventions of this module. The branch decisions (sign rule, gap check) take
+/// the values only: with dual numbers the result is the derivative of the same smooth branch.
+pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis<T>, String> {
     let chol = m
         .cholesky()
         .ok_or_else(|| format!("inertia matrix {m} is not positive definite"))?;
@@ -39,25 +41,27 @@ pub fn modal_basis(k: &Matrix2<f64>, m: &Matrix2<f64>) -> Result<ModalBasis, Str
         .ok_or_else(|| "singular Cholesky factor".to_string())?;
     // A = L^-1 K L^-T is symmetric; its eigenvectors V give W = L^-T V.
     let a = l_inv * k * l_inv.transpose();
-    let (p, b, c) = (a[(0, 0)], 0.5 * (a[(0, 1)] + a[(1, 0)]), a[(1, 1)]);
-    let mean = 0.5 * (p + c);
-    let radius = (0.5 * (p - c)).hypot(b);
+    let half = T::c(0.5);
+    let (p, b, c) = (a[(0, 0)], half * (a[(0, 1)] + a[(1, 0)]), a[(1, 1)]);
+    let mean = half * (p + c);
+    let radius = (half * (p - c)).hypot(b);
     let lambda = Vector2::new(mean - radius, mean + radius);
-    if radius.is_nan() || radius <= MIN_RELATIVE_GAP * lambda[1].abs() {
+    if radius.value().is_nan() || radius.value() <= MIN_RELATIVE_GAP * lambda[1].value().abs() {
         return Err(format!(
             "eigenvalues {} and {} are not distinct: the modal derivatives are undefined",
-            lambda[0], lambda[1]
+            lambda[0].value(),
+            lambda[1].value()
         ));
     }
     // Rotation angle of the eigenvector of the larger eigenvalue.
-    let theta = 0.5 * (2.0 * b).atan2(p - c);
+    let theta = half * (T::c(2.0) * b).atan2(p - c);
     let (s, co) = theta.sin_cos();
     let v = Matrix2::new(-s, co, co, s);
     let mut w = l_inv.transpose() * v;
-    if w[(0, 0)] < 0.0 {
+    if w[(0, 0)].value() < 0.0 {
         w.set_column(0, &(-w.column(0)));
     }
-    if w[(1, 1)] < 0.0 {
+    if w[(1, 1)].value() < 0.0 {
         w.set_column(1, &(-w.column(1)));
     }
     Ok(ModalBasis { lambda, w })
@@ -65,9 +69,10 @@ pub fn modal_basis(k: &Matrix2<f64>, m: &Matrix2<f64>) -> Result<ModalBasis, Str
 
 /// Solves the singular system `(K - lambda M) x = rhs`, completed by `n^T x = c`, by replacing
 /// the row of smaller norm (the other row is never parallel to `n = 2 M w`, since
-/// `w^T (K - lambda M) = 0` and `w^T M w = 1`).
-fn solve_replaced(a: &Matrix2<f64>, rhs: &Vector2<f64>, n: &Vector2<f64>, c: f64) -> Vector2<f64> {
-    let r = if a.row(0).norm() < a.row(1).norm() {
+/// `w^T (K - lambda M) = 0` and `w^T M w = 1`). Either row gives the same solution, so the
+/// choice (made on the values) does not affect its derivative.
+fn solve_replaced<T: Real>(a: &Matrix2<T>, rhs: &Vector2<T>, n: &Vector2<T>, c: T) -> Vector2<T> {
+    let r = if a.row(0).norm().value() < a.row(1).norm().value() {
         0
     } else {
         1
@@ -80,19 +85,19 @@ fn solve_replaced(a: &Matrix2<f64>, rhs: &Vector2<f64>, n: &Vector2<f64>, c: f64
 }
 
 /// First time derivative (Appendix A, eq. 46-49) given `K' = dk`, `M' = dm`.
-pub fn modal_rate(
-    k: &Matrix2<f64>,
-    m: &Matrix2<f64>,
-    basis: &ModalBasis,
-    dk: &Matrix2<f64>,
-    dm: &Matrix2<f64>,
-) -> ModalRate {
+pub fn modal_rate<T: Real>(
+    k: &Matrix2<T>,
+    m: &Matrix2<T>,
+    basis: &ModalBasis<T>,
+    dk: &Matrix2<T>,
+    dm: &Matrix2<T>,
+) -> ModalRate<T> {
     let mut out = ModalRate {
         lambda: Vector2::zeros(),
         w: Matrix2::zeros(),
     };
     for i in 0..2 {
-        let w: Vector2<f64> = basis.w.column(i).into();
+        let w: Vector2<T> = basis.w.column(i).into();
         let lam = basis.lambda[i];
         let a = k - m * lam;
         let da = dk - dm * lam;
@@ -100,7 +105,7 @@ pub fn modal_rate(
         let dlam = w.dot(&(da * w));
         // eq. 48, with eq. 49 in place of one row
         let rhs = (m * w * w.transpose() - Matrix2::identity()) * (da * w);
-        let dw = solve_replaced(&a, &rhs, &(2.0 * m * w), -w.dot(&(dm * w)));
+        let dw = solve_replaced(&a, &rhs, &(m * T::c(2.0) * w), -w.dot(&(dm * w)));
         out.lambda[i] = dlam;
         out.w.set_column(i, &dw);
     }
@@ -111,32 +116,33 @@ pub fn modal_rate(
 /// `A'' w + 2 A' w' + A w'' = 0` with `A = K - lambda M`, and
 /// `2 w^T M w'' = -(2 w'^T M w' + 4 w^T M' w' + w^T M'' w)`.
 #[allow(clippy::too_many_arguments)]
-pub fn modal_second_rate(
-    k: &Matrix2<f64>,
-    m: &Matrix2<f64>,
-    basis: &ModalBasis,
-    rate: &ModalRate,
-    dk: &Matrix2<f64>,
-    dm: &Matrix2<f64>,
-    ddk: &Matrix2<f64>,
-    ddm: &Matrix2<f64>,
-) -> ModalRate {
+pub fn modal_second_rate<T: Real>(
+    k: &Matrix2<T>,
+    m: &Matrix2<T>,
+    basis: &ModalBasis<T>,
+    rate: &ModalRate<T>,
+    dk: &Matrix2<T>,
+    dm: &Matrix2<T>,
+    ddk: &Matrix2<T>,
+    ddm: &Matrix2<T>,
+) -> ModalRate<T> {
     let mut out = ModalRate {
         lambda: Vector2::zeros(),
         w: Matrix2::zeros(),
     };
     for i in 0..2 {
-        let w: Vector2<f64> = basis.w.column(i).into();
-        let dw: Vector2<f64> = rate.w.column(i).into();
+        let w: Vector2<T> = basis.w.column(i).into();
+        let dw: Vector2<T> = rate.w.column(i).into();
         let (lam, dlam) = (basis.lambda[i], rate.lambda[i]);
+        let two = T::c(2.0);
         let a = k - m * lam;
         let da = dk - m * dlam - dm * lam;
-        let ddlam = w.dot(&((ddk - ddm * lam) * w)) - 2.0 * dlam * w.dot(&(dm * w))
-            + 2.0 * w.dot(&(da * dw));
-        let dda = ddk - m * ddlam - dm * (2.0 * dlam) - ddm * lam;
-        let rhs = -(dda * w) - 2.0 * (da * dw);
-        let c = -(2.0 * dw.dot(&(m * dw)) + 4.0 * w.dot(&(dm * dw)) + w.dot(&(ddm * w)));
-        let ddw = solve_replaced(&a, &rhs, &(2.0 * m * w), c);
+        let ddlam = w.dot(&((ddk - ddm * lam) * w)) - two * dlam * w.dot(&(dm * w))
+            + two * w.dot(&(da * dw));
+        let dda = ddk - m * ddlam - dm * (two * dlam) - ddm * lam;
+        let rhs = -(dda * w) - (da * dw) * two;
+        let c = -(two * dw.dot(&(m * dw)) + T::c(4.0) * w.dot(&(dm * dw)) + w.dot(&(ddm * w)));
+        let ddw = solve_replaced(&a, &rhs, &(m * two * w), c);
         out.lambda[i] = ddlam;
         out.w.set_column(i, &ddw);
     }
@@ -213,7 +219,7 @@ mod tests {
     #[test]
     fn eigenvalues_match_characteristic_polynomial() {
         let p = ArmParams::default();
-        let m = p.mass_matrix(&Vector2::zeros());
+        let m = p.mass_matrix(&Vector2::<f64>::zeros());
         let (a2, a1, a0) = (
             m.determinant(),
             -(20.0 * m[(1, 1)] + 10.0 * m[(0, 0)]),

@@ -4,6 +4,7 @@
 //! relative to link 1 (both counter-clockwise); gravity `g` acts along -y, so the arm moves in a
 //! vertical plane (`g = 0`: horizontal plane). The masses have no inertia about their centres.
 
+use crate::scalar::Real;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -65,47 +66,55 @@ impl ArmParams {
     }
 
     /// Inertia matrix `M(q)`.
-    pub fn mass_matrix(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+    pub fn mass_matrix<T: Real>(&self, q: &Vector2<T>) -> Matrix2<T> {
         let (a, b, d) = self.coefficients();
         let c = q[1].cos();
-        Matrix2::new(a + 2.0 * b * c, d + b * c, d + b * c, d)
+        let m12 = T::c(d) + T::c(b) * c;
+        Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d))
     }
 
     /// Partial derivatives `dM/dq_i` (`M` depends on `q2` only).
-    pub fn mass_matrix_partials(&self, q: &Vector2<f64>) -> [Matrix2<f64>; 2] {
+    pub fn mass_matrix_partials<T: Real>(&self, q: &Vector2<T>) -> [Matrix2<T>; 2] {
         let (_, b, _) = self.coefficients();
         let s = q[1].sin();
+        let m12 = T::c(-b) * s;
         [
             Matrix2::zeros(),
-            Matrix2::new(-2.0 * b * s, -b * s, -b * s, 0.0),
+            Matrix2::new(T::c(-2.0 * b) * s, m12, m12, T::zero()),
         ]
     }
 
     /// Second partial derivatives `d^2 M/(dq_i dq_j)`.
-    pub fn mass_matrix_second_partials(&self, q: &Vector2<f64>) -> [[Matrix2<f64>; 2]; 2] {
+    pub fn mass_matrix_second_partials<T: Real>(&self, q: &Vector2<T>) -> [[Matrix2<T>; 2]; 2] {
         let (_, b, _) = self.coefficients();
         let c = q[1].cos();
         let z = Matrix2::zeros();
-        [[z, z], [z, Matrix2::new(-2.0 * b * c, -b * c, -b * c, 0.0)]]
+        let m12 = T::c(-b) * c;
+        [
+            [z, z],
+            [z, Matrix2::new(T::c(-2.0 * b) * c, m12, m12, T::zero())],
+        ]
     }
 
     /// Coriolis/centrifugal torques `C(q, q') q'`.
-    pub fn coriolis(&self, q: &Vector2<f64>, dq: &Vector2<f64>) -> Vector2<f64> {
+    pub fn coriolis<T: Real>(&self, q: &Vector2<T>, dq: &Vector2<T>) -> Vector2<T> {
         let (_, b, _) = self.coefficients();
         let s = q[1].sin();
         Vector2::new(
-            -b * s * (2.0 * dq[0] * dq[1] + dq[1] * dq[1]),
-            b * s * dq[0] * dq[0],
+            T::c(-b) * s * (T::c(2.0) * dq[0] * dq[1] + dq[1] * dq[1]),
+            T::c(b) * s * dq[0] * dq[0],
         )
     }
 
     /// Gravity torques `g(q) = dU/dq`.
-    pub fn gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
+    pub fn gravity<T: Real>(&self, q: &Vector2<T>) -> Vector2<T> {
         let c1 = q[0].cos();
         let c12 = (q[0] + q[1]).cos();
-        let t2 = self.m2 * self.g * 0.5 * self.l2 * c12;
+        let t2 = T::c(self.m2 * self.g * 0.5 * self.l2) * c12;
         Vector2::new(
-            self.m1 * self.g * 0.5 * self.l1 * c1 + self.m2 * self.g * self.l1 * c1 + t2,
+            T::c(self.m1 * self.g * 0.5 * self.l1) * c1
+                + T::c(self.m2 * self.g * self.l1) * c1
+                + t2,
             t2,
         )
     }
@@ -123,19 +132,19 @@ impl ArmParams {
     }
 
     /// Link accelerations `q'' = M^-1 (tau - C q' - g)` of the plant (1).
-    pub fn forward_dynamics(
+    pub fn forward_dynamics<T: Real>(
         &self,
-        q: &Vector2<f64>,
-        dq: &Vector2<f64>,
-        tau: &Vector2<f64>,
-    ) -> Vector2<f64> {
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        tau: &Vector2<T>,
+    ) -> Vector2<T> {
         let rhs = tau - self.coriolis(q, dq) - self.gravity(q);
         solve2(&self.mass_matrix(q), &rhs)
     }
 }
 
 /// Solves the 2x2 system `a x = b` by Cramer's rule (NaN if `a` is singular).
-pub fn solve2(a: &Matrix2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
+pub fn solve2<T: Real>(a: &Matrix2<T>, b: &Vector2<T>) -> Vector2<T> {
     let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
     Vector2::new(
         (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det,

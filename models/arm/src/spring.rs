@@ -4,6 +4,7 @@
 //! deflection `phi = theta - q`. `K_psi` (the stiffness at zero deflection) plays the role of the
 //! stiffness preset `theta_psi`; `phi0` sets where the stiffening becomes strong.
 
+use crate::scalar::Real;
 use serde::{Deserialize, Serialize};
 
 /// One joint spring.
@@ -31,9 +32,9 @@ impl Spring {
     }
 
     /// Joint torque `psi(phi)`.
-    pub fn torque(&self, phi: f64) -> f64 {
-        let r = phi / self.phi0;
-        self.k_psi * phi * (1.0 + r * r)
+    pub fn torque<T: Real>(&self, phi: T) -> T {
+        let r = phi / T::c(self.phi0);
+        T::c(self.k_psi) * phi * (T::one() + r * r)
     }
 
     /// Stiffness `psi'(phi)`, always >= `k_psi`.

@@ -12,6 +12,7 @@
 
 use crate::control::{ClosedLoop, ModalController};
 use crate::rigid::ArmParams;
+use crate::scalar::Real;
 use crate::spring::Spring;
 use crate::torque_control::{TorqueDemand, TorqueGains};
 use nalgebra::Vector2;
@@ -104,7 +105,11 @@ impl VsaParams {
 
     /// Joint torques `tau = psi(theta - q)` (34).
     pub fn joint_torque(&self, s: &VsaState) -> Vector2<f64> {
-        let phi = s.theta - s.q;
+        self.spring_torques(&s.q, &s.theta)
+    }
+
+    fn spring_torques<T: Real>(&self, q: &Vector2<T>, theta: &Vector2<T>) -> Vector2<T> {
+        let phi = theta - q;
         Vector2::new(
             self.springs[0].torque(phi[0]),
             self.springs[1].torque(phi[1]),
@@ -136,25 +141,30 @@ impl VsaParams {
         s: &VsaState,
         tau_m: &Vector2<f64>,
     ) -> (Vector2<f64>, Vector2<f64>) {
-        let tau = self.joint_torque(s);
-        let ddq = self.arm.forward_dynamics(&s.q, &s.dq, &tau);
-        let ddtheta = (tau_m - tau).component_div(&self.b);
+        self.accelerations_of(&s.q, &s.dq, &s.theta, tau_m)
+    }
+
+    fn accelerations_of<T: Real>(
+        &self,
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        theta: &Vector2<T>,
+        tau_m: &Vector2<T>,
+    ) -> (Vector2<T>, Vector2<T>) {
+        let tau = self.spring_torques(q, theta);
+        let ddq = self.arm.forward_dynamics(q, dq, &tau);
+        let ddtheta = (tau_m - tau).component_div(&self.b.map(T::c));
         (ddq, ddtheta)
     }
 
-    /// State derivative in the order of [`VsaState::to_array`].
-    pub fn derivatives(&self, x: &[f64], tau_m: &Vector2<f64>) -> [f64; 8] {
-        let s = VsaState::from_array(x);
-        let (ddq, ddth) = self.accelerations(&s, tau_m);
+    /// State derivative in the order of [`VsaState::to_array`]; generic over the scalar, so
+    /// that dual numbers give its exact Jacobian.
+    pub fn derivatives<T: Real>(&self, x: &[T], tau_m: &Vector2<T>) -> [T; 8] {
+        let v = |i: usize| Vector2::new(x[i], x[i + 1]);
+        let (q, dq, theta, dtheta) = (v(0), v(2), v(4), v(6));
+        let (ddq, ddth) = self.accelerations_of(&q, &dq, &theta, tau_m);
         [
-            s.dq[0],
-            s.dq[1],
-            ddq[0],
-            ddq[1],
-            s.dtheta[0],
-            s.dtheta[1],
-            ddth[0],
-            ddth[1],
+            dq[0], dq[1], ddq[0], ddq[1], dtheta[0], dtheta[1], ddth[0], ddth[1],
         ]
     }
 

@@ -11,7 +11,9 @@ mod model;
 pub use model::ModalArm;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(ModalArm);
+fmu::export_fmi!(ModalArm);
 
+#[cfg(test)]
+mod jacobian_tests;
 #[cfg(test)]
 mod tests;

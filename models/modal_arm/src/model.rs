@@ -2,8 +2,9 @@
 
 use arm::control::{ClosedLoop, EnergyControl, ModalController};
 use arm::rigid::ArmParams;
+use arm::scalar::{self, Real};
 use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// The closed-loop arm. Field names follow the FMU variable names where Rust allows.
@@ -120,6 +121,17 @@ impl ModalArm {
         self.controller()
             .evaluate(&self.arm(), &q, &dq, &Vector2::new(self.uz1, self.uz2))
     }
+
+    /// `x' = (q', q'')` of the closed loop at state `x` with modal inputs `u`, in any scalar
+    /// (dual numbers give the Jacobian).
+    fn rhs<T: Real>(&self, x: &[T], u: &[T; 2]) -> Result<[T; 4], String> {
+        let q = Vector2::new(x[0], x[1]);
+        let dq = Vector2::new(x[2], x[3]);
+        let cl = self
+            .controller()
+            .evaluate(&self.arm(), &q, &dq, &Vector2::new(u[0], u[1]))?;
+        Ok([x[2], x[3], cl.ddq[0], cl.ddq[1]])
+    }
 }
 
 const STATE_ONLY: &[&str] = &[];
@@ -138,9 +150,13 @@ impl Model for ModalArm {
             tolerance: 1e-8,
             step_size: 1e-3,
         },
-        capabilities: Capabilities::DEFAULT,
+        capabilities: Capabilities {
+            provides_directional_derivative: true,
+            ..Capabilities::DEFAULT
+        },
     };
     const N_STATES: usize = 4;
+    const STATE_NAMES: &'static [&'static str] = &["q1", "q2", "dq1", "dq2"];
 
     fn variables() -> Vec<Var<Self>> {
         vec![
@@ -384,16 +400,31 @@ impl Model for ModalArm {
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
-        match self.closed_loop(x) {
-            Ok(cl) => {
-                dx[0] = x[2];
-                dx[1] = x[3];
-                dx[2] = cl.ddq[0];
-                dx[3] = cl.ddq[1];
-            }
+        match self.rhs(x, &[self.uz1, self.uz2]) {
+            Ok(f) => dx.copy_from_slice(&f),
             // No error channel here: NaN makes the integrator reject the step.
             Err(_) => dx.fill(f64::NAN),
         }
+    }
+
+    /// Forward-mode automatic differentiation of the same closed loop: through the modal basis
+    /// and its derivatives, the gamma compensation with its algebraic loop in q'' and the energy
+    /// controller. NaN where the closed loop is undefined (as the derivatives are).
+    fn jacobian(
+        &self,
+        _t: f64,
+        x: &[f64],
+        dfdx: &mut DMatrix<f64>,
+        dfdu: &mut DMatrix<f64>,
+    ) -> bool {
+        scalar::jacobian::<4, 2>(
+            |x, u| self.rhs(x, u).ok(),
+            x,
+            &[self.uz1, self.uz2],
+            dfdx,
+            dfdu,
+        );
+        true
     }
 
     fn outputs(&mut self, _t: f64) {

@@ -9,7 +9,7 @@ mod model;
 pub use model::ModalLimitCycleController;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(ModalLimitCycleController);
+fmu::export_fmi!(ModalLimitCycleController);
 
 #[cfg(test)]
 mod tests;

@@ -10,4 +10,4 @@ pub use model::OptimalExcitation;
 mod model_tests;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(OptimalExcitation);
+fmu::export_fmi!(OptimalExcitation);

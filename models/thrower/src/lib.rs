@@ -16,9 +16,11 @@ mod thrower;
 pub use thrower::{DEFAULT_K, PHASE, Thrower, VELOCITY_LIMIT};
 
 #[cfg(test)]
+mod jacobian_tests;
+#[cfg(test)]
 mod testkit;
 #[cfg(test)]
 mod thrower_tests;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(Thrower);
+fmu::export_fmi!(Thrower);

@@ -184,6 +184,17 @@ impl Thrower {
         u * self.f_max
     }
 
+    /// Derivative of [`Thrower::commanded_force`] with respect to `throttle`: `F_max` inside
+    /// `[0, 1]`, zero where the throttle is clipped (or NaN). At the ends 0 and 1 it is the
+    /// one-sided derivative into the range, the direction in which the force still responds.
+    pub fn commanded_force_gain(&self) -> f64 {
+        if (0.0..=1.0).contains(&self.throttle) {
+            self.f_max
+        } else {
+            0.0
+        }
+    }
+
     fn limit(&self) -> VelocityLimit {
         VelocityLimit::from_value(self.velocity_limit).unwrap_or_default()
     }
@@ -419,10 +430,14 @@ impl Model for Thrower {
             tolerance: 1e-10,
             step_size: 1e-3,
         },
-        capabilities: Capabilities::DEFAULT,
+        capabilities: Capabilities {
+            provides_directional_derivative: true,
+            ..Capabilities::DEFAULT
+        },
     };
     const N_STATES: usize = 4;
     const N_EVENT_INDICATORS: usize = N_INDICATORS;
+    const STATE_NAMES: &'static [&'static str] = &["x_l", "v_l", "x_m", "v_m"];
 
     fn variables() -> Vec<Var<Self>> {
         vec![
@@ -626,6 +641,29 @@ impl Model for Thrower {
                 a[(i, j)] = d.a[i][j];
             }
             b[i] = d.b[i];
+        }
+        true
+    }
+
+    /// The affine dynamics of the current phase: `A`, and the throttle column, nonzero only
+    /// while the motor pushes with the commanded force (sliding holds the velocity whatever the
+    /// command, coasting and the stopped motor apply none; the phase switches themselves are
+    /// events, not part of the derivative).
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        dfdx: &mut DMatrix<f64>,
+        dfdu: &mut DMatrix<f64>,
+    ) -> bool {
+        let d = self.dynamics();
+        for i in 0..4 {
+            for j in 0..4 {
+                dfdx[(i, j)] = d.a[i][j];
+            }
+        }
+        if self.motor == Motor::Driving {
+            dfdu[(3, 0)] = self.commanded_force_gain() / self.m_m;
         }
         true
     }

@@ -10,7 +10,9 @@ mod model;
 pub use model::ViscoElasticJoint;
 
 #[cfg(test)]
+mod jacobian_tests;
+#[cfg(test)]
 mod model_tests;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(ViscoElasticJoint);
+fmu::export_fmi!(ViscoElasticJoint);

@@ -107,6 +107,15 @@ impl ViscoElasticJoint {
             }
         }
     }
+
+    /// `d b / d u` of [`Self::system`]: the input column of the current source.
+    fn input_column(&self) -> [f64; 4] {
+        match self.motor() {
+            Source::Velocity => [0.0, self.d_j / self.m, 1.0, 0.0],
+            Source::Acceleration => [0.0, 0.0, 0.0, 1.0],
+            Source::Torque => [0.0, 0.0, 0.0, 1.0 / self.b],
+        }
+    }
 }
 
 impl Model for ViscoElasticJoint {
@@ -122,9 +131,15 @@ impl Model for ViscoElasticJoint {
             tolerance: 1e-10,
             step_size: 1e-3,
         },
-        capabilities: Capabilities::DEFAULT,
+        capabilities: Capabilities {
+            provides_directional_derivative: true,
+            ..Capabilities::DEFAULT
+        },
     };
     const N_STATES: usize = 4;
+    /// The fourth state has its own variable: under the velocity source the output `dtheta` is
+    /// the input `u`, not the (unused) state.
+    const STATE_NAMES: &'static [&'static str] = &["q", "dq", "theta", "dtheta_state"];
 
     fn variables() -> Vec<Var<Self>> {
         vec![
@@ -199,6 +214,12 @@ impl Model for ViscoElasticJoint {
             Var::output("epsilon", "Speed gain dq/dtheta_max", |m: &mut Self| &mut m.epsilon)
                 .unit("1")
                 .depends_on(&[]),
+            Var::local(
+                "dtheta_state",
+                "Fourth continuous state theta' (under the velocity source unused: it keeps dtheta0)",
+                |m: &mut Self| &mut m.x[3],
+            )
+            .unit("rad/s"),
         ]
     }
 
@@ -254,6 +275,21 @@ impl Model for ViscoElasticJoint {
 
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         self.system(a, b);
+        true
+    }
+
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        dfdx: &mut DMatrix<f64>,
+        dfdu: &mut DMatrix<f64>,
+    ) -> bool {
+        let mut b = DVector::zeros(4);
+        self.system(dfdx, &mut b);
+        for (i, v) in self.input_column().into_iter().enumerate() {
+            dfdu[(i, 0)] = v;
+        }
         true
     }
 

@@ -7,7 +7,9 @@ mod model;
 pub use model::VsaArm;
 
 #[cfg(feature = "export")]
-fmu::export_fmi2!(VsaArm);
+fmu::export_fmi!(VsaArm);
 
+#[cfg(test)]
+mod jacobian_tests;
 #[cfg(test)]
 mod tests;

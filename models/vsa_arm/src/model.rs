@@ -1,10 +1,11 @@
 //! Variables of the `VsaArm` FMU and their mapping onto the `arm` physics.
 
 use arm::rigid::ArmParams;
+use arm::scalar;
 use arm::spring::Spring;
 use arm::vsa::{VsaParams, VsaState};
 use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// The VSA plant. States `(q1, q2, q1', q2', theta1, theta2, theta1', theta2')`.
@@ -123,9 +124,15 @@ impl Model for VsaArm {
             tolerance: 1e-8,
             step_size: 1e-3,
         },
-        capabilities: Capabilities::DEFAULT,
+        capabilities: Capabilities {
+            provides_directional_derivative: true,
+            ..Capabilities::DEFAULT
+        },
     };
     const N_STATES: usize = 8;
+    const STATE_NAMES: &'static [&'static str] = &[
+        "q1", "q2", "dq1", "dq2", "theta1", "theta2", "dtheta1", "dtheta2",
+    ];
 
     fn variables() -> Vec<Var<Self>> {
         let none: &'static [&'static str] = &[];
@@ -298,6 +305,26 @@ impl Model for VsaArm {
 
     fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
         dx.copy_from_slice(&self.params().derivatives(x, &Vector2::from(self.tau_m)));
+    }
+
+    /// Forward-mode automatic differentiation of the same equations of motion (rigid links,
+    /// stiffening springs, motor inertias).
+    fn jacobian(
+        &self,
+        _t: f64,
+        x: &[f64],
+        dfdx: &mut DMatrix<f64>,
+        dfdu: &mut DMatrix<f64>,
+    ) -> bool {
+        let p = self.params();
+        scalar::jacobian::<8, 2>(
+            |x, u| Some(p.derivatives(x, &Vector2::new(u[0], u[1]))),
+            x,
+            &self.tau_m,
+            dfdx,
+            dfdu,
+        );
+        true
     }
 
     fn outputs(&mut self, _t: f64) {

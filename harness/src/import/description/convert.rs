@@ -27,9 +27,9 @@ impl fmt::Display for DescriptionError {
     }
 }
 
-type R<T> = Result<T, String>;
+pub(super) type R<T> = Result<T, String>;
 
-fn parse_attr<T: std::str::FromStr>(
+pub(super) fn parse_attr<T: std::str::FromStr>(
     value: &Option<String>,
     attr: &str,
     owner: &str,
@@ -45,17 +45,17 @@ fn parse_attr<T: std::str::FromStr>(
     }
 }
 
-fn f64_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<f64>> {
+pub(super) fn f64_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<f64>> {
     parse_attr(v, attr, owner, "a number")
 }
-fn i32_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<i32>> {
+pub(super) fn i32_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<i32>> {
     parse_attr(v, attr, owner, "an integer")
 }
-fn u32_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<u32>> {
+pub(super) fn u32_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<u32>> {
     parse_attr(v, attr, owner, "a non-negative integer")
 }
 
-fn bool_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<bool>> {
+pub(super) fn bool_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<bool>> {
     match v.as_deref().map(str::trim) {
         None => Ok(None),
         Some("true") | Some("1") => Ok(Some(true)),
@@ -66,14 +66,14 @@ fn bool_attr(v: &Option<String>, attr: &str, owner: &str) -> R<Option<bool>> {
     }
 }
 
-fn required(v: &Option<String>, attr: &str, owner: &str) -> R<String> {
+pub(super) fn required(v: &Option<String>, attr: &str, owner: &str) -> R<String> {
     match v {
         Some(s) if !s.is_empty() => Ok(s.clone()),
         _ => Err(format!("{owner} has no {attr} attribute")),
     }
 }
 
-fn enum_attr<T: Copy>(
+pub(super) fn enum_attr<T: Copy>(
     v: &Option<String>,
     attr: &str,
     owner: &str,
@@ -196,6 +196,7 @@ fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
 
     Ok(ModelDescription {
         fmi_version,
+        fmi: super::FmiVersion::Fmi2,
         model_name,
         guid,
         description: raw.description,
@@ -217,6 +218,8 @@ fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
         outputs,
         derivatives,
         initial_unknowns,
+        event_indicators: Vec::new(),
+        skipped_variables: Vec::new(),
         by_name,
     })
 }
@@ -224,15 +227,7 @@ fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
 fn co_simulation(cs: &raw::RawInterface) -> R<CoSimulation> {
     let owner = "<CoSimulation>";
     let model_identifier = required(&cs.model_identifier, "modelIdentifier", owner)?;
-    let valid_identifier = model_identifier
-        .chars()
-        .all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !model_identifier.starts_with(|c: char| c.is_ascii_digit());
-    if !valid_identifier {
-        return Err(format!(
-            "modelIdentifier=\"{model_identifier}\" is not a valid C identifier (it names the binary and the function prefix)"
-        ));
-    }
+    check_model_identifier(&model_identifier)?;
     let flag = |v: &Option<String>, attr: &str| -> R<bool> {
         Ok(bool_attr(v, attr, owner)?.unwrap_or(false))
     };
@@ -265,10 +260,31 @@ fn co_simulation(cs: &raw::RawInterface) -> R<CoSimulation> {
             &cs.provides_directional_derivative,
             "providesDirectionalDerivative",
         )?,
+        provides_adjoint_derivatives: false,
+        has_event_mode: false,
+        might_return_early_from_do_step: false,
+        can_return_early_after_intermediate_update: false,
+        provides_intermediate_update: false,
+        provides_evaluate_discrete_states: false,
+        fixed_internal_step_size: None,
     })
 }
 
-fn units(defs: Option<&raw::RawUnitDefinitions>) -> R<Vec<Unit>> {
+/// The modelIdentifier names the binary and (FMI 2.0) the function prefix: a C identifier.
+pub(super) fn check_model_identifier(model_identifier: &str) -> R<()> {
+    let valid_identifier = model_identifier
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !model_identifier.starts_with(|c: char| c.is_ascii_digit());
+    if !valid_identifier {
+        return Err(format!(
+            "modelIdentifier=\"{model_identifier}\" is not a valid C identifier (it names the binary and the function prefix)"
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn units(defs: Option<&raw::RawUnitDefinitions>) -> R<Vec<Unit>> {
     let mut out: Vec<Unit> = Vec::new();
     for u in defs.map(|d| d.units.as_slice()).unwrap_or(&[]) {
         let name = required(&u.name, "name", "<Unit>")?;
@@ -342,7 +358,7 @@ fn type_element<'a>(
     }
 }
 
-fn check_unit(unit: &Option<String>, units: &[Unit], owner: &str) -> R<()> {
+pub(super) fn check_unit(unit: &Option<String>, units: &[Unit], owner: &str) -> R<()> {
     if let Some(u) = unit {
         if !units.iter().any(|d| &d.name == u) {
             return Err(format!(
@@ -411,7 +427,12 @@ fn simple_types(defs: Option<&raw::RawTypeDefinitions>, units: &[Unit]) -> R<Vec
     Ok(out)
 }
 
-fn check_range(min: Option<f64>, max: Option<f64>, start: Option<f64>, owner: &str) -> R<()> {
+pub(super) fn check_range(
+    min: Option<f64>,
+    max: Option<f64>,
+    start: Option<f64>,
+    owner: &str,
+) -> R<()> {
     if let (Some(lo), Some(hi)) = (min, max) {
         if lo > hi {
             return Err(format!("{owner} has min={lo:?} greater than max={hi:?}"));
@@ -429,7 +450,7 @@ fn check_range(min: Option<f64>, max: Option<f64>, start: Option<f64>, owner: &s
     Ok(())
 }
 
-fn log_categories(defs: Option<&raw::RawLogCategories>) -> R<Vec<LogCategory>> {
+pub(super) fn log_categories(defs: Option<&raw::RawLogCategories>) -> R<Vec<LogCategory>> {
     let mut out: Vec<LogCategory> = Vec::new();
     for c in defs.map(|d| d.categories.as_slice()).unwrap_or(&[]) {
         let name = required(&c.name, "name", "<Category>")?;
@@ -444,7 +465,7 @@ fn log_categories(defs: Option<&raw::RawLogCategories>) -> R<Vec<LogCategory>> {
     Ok(out)
 }
 
-fn default_experiment(d: Option<&raw::RawDefaultExperiment>) -> R<DefaultExperiment> {
+pub(super) fn default_experiment(d: Option<&raw::RawDefaultExperiment>) -> R<DefaultExperiment> {
     let Some(d) = d else {
         return Ok(DefaultExperiment::default());
     };
@@ -624,6 +645,8 @@ fn scalar_variable(
         max,
         nominal,
         derivative,
+        fmi3_type: None,
+        alias_of: None,
     })
 }
 
@@ -645,6 +668,8 @@ fn check_causality_rules(
     }
     let allowed = match causality {
         C::Parameter | C::CalculatedParameter => matches!(variability, V::Fixed | V::Tunable),
+        // Not an FMI 2.0 causality; the parser never produces it for FMI 2.0.
+        C::StructuralParameter => false,
         C::Input => matches!(variability, V::Discrete | V::Continuous),
         C::Independent => variability == V::Continuous,
         C::Output => !matches!(variability, V::Fixed | V::Tunable),
@@ -797,7 +822,7 @@ fn unknowns(
 }
 
 /// ModelStructure/Outputs must list exactly the variables with causality="output".
-fn check_outputs(outputs: &[Unknown], variables: &[ScalarVariable]) -> R<()> {
+pub(super) fn check_outputs(outputs: &[Unknown], variables: &[ScalarVariable]) -> R<()> {
     for u in outputs {
         let v = &variables[u.variable];
         if v.causality != Causality::Output {

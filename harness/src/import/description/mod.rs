@@ -1,14 +1,23 @@
-//! modelDescription.xml of an FMI 2.0 FMU as typed structures.
+//! modelDescription.xml of an FMI 2.0 or FMI 3.0 FMU as typed structures.
 //!
-//! [`ModelDescription::parse`] reads the XML (quick-xml + serde into [`raw`]) and then checks it:
+//! Both versions map onto the same [`ModelDescription`], so that callers see names, value
+//! references, causality, types, units and dependencies alike; the FMI 3.0 specifics (the exact
+//! numeric type, the Co-Simulation event and early-return flags, event indicators) are extra
+//! fields. [`ModelDescription::parse`] reads the XML (quick-xml + serde into [`raw`] or [`raw3`],
+//! chosen by the root's `fmiVersion`) and then checks it:
 //! every attribute value has the right form, names and value references are consistent, type and
 //! unit references resolve, ModelStructure indices are in range. An FMU that fails here would fail
 //! later in a less understandable way, so the error names the element and attribute at fault.
 
 mod convert;
+mod convert3;
 mod raw;
+mod raw3;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests3;
+mod version;
 
 use std::collections::HashMap;
 use std::fmt;
@@ -20,6 +29,8 @@ pub use convert::DescriptionError;
 pub enum Causality {
     Parameter,
     CalculatedParameter,
+    /// FMI 3.0 only: a parameter that may change the structure (e.g. array sizes).
+    StructuralParameter,
     Input,
     Output,
     Local,
@@ -75,6 +86,54 @@ impl VariableType {
     }
 }
 
+/// The exact type element of an FMI 3.0 variable. [`ScalarVariable::ty`] holds the FMI 2.0
+/// family it is read and written with: Float32/Float64 as Real, the integer types as Integer
+/// (values outside the `i32` range are an error at run time), Enumeration (an Int64 in FMI 3.0)
+/// as Enumeration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Fmi3Type {
+    Float32,
+    Float64,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl Fmi3Type {
+    /// The FMI 2.0 family the safe API reads and writes this type with.
+    pub fn family(self) -> VariableType {
+        match self {
+            Fmi3Type::Float32 | Fmi3Type::Float64 => VariableType::Real,
+            Fmi3Type::Int8
+            | Fmi3Type::UInt8
+            | Fmi3Type::Int16
+            | Fmi3Type::UInt16
+            | Fmi3Type::Int32
+            | Fmi3Type::UInt32
+            | Fmi3Type::Int64
+            | Fmi3Type::UInt64 => VariableType::Integer,
+            Fmi3Type::Boolean => VariableType::Boolean,
+            Fmi3Type::String => VariableType::String,
+            Fmi3Type::Enumeration => VariableType::Enumeration,
+        }
+    }
+}
+
+/// Which major version of the standard a description (and its FMU) follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    Fmi2,
+    Fmi3,
+}
+
 macro_rules! display_as_xml {
     ($ty:ty { $($variant:ident => $text:literal),* $(,)? }) => {
         impl $ty {
@@ -91,12 +150,18 @@ macro_rules! display_as_xml {
     };
 }
 display_as_xml!(Causality { Parameter => "parameter", CalculatedParameter => "calculatedParameter",
+    StructuralParameter => "structuralParameter",
     Input => "input", Output => "output", Local => "local", Independent => "independent" });
 display_as_xml!(Variability { Constant => "constant", Fixed => "fixed", Tunable => "tunable",
     Discrete => "discrete", Continuous => "continuous" });
 display_as_xml!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
 display_as_xml!(VariableType { Real => "Real", Integer => "Integer", Boolean => "Boolean",
     String => "String", Enumeration => "Enumeration" });
+display_as_xml!(Fmi3Type { Float32 => "Float32", Float64 => "Float64", Int8 => "Int8",
+    UInt8 => "UInt8", Int16 => "Int16", UInt16 => "UInt16", Int32 => "Int32", UInt32 => "UInt32",
+    Int64 => "Int64", UInt64 => "UInt64", Boolean => "Boolean", String => "String",
+    Enumeration => "Enumeration" });
+display_as_xml!(FmiVersion { Fmi2 => "2.0", Fmi3 => "3.0" });
 
 /// A value of any FMI 2.0 base type.
 #[derive(Debug, Clone, PartialEq)]
@@ -145,6 +210,20 @@ pub struct CoSimulation {
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
+    /// FMI 3.0 only (false for FMI 2.0): `providesAdjointDerivatives`.
+    pub provides_adjoint_derivatives: bool,
+    /// FMI 3.0 only: the FMU supports Event Mode in Co-Simulation (`hasEventMode`).
+    pub has_event_mode: bool,
+    /// FMI 3.0 only: fmi3DoStep may stop before the end of the step (`mightReturnEarlyFromDoStep`).
+    pub might_return_early_from_do_step: bool,
+    /// FMI 3.0 only: `canReturnEarlyAfterIntermediateUpdate`.
+    pub can_return_early_after_intermediate_update: bool,
+    /// FMI 3.0 only: the FMU calls the intermediate-update callback (`providesIntermediateUpdate`).
+    pub provides_intermediate_update: bool,
+    /// FMI 3.0 only: `providesEvaluateDiscreteStates`.
+    pub provides_evaluate_discrete_states: bool,
+    /// FMI 3.0 only: `fixedInternalStepSize`.
+    pub fixed_internal_step_size: Option<f64>,
 }
 
 /// Exponents of the SI base units plus factor and offset (`value_SI = factor * value + offset`).
@@ -233,13 +312,20 @@ pub struct ScalarVariable {
     pub max: Option<f64>,
     pub nominal: Option<f64>,
     /// Real only: position (0-based) in `variables` of the state this variable is the
-    /// derivative of (the XML's 1-based `derivative` attribute minus one).
+    /// derivative of (FMI 2.0: the XML's 1-based `derivative` attribute minus one; FMI 3.0: the
+    /// variable with the value reference the attribute gives).
     pub derivative: Option<usize>,
+    /// FMI 3.0 only: the exact type element (`ty` is its family).
+    pub fmi3_type: Option<Fmi3Type>,
+    /// FMI 3.0 only: the name of the variable this one is an `<Alias>` of.
+    pub alias_of: Option<String>,
 }
 
 /// How an unknown depends on a known (`dependenciesKind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DependencyKind {
+    /// FMI 3.0 only: depends on the independent variable (time).
+    Independent,
     Dependent,
     Constant,
     Fixed,
@@ -261,7 +347,10 @@ pub struct Unknown {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
     pub fmi_version: String,
+    /// The major version `fmi_version` names.
+    pub fmi: FmiVersion,
     pub model_name: String,
+    /// FMI 2.0 `guid`; for FMI 3.0 the `instantiationToken`, which plays the same role.
     pub guid: String,
     pub description: Option<String>,
     pub author: Option<String>,
@@ -283,13 +372,21 @@ pub struct ModelDescription {
     pub outputs: Vec<Unknown>,
     pub derivatives: Vec<Unknown>,
     pub initial_unknowns: Vec<Unknown>,
+    /// FMI 3.0 only: ModelStructure/EventIndicator (their count is `number_of_event_indicators`).
+    pub event_indicators: Vec<Unknown>,
+    /// FMI 3.0 variables the safe API cannot read or write and that are therefore not in
+    /// `variables` (arrays, Binary, Clock), as "name (reason)". Dependencies on them are dropped.
+    pub skipped_variables: Vec<String>,
     by_name: HashMap<String, usize>,
 }
 
 impl ModelDescription {
-    /// Parses and checks the text of a modelDescription.xml.
+    /// Parses and checks the text of a modelDescription.xml of either version.
     pub fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
-        convert::parse(xml)
+        match version::detect(xml)? {
+            version::Detected::Fmi3 => convert3::parse(xml),
+            version::Detected::Other => convert::parse(xml),
+        }
     }
 
     /// Position of the variable called `name` in `variables`.
@@ -301,11 +398,12 @@ impl ModelDescription {
         self.index_of(name).map(|i| &self.variables[i])
     }
 
-    /// Variables with `causality="output"`, in declaration order.
+    /// Variables with `causality="output"`, in declaration order (FMI 3.0 aliases left out:
+    /// they name the same value as the variable they alias).
     pub fn output_variables(&self) -> impl Iterator<Item = &ScalarVariable> {
         self.variables
             .iter()
-            .filter(|v| v.causality == Causality::Output)
+            .filter(|v| v.causality == Causality::Output && v.alias_of.is_none())
     }
 
     pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {

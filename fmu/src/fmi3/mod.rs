@@ -1,0 +1,776 @@
+//! FMI 3.0 Model Exchange and Co-Simulation: the C ABI.
+//!
+//! [`export_fmi3!`](crate::export_fmi3) emits every function of `fmi3Functions.h` for one model,
+//! each a thin `extern "C"` shim over [`abi`]; [`export_fmi!`](crate::export_fmi) emits both
+//! the FMI 2.0 and the FMI 3.0 functions, so one shared object serves both FMUs of a model
+//! (their symbol names never collide). A model crate invokes it only in its FMU build (behind
+//! its `export` feature): two crates exporting the same symbol cannot link into one binary.
+//!
+//! The functions are tested through these symbols, in-process, in `fmu/tests/fmi3_abi.rs`.
+
+pub mod abi;
+pub mod types;
+
+/// Names of every function in `fmi3Functions.h` (FMI 3.0.x), which each FMU exports.
+pub const FUNCTIONS: [&str; 75] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
+/// Emits the FMI 2.0 and the FMI 3.0 C ABI for the model type `$model`.
+///
+/// ```ignore
+/// #[cfg(feature = "export")]
+/// fmu::export_fmi!(Thrower);
+/// ```
+#[macro_export]
+macro_rules! export_fmi {
+    ($model:ty) => {
+        $crate::export_fmi2!($model);
+        $crate::export_fmi3!($model);
+    };
+}
+
+/// One exported getter or setter of a type the model has no variables of.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_no_variables {
+    ($name:ident, $label:literal, ($($arg:ident : $ty:ty),*)) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            c: Fmi3Instance,
+            vr: *const Fmi3ValueReference,
+            n: usize,
+            $($arg: $ty),*
+        ) -> Fmi3Status {
+            $(let _ = $arg;)*
+            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+            unsafe { abi::no_variables::<M>(c, stringify!($name), $label, vr, n) }
+        }
+    };
+}
+
+/// One exported function this FMU does not provide: `fmi3Error` with the reason logged.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_unsupported {
+    ($name:ident, $why:literal, ($($arg:ident : $ty:ty),*)) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $ty),*) -> Fmi3Status {
+            $(let _ = $arg;)*
+            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+            unsafe { abi::unsupported::<M>(c, stringify!($name), $why) }
+        }
+    };
+}
+
+/// Emits the FMI 3.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
+///
+/// ```ignore
+/// #[cfg(feature = "export")]
+/// fmu::export_fmi3!(Thrower);
+/// ```
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($model:ty) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        mod __fmi3_exports {
+            use super::*;
+            use ::std::ffi::c_char;
+            use $crate::fmi3::abi;
+            use $crate::fmi3::types::*;
+            use $crate::instance::Instance;
+            type M = $model;
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi3GetVersion() -> *const c_char {
+                abi::get_version()
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetDebugLogging(
+                c: Fmi3Instance,
+                on: Fmi3Boolean,
+                n: usize,
+                cats: *const Fmi3String,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+                name: Fmi3String,
+                token: Fmi3String,
+                resources: Fmi3String,
+                visible: Fmi3Boolean,
+                logging: Fmi3Boolean,
+                env: Fmi3InstanceEnvironment,
+                log: Fmi3LogMessageCallback,
+            ) -> Fmi3Instance {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::instantiate_model_exchange::<M>(
+                        name, token, resources, visible, logging, env, log,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+                name: Fmi3String,
+                token: Fmi3String,
+                resources: Fmi3String,
+                visible: Fmi3Boolean,
+                logging: Fmi3Boolean,
+                event_mode_used: Fmi3Boolean,
+                early_return_allowed: Fmi3Boolean,
+                required: *const Fmi3ValueReference,
+                n_required: usize,
+                env: Fmi3InstanceEnvironment,
+                log: Fmi3LogMessageCallback,
+                intermediate: Fmi3IntermediateUpdateCallback,
+            ) -> Fmi3Instance {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::instantiate_co_simulation::<M>(
+                        name,
+                        token,
+                        resources,
+                        visible,
+                        logging,
+                        event_mode_used,
+                        early_return_allowed,
+                        required,
+                        n_required,
+                        env,
+                        log,
+                        intermediate,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi3InstantiateScheduledExecution(
+                _name: Fmi3String,
+                _token: Fmi3String,
+                _resources: Fmi3String,
+                _visible: Fmi3Boolean,
+                _logging: Fmi3Boolean,
+                env: Fmi3InstanceEnvironment,
+                log: Fmi3LogMessageCallback,
+                _clock_update: Fmi3ClockUpdateCallback,
+                _lock: Fmi3LockPreemptionCallback,
+                _unlock: Fmi3UnlockPreemptionCallback,
+            ) -> Fmi3Instance {
+                abi::instantiate_scheduled_execution::<M>(env, log)
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::free_instance::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3EnterInitializationMode(
+                c: Fmi3Instance,
+                tol_def: Fmi3Boolean,
+                tol: f64,
+                start: f64,
+                stop_def: Fmi3Boolean,
+                stop: f64,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::enter_initialization_mode::<M>(c, tol_def, tol, start, stop_def, stop) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::lifecycle_call::<M>(
+                        c,
+                        "fmi3ExitInitializationMode",
+                        Instance::exit_initialization_mode,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::lifecycle_call::<M>(c, "fmi3EnterEventMode", Instance::enter_event_mode)
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3Terminate(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::lifecycle_call::<M>(c, "fmi3Terminate", Instance::terminate) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3Reset(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::lifecycle_call::<M>(c, "fmi3Reset", Instance::reset) }
+            }
+
+            $crate::__fmi3_no_variables!(fmi3GetFloat32, "Float32", (_v: *mut f32, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetFloat64(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *mut f64,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_float64::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3GetInt8, "Int8", (_v: *mut i8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt8, "UInt8", (_v: *mut u8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetInt16, "Int16", (_v: *mut i16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt16, "UInt16", (_v: *mut u16, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetInt32(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *mut i32,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_int32::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3GetUInt32, "UInt32", (_v: *mut u32, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetInt64(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *mut i64,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_int64::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3GetUInt64, "UInt64", (_v: *mut u64, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetBoolean(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *mut Fmi3Boolean,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_boolean::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3GetString, "String", (_v: *mut Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(
+                fmi3GetBinary,
+                "Binary",
+                (_sizes: *mut usize, _v: *mut *const Fmi3Byte, _nv: usize)
+            );
+            $crate::__fmi3_no_variables!(fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
+            $crate::__fmi3_no_variables!(fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetFloat64(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *const f64,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_float64::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetInt32(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *const i32,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_int32::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetInt64(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *const i64,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_int64::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetBoolean(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *const Fmi3Boolean,
+                nv: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_boolean::<M>(c, vr, n, v, nv) }
+            }
+            $crate::__fmi3_no_variables!(fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(
+                fmi3SetBinary,
+                "Binary",
+                (_sizes: *const usize, _v: *const *const Fmi3Byte, _nv: usize)
+            );
+            $crate::__fmi3_no_variables!(fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+                c: Fmi3Instance,
+                vr: Fmi3ValueReference,
+                n: *mut usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_number_of_variable_dependencies::<M>(c, vr, n) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetVariableDependencies(
+                c: Fmi3Instance,
+                dependent: Fmi3ValueReference,
+                element_dependent: *mut usize,
+                independents: *mut Fmi3ValueReference,
+                element_independents: *mut usize,
+                kinds: *mut Fmi3DependencyKind,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::get_variable_dependencies::<M>(
+                        c,
+                        dependent,
+                        element_dependent,
+                        independents,
+                        element_independents,
+                        kinds,
+                        n,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetFMUState(
+                c: Fmi3Instance,
+                s: *mut Fmi3FmuState,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::get_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, s: Fmi3FmuState) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3FreeFMUState(
+                c: Fmi3Instance,
+                s: *mut Fmi3FmuState,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::free_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+                c: Fmi3Instance,
+                s: Fmi3FmuState,
+                size: *mut usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SerializeFMUState(
+                c: Fmi3Instance,
+                s: Fmi3FmuState,
+                bytes: *mut Fmi3Byte,
+                size: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::serialize_fmu_state::<M>(c, s, bytes, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3DeserializeFMUState(
+                c: Fmi3Instance,
+                bytes: *const Fmi3Byte,
+                size: usize,
+                s: *mut Fmi3FmuState,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::deserialize_fmu_state::<M>(c, bytes, size, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+                c: Fmi3Instance,
+                unknowns: *const Fmi3ValueReference,
+                n_unknowns: usize,
+                knowns: *const Fmi3ValueReference,
+                n_knowns: usize,
+                seed: *const f64,
+                n_seed: usize,
+                sensitivity: *mut f64,
+                n_sensitivity: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::derivative::<M>(
+                        c, false, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed,
+                        sensitivity, n_sensitivity,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+                c: Fmi3Instance,
+                unknowns: *const Fmi3ValueReference,
+                n_unknowns: usize,
+                knowns: *const Fmi3ValueReference,
+                n_knowns: usize,
+                seed: *const f64,
+                n_seed: usize,
+                sensitivity: *mut f64,
+                n_sensitivity: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::derivative::<M>(
+                        c, true, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed,
+                        sensitivity, n_sensitivity,
+                    )
+                }
+            }
+            $crate::__fmi3_unsupported!(
+                fmi3EnterConfigurationMode,
+                "the model has no structural parameters",
+                ()
+            );
+            $crate::__fmi3_unsupported!(
+                fmi3ExitConfigurationMode,
+                "the model has no structural parameters, so it is never in Configuration Mode",
+                ()
+            );
+            $crate::__fmi3_no_variables!(
+                fmi3GetIntervalDecimal,
+                "Clock",
+                (_intervals: *mut f64, _qualifiers: *mut Fmi3IntervalQualifier)
+            );
+            $crate::__fmi3_no_variables!(
+                fmi3GetIntervalFraction,
+                "Clock",
+                (
+                    _counters: *mut u64,
+                    _resolutions: *mut u64,
+                    _qualifiers: *mut Fmi3IntervalQualifier
+                )
+            );
+            $crate::__fmi3_no_variables!(fmi3GetShiftDecimal, "Clock", (_shifts: *mut f64));
+            $crate::__fmi3_no_variables!(
+                fmi3GetShiftFraction,
+                "Clock",
+                (_counters: *mut u64, _resolutions: *mut u64)
+            );
+            $crate::__fmi3_no_variables!(fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
+            $crate::__fmi3_no_variables!(
+                fmi3SetIntervalFraction,
+                "Clock",
+                (_counters: *const u64, _resolutions: *const u64)
+            );
+            $crate::__fmi3_no_variables!(fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
+            $crate::__fmi3_no_variables!(
+                fmi3SetShiftFraction,
+                "Clock",
+                (_counters: *const u64, _resolutions: *const u64)
+            );
+            $crate::__fmi3_unsupported!(
+                fmi3EvaluateDiscreteStates,
+                "providesEvaluateDiscreteStates is false",
+                ()
+            );
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+                c: Fmi3Instance,
+                needs_update: *mut Fmi3Boolean,
+                terminate: *mut Fmi3Boolean,
+                nominals_changed: *mut Fmi3Boolean,
+                values_changed: *mut Fmi3Boolean,
+                next_defined: *mut Fmi3Boolean,
+                next_time: *mut f64,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::update_discrete_states::<M>(
+                        c,
+                        needs_update,
+                        terminate,
+                        nominals_changed,
+                        values_changed,
+                        next_defined,
+                        next_time,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::lifecycle_call::<M>(
+                        c,
+                        "fmi3EnterContinuousTimeMode",
+                        Instance::enter_continuous_time_mode,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+                c: Fmi3Instance,
+                _no_set_prior: Fmi3Boolean,
+                enter_event_mode: *mut Fmi3Boolean,
+                terminate: *mut Fmi3Boolean,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::completed_integrator_step::<M>(c, enter_event_mode, terminate) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, t: f64) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::set_time::<M>(c, t) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetContinuousStates(
+                c: Fmi3Instance,
+                x: *const f64,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::real_array_in::<M>(
+                        c,
+                        "fmi3SetContinuousStates",
+                        x,
+                        n,
+                        Instance::set_continuous_states,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+                c: Fmi3Instance,
+                x: *mut f64,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::real_array_out::<M>(
+                        c,
+                        "fmi3GetContinuousStateDerivatives",
+                        x,
+                        n,
+                        Instance::get_derivatives,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetEventIndicators(
+                c: Fmi3Instance,
+                x: *mut f64,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::real_array_out::<M>(
+                        c,
+                        "fmi3GetEventIndicators",
+                        x,
+                        n,
+                        Instance::get_event_indicators,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetContinuousStates(
+                c: Fmi3Instance,
+                x: *mut f64,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::real_array_out::<M>(
+                        c,
+                        "fmi3GetContinuousStates",
+                        x,
+                        n,
+                        Instance::get_continuous_states,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+                c: Fmi3Instance,
+                x: *mut f64,
+                n: usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::real_array_out::<M>(
+                        c,
+                        "fmi3GetNominalsOfContinuousStates",
+                        x,
+                        n,
+                        Instance::get_nominals,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+                c: Fmi3Instance,
+                n: *mut usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::get_number::<M>(
+                        c,
+                        "fmi3GetNumberOfEventIndicators",
+                        <M as $crate::Model>::N_EVENT_INDICATORS,
+                        n,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+                c: Fmi3Instance,
+                n: *mut usize,
+            ) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe {
+                    abi::get_number::<M>(
+                        c,
+                        "fmi3GetNumberOfContinuousStates",
+                        <M as $crate::Model>::N_STATES,
+                        n,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3EnterStepMode(c: Fmi3Instance) -> Fmi3Status {
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::lifecycle_call::<M>(c, "fmi3EnterStepMode", Instance::enter_step_mode) }
+            }
+            $crate::__fmi3_unsupported!(
+                fmi3GetOutputDerivatives,
+                "maxOutputDerivativeOrder is 0",
+                (
+                    _vr: *const Fmi3ValueReference,
+                    _n: usize,
+                    _orders: *const i32,
+                    _v: *mut f64,
+                    _nv: usize
+                )
+            );
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3DoStep(
+                c: Fmi3Instance,
+                t: f64,
+                h: f64,
+                _no_set_prior: Fmi3Boolean,
+                event_handling_needed: *mut Fmi3Boolean,
+                terminate_simulation: *mut Fmi3Boolean,
+                early_return: *mut Fmi3Boolean,
+                last_successful_time: *mut f64,
+            ) -> Fmi3Status {
+                let out = abi::DoStepOut {
+                    event_handling_needed,
+                    terminate_simulation,
+                    early_return,
+                    last_successful_time,
+                };
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { abi::do_step::<M>(c, t, h, out) }
+            }
+            $crate::__fmi3_unsupported!(
+                fmi3ActivateModelPartition,
+                "the FMU does not support Scheduled Execution",
+                (_clock: Fmi3ValueReference, _t: f64)
+            );
+        }
+    };
+}

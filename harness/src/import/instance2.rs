@@ -1,0 +1,482 @@
+//! The FMI 2.0 side of [`super::Instance`]: one FMI 2.0 Co-Simulation instance.
+//!
+//! Every call checks the returned status: fmi2OK and fmi2Warning are success, anything else is
+//! an [`ImportError::Call`] naming the function, the instance, the status and the messages the
+//! FMU logged during the call.
+
+use std::ffi::{CStr, CString, c_int};
+use std::ptr::NonNull;
+use std::sync::Arc;
+
+use super::Binary;
+use super::description::ModelDescription;
+use super::error::{ImportError, Result, Status};
+use super::ffi::{
+    CallbackFunctions, Component, FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
+    Fmi2Boolean, Fmi2String, FmuStatePtr, Functions, ValueReference, fmi2_bool,
+};
+use super::instance::{FmuState, InstanceOptions, cstring};
+use super::logger::{self, LogMessage, LogSink, LoggerEnv};
+
+/// One FMI 2.0 instance. Dropping it calls fmi2FreeInstance.
+pub struct Instance2 {
+    component: NonNull<std::ffi::c_void>,
+    name: String,
+    description: Arc<ModelDescription>,
+    sink: Arc<LogSink>,
+    // Must outlive the component: the FMU may keep pointers to both.
+    _callbacks: Box<CallbackFunctions>,
+    _env: Box<LoggerEnv>,
+    functions: Functions,
+    // Keeps the library loaded while the instance exists.
+    _binary: Arc<Binary>,
+}
+
+// SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not concurrent;
+// `&mut self` on every call guarantees that, and the log sink is behind a Mutex.
+unsafe impl Send for Instance2 {}
+
+impl std::fmt::Debug for Instance2 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance2")
+            .field("name", &self.name)
+            .field("model", &self.description.model_name)
+            .finish()
+    }
+}
+
+impl Instance2 {
+    pub(super) fn new(
+        binary: Arc<Binary>,
+        functions: Functions,
+        description: Arc<ModelDescription>,
+        name: &str,
+        resource_uri: &str,
+        options: InstanceOptions,
+    ) -> Result<Instance2> {
+        let c_name = cstring(name, "instance name", name)?;
+        let c_guid = cstring(&description.guid, "guid", name)?;
+        let c_resources = cstring(resource_uri, "resource location", name)?;
+        let sink = Arc::new(LogSink::new(options.echo_log));
+        let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(logger::host_logger()),
+            allocate_memory: Some(logger::harness_fmi2_allocate),
+            free_memory: Some(logger::harness_fmi2_free),
+            step_finished: None,
+            component_environment: (&mut *env as *mut LoggerEnv).cast(),
+        });
+        // SAFETY: all strings are NUL-terminated and live across the call; the callbacks and
+        // the logger environment are boxed and kept by the instance for its whole life.
+        let component = unsafe {
+            (functions.instantiate)(
+                c_name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                c_guid.as_ptr(),
+                c_resources.as_ptr(),
+                &*callbacks,
+                fmi2_bool(options.visible),
+                fmi2_bool(options.logging_on),
+            )
+        };
+        let Some(component) = NonNull::new(component) else {
+            return Err(ImportError::Instantiate {
+                function: "fmi2Instantiate",
+                instance: name.to_string(),
+                model: description.model_name.clone(),
+                log: sink.messages(),
+            });
+        };
+        Ok(Instance2 {
+            component,
+            name: name.to_string(),
+            description,
+            sink,
+            _callbacks: callbacks,
+            _env: env,
+            functions,
+            _binary: binary,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn description(&self) -> &ModelDescription {
+        &self.description
+    }
+
+    /// All messages the FMU logged that are still kept (the most recent 200).
+    pub fn log(&self) -> Vec<LogMessage> {
+        self.sink.messages()
+    }
+
+    pub fn clear_log(&self) {
+        self.sink.clear();
+    }
+
+    /// Print messages to stderr as they arrive.
+    pub fn set_echo_log(&self, echo: bool) {
+        self.sink.set_echo(echo);
+    }
+
+    fn usage(&self, message: impl Into<String>) -> ImportError {
+        ImportError::Usage {
+            instance: self.name.clone(),
+            message: message.into(),
+        }
+    }
+
+    /// Runs one FMI call and turns its status into a `Result`.
+    fn call(
+        &mut self,
+        function: &'static str,
+        f: impl FnOnce(&Functions, Component) -> c_int,
+    ) -> Result<Status> {
+        let mark = self.sink.mark();
+        let raw = f(&self.functions, self.component.as_ptr());
+        let status = Status::from_raw(raw);
+        match status {
+            Status::Ok | Status::Warning => Ok(status),
+            _ => Err(ImportError::Call {
+                function,
+                instance: self.name.clone(),
+                status,
+                log: self.sink.since(mark),
+            }),
+        }
+    }
+
+    fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
+        if vrs != values {
+            return Err(self.usage(format!(
+                "{function}: {vrs} value references but {values} values"
+            )));
+        }
+        Ok(())
+    }
+
+    /// fmi2SetDebugLogging; an empty `categories` means all categories.
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| cstring(c, "log category", &self.name))
+            .collect::<Result<_>>()?;
+        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        self.call("fmi2SetDebugLogging", |f, c| {
+            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
+            unsafe { (f.set_debug_logging)(c, fmi2_bool(logging_on), ptrs.len(), ptrs.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        self.call("fmi2SetupExperiment", |f, c| {
+            // SAFETY: scalar arguments on a live component.
+            unsafe {
+                (f.setup_experiment)(
+                    c,
+                    fmi2_bool(tolerance.is_some()),
+                    tolerance.unwrap_or(0.0),
+                    start_time,
+                    fmi2_bool(stop_time.is_some()),
+                    stop_time.unwrap_or(0.0),
+                )
+            }
+        })?;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        self.call("fmi2EnterInitializationMode", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.enter_initialization_mode)(c) }
+        })?;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        self.call("fmi2ExitInitializationMode", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.exit_initialization_mode)(c) }
+        })?;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<()> {
+        self.call("fmi2Terminate", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.terminate)(c) }
+        })?;
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> Result<()> {
+        self.call("fmi2Reset", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.reset)(c) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2DoStep from `current_time` over `step`.
+    pub fn do_step(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<()> {
+        self.call("fmi2DoStep", |f, c| {
+            // SAFETY: scalar arguments on a live component.
+            unsafe { (f.do_step)(c, current_time, step, fmi2_bool(no_set_fmu_state_prior)) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2CancelStep (only meaningful for asynchronous FMUs).
+    pub fn cancel_step(&mut self) -> Result<()> {
+        self.call("fmi2CancelStep", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.cancel_step)(c) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&mut self) -> Result<f64> {
+        let mut t = 0.0;
+        self.call("fmi2GetRealStatus", |f, c| {
+            // SAFETY: `t` is a valid out pointer for the duration of the call.
+            unsafe { (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) }
+        })?;
+        Ok(t)
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated): the FMU wants the simulation to end.
+    pub fn terminated(&mut self) -> Result<bool> {
+        let mut b: Fmi2Boolean = 0;
+        self.call("fmi2GetBooleanStatus", |f, c| {
+            // SAFETY: `b` is a valid out pointer for the duration of the call.
+            unsafe { (f.get_boolean_status)(c, FMI2_TERMINATED, &mut b) }
+        })?;
+        Ok(b != 0)
+    }
+
+    // ----- values by value reference -----
+
+    /// fmi2GetReal into `out` (same length as `vrs`); no allocation, for tight loops.
+    pub fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
+        self.check_lengths("fmi2GetReal", vrs.len(), out.len())?;
+        self.call("fmi2GetReal", |f, c| {
+            // SAFETY: both slices have `vrs.len()` elements; `out` is writable.
+            unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
+        self.check_lengths("fmi2SetReal", vrs.len(), values.len())?;
+        self.call("fmi2SetReal", |f, c| {
+            // SAFETY: both slices have `vrs.len()` elements.
+            unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
+        let mut out = vec![0; vrs.len()];
+        self.call("fmi2GetInteger", |f, c| {
+            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
+            unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        })?;
+        Ok(out)
+    }
+
+    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
+        self.check_lengths("fmi2SetInteger", vrs.len(), values.len())?;
+        self.call("fmi2SetInteger", |f, c| {
+            // SAFETY: both slices have `vrs.len()` elements.
+            unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
+        let mut out: Vec<Fmi2Boolean> = vec![0; vrs.len()];
+        self.call("fmi2GetBoolean", |f, c| {
+            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
+            unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        })?;
+        Ok(out.into_iter().map(|b| b != 0).collect())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
+        self.check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
+        let raw: Vec<Fmi2Boolean> = values.iter().map(|&b| fmi2_bool(b)).collect();
+        self.call("fmi2SetBoolean", |f, c| {
+            // SAFETY: both slices have `vrs.len()` elements.
+            unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
+        let mut ptrs: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
+        self.call("fmi2GetString", |f, c| {
+            // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
+            unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr()) }
+        })?;
+        let mut out = Vec::with_capacity(ptrs.len());
+        for (vr, p) in vrs.iter().zip(ptrs) {
+            if p.is_null() {
+                return Err(self.usage(format!(
+                    "fmi2GetString returned NULL for value reference {vr}"
+                )));
+            }
+            // SAFETY: the FMU returned a NUL-terminated string valid until its next call;
+            // it is copied right away.
+            out.push(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
+        }
+        Ok(out)
+    }
+
+    pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
+        self.check_lengths("fmi2SetString", vrs.len(), values.len())?;
+        let owned: Vec<CString> = values
+            .iter()
+            .map(|v| cstring(v, "string value", &self.name))
+            .collect::<Result<_>>()?;
+        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        self.call("fmi2SetString", |f, c| {
+            // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
+            unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    // ----- FMU state -----
+
+    fn require_capability(&self, ok: bool, what: &str, flag: &str) -> Result<()> {
+        if ok {
+            Ok(())
+        } else {
+            Err(self.usage(format!(
+                "model '{}' does not support {what} ({flag}=\"false\")",
+                self.description.model_name
+            )))
+        }
+    }
+
+    fn can_get_set(&self) -> Result<()> {
+        let ok = self
+            .description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_get_and_set_fmu_state);
+        self.require_capability(ok, "saving and restoring its state", "canGetAndSetFMUstate")
+    }
+
+    fn can_serialize(&self) -> Result<()> {
+        let ok = self
+            .description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_serialize_fmu_state);
+        self.require_capability(ok, "serializing its state", "canSerializeFMUstate")
+    }
+
+    /// fmi2GetFMUstate into a new state.
+    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
+        self.can_get_set()?;
+        let mut ptr: FmuStatePtr = std::ptr::null_mut();
+        self.call("fmi2GetFMUstate", |f, c| {
+            // SAFETY: `ptr` is NULL, asking the FMU for a new state; the out pointer is valid.
+            unsafe { (f.get_fmu_state)(c, &mut ptr) }
+        })?;
+        NonNull::new(ptr)
+            .map(|ptr| FmuState { ptr })
+            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))
+    }
+
+    /// fmi2GetFMUstate overwriting an existing state.
+    pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
+        self.can_get_set()?;
+        let mut ptr = state.ptr.as_ptr();
+        self.call("fmi2GetFMUstate", |f, c| {
+            // SAFETY: `ptr` is a state this instance created; the FMU may replace it.
+            unsafe { (f.get_fmu_state)(c, &mut ptr) }
+        })?;
+        state.ptr = NonNull::new(ptr)
+            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))?;
+        Ok(())
+    }
+
+    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<()> {
+        self.can_get_set()?;
+        self.call("fmi2SetFMUstate", |f, c| {
+            // SAFETY: a state created by this instance and not yet freed.
+            unsafe { (f.set_fmu_state)(c, state.ptr.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    pub fn free_fmu_state(&mut self, state: FmuState) -> Result<()> {
+        let mut ptr = state.ptr.as_ptr();
+        self.call("fmi2FreeFMUstate", |f, c| {
+            // SAFETY: a state created by this instance; it is consumed here, so never reused.
+            unsafe { (f.free_fmu_state)(c, &mut ptr) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2SerializedFMUstateSize + fmi2SerializeFMUstate.
+    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
+        self.can_serialize()?;
+        let mut size = 0usize;
+        self.call("fmi2SerializedFMUstateSize", |f, c| {
+            // SAFETY: a live state of this instance; `size` is a valid out pointer.
+            unsafe { (f.serialized_fmu_state_size)(c, state.ptr.as_ptr(), &mut size) }
+        })?;
+        let mut bytes = vec![0u8; size];
+        self.call("fmi2SerializeFMUstate", |f, c| {
+            // SAFETY: `bytes` has exactly `size` writable bytes.
+            unsafe {
+                (f.serialize_fmu_state)(c, state.ptr.as_ptr(), bytes.as_mut_ptr().cast(), size)
+            }
+        })?;
+        Ok(bytes)
+    }
+
+    /// fmi2DeSerializeFMUstate into a new state.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
+        self.can_serialize()?;
+        let mut ptr: FmuStatePtr = std::ptr::null_mut();
+        self.call("fmi2DeSerializeFMUstate", |f, c| {
+            // SAFETY: `bytes` is readable for its length; `ptr` is NULL, asking for a new state.
+            unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr().cast(), bytes.len(), &mut ptr) }
+        })?;
+        NonNull::new(ptr)
+            .map(|ptr| FmuState { ptr })
+            .ok_or_else(|| self.usage("fmi2DeSerializeFMUstate returned OK but no state"))
+    }
+
+    /// The log sink, for [`super::Instance::free`].
+    pub fn sink(&self) -> Arc<LogSink> {
+        self.sink.clone()
+    }
+}
+
+impl Drop for Instance2 {
+    fn drop(&mut self) {
+        // SAFETY: the component is live and freed exactly once, here; the callbacks and logger
+        // environment it may use are fields dropped only after this body.
+        unsafe { (self.functions.free_instance)(self.component.as_ptr()) };
+    }
+}

@@ -1,0 +1,107 @@
+//! The scalar the physics is generic over: `f64` to simulate, a dual number to get the exact
+//! Jacobian of the dynamics by forward-mode automatic differentiation.
+//!
+//! Written once for both, the two cannot drift apart; instantiated with `f64` the generic code
+//! is the plain floating-point code (constants enter through [`Real::c`], the identity for
+//! `f64`), so simulation results do not depend on the Jacobian's existence.
+
+use nalgebra::{DMatrix, RealField};
+pub use num_dual::Dual64;
+
+/// A real scalar: `f64` or [`Dual64`].
+pub trait Real: RealField + Copy {
+    /// The value (the real part of a dual number), for branch decisions and messages.
+    fn value(self) -> f64;
+    /// A constant (zero derivative).
+    fn c(v: f64) -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn c(v: f64) -> Self {
+        v
+    }
+}
+
+impl Real for Dual64 {
+    #[inline]
+    fn value(self) -> f64 {
+        self.re
+    }
+    #[inline]
+    fn c(v: f64) -> Self {
+        Dual64::from_re(v)
+    }
+}
+
+/// Jacobian of `f(x, u)` (`N` outputs) with respect to `x` (`N` states) and `u` (`M` inputs)
+/// at the given point, one forward pass per direction, written into `dfdx` (N x N) and `dfdu`
+/// (N x M). `f` returns `None` where it is undefined; the matrices are then filled with NaN.
+pub fn jacobian<const N: usize, const M: usize>(
+    f: impl Fn(&[Dual64; N], &[Dual64; M]) -> Option<[Dual64; N]>,
+    x: &[f64],
+    u: &[f64; M],
+    dfdx: &mut DMatrix<f64>,
+    dfdu: &mut DMatrix<f64>,
+) {
+    for dir in 0..N + M {
+        let seed = |i: usize, v: f64| Dual64::new(v, if i == dir { 1.0 } else { 0.0 });
+        let xd: [Dual64; N] = std::array::from_fn(|i| seed(i, x[i]));
+        let ud: [Dual64; M] = std::array::from_fn(|i| seed(N + i, u[i]));
+        let col = f(&xd, &ud);
+        for i in 0..N {
+            let d = col.map_or(f64::NAN, |c| c[i].eps);
+            if dir < N {
+                dfdx[(i, dir)] = d;
+            } else {
+                dfdu[(i, dir - N)] = d;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A function with every kind of operation the physics uses, against its hand derivative.
+    #[test]
+    fn jacobian_of_a_known_function() {
+        fn g<T: Real>(x: &[T; 2], u: &[T; 1]) -> [T; 2] {
+            [
+                x[0].sin() * x[1] + u[0] * T::c(3.0),
+                x[1].atan2(x[0]).hypot(u[0]) / x[0].sqrt(),
+            ]
+        }
+        let f = |x: &[Dual64; 2], u: &[Dual64; 1]| Some(g(x, u));
+        let (x, u) = ([0.7, -1.3], [0.4]);
+        let mut jx = DMatrix::zeros(2, 2);
+        let mut ju = DMatrix::zeros(2, 1);
+        jacobian(f, &x, &u, &mut jx, &mut ju);
+        assert_eq!(jx[(0, 0)], x[0].cos() * x[1]);
+        assert_eq!(jx[(0, 1)], x[0].sin());
+        assert_eq!(ju[(0, 0)], 3.0);
+        // Second row: g = hypot(a, u) / sqrt(x0), a = atan2(x1, x0).
+        let a = x[1].atan2(x[0]);
+        let h = a.hypot(u[0]);
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let (da0, da1) = (-x[1] / r2, x[0] / r2);
+        let s = x[0].sqrt();
+        let g0 = (a / h) * da0 / s - h / (2.0 * s * x[0]);
+        let g1 = (a / h) * da1 / s;
+        let gu = (u[0] / h) / s;
+        for (got, want) in [(jx[(1, 0)], g0), (jx[(1, 1)], g1), (ju[(1, 0)], gu)] {
+            assert!(
+                (got - want).abs() < 1e-14 * want.abs().max(1.0),
+                "{got} vs {want}"
+            );
+        }
+        let mut jx = DMatrix::zeros(2, 2);
+        jacobian::<2, 1>(|_, _| None, &x, &u, &mut jx, &mut ju);
+        assert!(jx.iter().chain(ju.iter()).all(|v| v.is_nan()));
+    }
+}
