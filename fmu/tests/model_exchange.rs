@@ -291,3 +291,32 @@ fn early_return_stops_at_the_event() {
     let t2 = info.last_successful_time;
     assert!(closed_form(t2 - 1e-9)[0] < 0.0 && closed_form(t2 + 1e-9)[0] > 0.0);
 }
+
+#[test]
+fn an_indicator_found_exactly_at_zero_is_decided_by_its_direction() {
+    // A root finder may stop with x exactly 0.0: moving on to the other side is a crossing,
+    // moving back (or resting) is not.
+    let crossings = |v: f64| {
+        let (mut i, _) = initialized_me();
+        let _ = i.new_discrete_states();
+        assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+        assert_eq!(i.set_time(0.4), Status::Ok);
+        assert_eq!(i.set_continuous_states(&[0.0, v]), Status::Ok);
+        assert_eq!(i.enter_event_mode(), Status::Ok);
+        assert_eq!(i.new_discrete_states().0, Status::Ok);
+        let mut c = [0];
+        assert_eq!(i.get(&[vr("crossings")], &mut c), Status::Ok);
+        // Leaving zero afterwards on the side taken is no second crossing.
+        assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+        assert_eq!(i.set_continuous_states(&[1e-3 * v.signum(), v]), Status::Ok);
+        assert_eq!(i.enter_event_mode(), Status::Ok);
+        assert_eq!(i.new_discrete_states().0, Status::Ok);
+        let mut c2 = [0];
+        assert_eq!(i.get(&[vr("crossings")], &mut c2), Status::Ok);
+        (c[0], c2[0])
+    };
+    // x starts at +1: moving down through zero crosses once.
+    assert_eq!(crossings(-2.0), (1, 1));
+    // Moving up again from zero: a touch, no crossing (and x > 0 afterwards is no crossing).
+    assert_eq!(crossings(2.0).0, 0);
+}
