@@ -25,7 +25,74 @@ pub fn context(ctx: &Context) -> Context {
     }
 }
 
-/// The model scenarios on the FMI 3.0 FMUs, their rows' scenario names prefixed with `fmi3 `.
+/// Name of the scenario that only FMI 3.0 has.
+pub const EARLY_RETURN: &str = "fmi3 Thrower: early return at the events";
+
+/// The thrower through FMI 3.0 Co-Simulation with early return allowed, one `fmi3DoStep` of
+/// 1 s after another: the FMU comes back at each located event, so the stroke end and the
+/// release are `lastSuccessfulTime`s, against the closed-form throw.
+fn early_return(ctx: &Context) -> Result<Vec<Row>, String> {
+    use crate::import::{CoSimulationOptions, Fmu, InstanceOptions};
+    use crate::reproduce::thrower::{Setup, ThrowerRun};
+    let fmu = Fmu::open(ctx.fmus.join("fmi3").join("Thrower.fmu")).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for (event_mode, how) in [(false, "early return"), (true, "early return + event mode")] {
+        for (k, b, name) in thrower::cases() {
+            let setup = Setup::paper(k, b);
+            let th = thrower::reference(&setup);
+            let (Some(t_stroke), Some(t_release)) = (th.t_stroke, th.t_release) else {
+                return Err(format!(
+                    "{name}: the closed-form throw has no stroke end or release"
+                ));
+            };
+            let options = CoSimulationOptions {
+                event_mode_used: event_mode,
+                early_return_allowed: true,
+            };
+            let mut inst = fmu
+                .instantiate_with("early", InstanceOptions::default(), options)
+                .map_err(|e| e.to_string())?;
+            ThrowerRun::initialize(&mut inst, &setup)?;
+            let mut returns = Vec::new();
+            let mut t = 0.0;
+            while t < 1.0 && returns.len() < 50 {
+                let out = inst
+                    .do_step_reporting(t, 1.0 - t, true)
+                    .map_err(|e| format!("{name}: step from t = {t}: {e}"))?;
+                t = out.last_successful_time;
+                if out.early_return {
+                    returns.push(t);
+                }
+            }
+            let nearest = |target: f64| {
+                returns
+                    .iter()
+                    .copied()
+                    .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+                    .unwrap_or(f64::NAN)
+            };
+            let tag = format!("{EARLY_RETURN} ({how}, {name}: k = {k}, B = {b:.4})");
+            rows.push(Row::absolute(
+                &tag,
+                "lastSuccessfulTime at the stroke end [s]",
+                nearest(t_stroke),
+                t_stroke,
+                1e-11,
+            ));
+            rows.push(Row::absolute(
+                &tag,
+                "lastSuccessfulTime at the release [s]",
+                nearest(t_release),
+                t_release,
+                1e-11,
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// The model scenarios on the FMI 3.0 FMUs, their rows' scenario names prefixed with `fmi3 `,
+/// and the FMI 3.0 early-return scenario.
 pub fn run(ctx: &Context) -> Vec<Row> {
     let ctx3 = context(ctx);
     let scenarios: Vec<&Scenario> = SCENARIOS
@@ -43,6 +110,10 @@ pub fn run(ctx: &Context) -> Vec<Row> {
             })),
             Err(e) => rows.push(Row::failure(&name, &e)),
         }
+    }
+    match early_return(ctx) {
+        Ok(r) => rows.extend(r),
+        Err(e) => rows.push(Row::failure(EARLY_RETURN, &e)),
     }
     rows
 }
