@@ -8,8 +8,8 @@ use super::Context;
 use crate::figures::{Figure, Series, write_csv, write_png};
 use crate::results::ResultTable;
 use crate::verify::vsa_arm::{
-    H_D, PUSH_ABOVE, PUSH_BELOW, Preset, alpha, column, decoupling, energy, energy_deviation, peak,
-    torque_error, vsa_system, window,
+    H_D, PUSH_ABOVE, PUSH_BELOW, Preset, Q_D, Q_DEFAULT, alpha, column, decoupling, energy,
+    energy_deviation, peak, torque_error, vsa_system, window,
 };
 
 pub const WHAT: &str = "Fig. 3, energy control, VSA system and power ratio (43) of Lakatos et al.";
@@ -216,41 +216,36 @@ fn running_alpha(t: &ResultTable) -> Result<(Vec<f64>, Vec<f64>), String> {
 }
 
 fn alpha_table(ctx: &Context, matched: &ResultTable, out: &mut String) -> Result<(), String> {
-    let cases = [
-        ("matched, g = 9.81", Preset::MATCHED),
-        (
-            "stiff x3, g = 9.81",
-            Preset {
-                g: 9.81,
-                stiffness_factor: 3.0,
-            },
-        ),
-        (
-            "matched, g = 0",
-            Preset {
-                g: 0.0,
-                stiffness_factor: 1.0,
-            },
-        ),
-        (
-            "stiff x3, g = 0",
-            Preset {
-                g: 0.0,
-                stiffness_factor: 3.0,
-            },
-        ),
-    ];
+    // The limit-cycle configuration of the figures, and the FMUs' default (arm horizontal).
+    let mut cases = Vec::new();
+    for (q_des, where_) in [(Q_D, "q_d = (pi/6, pi/3)"), (Q_DEFAULT, "q_d = (0, 0)")] {
+        for (g, factor, preset) in [
+            (9.81, 1.0, "matched"),
+            (9.81, 3.0, "stiff x3"),
+            (0.0, 1.0, "matched"),
+            (0.0, 3.0, "stiff x3"),
+        ] {
+            cases.push((
+                format!("{preset}, g = {g}, {where_}"),
+                Preset {
+                    g,
+                    stiffness_factor: factor,
+                    q_des,
+                },
+            ));
+        }
+    }
     let _ = writeln!(
         out,
         "power ratio alpha (43), K_psi = factor x (20, 10) N m/rad, VSA system sampled at 1 ms, {VSA_STOP} s:"
     );
     let _ = writeln!(
         out,
-        "  {:<20} {:>16} {:>16} {:>14}",
+        "  {:<40} {:>16} {:>16} {:>14}",
         "preset", "alpha [10, 20] s", "alpha [0, 20] s", "steady |e|/tau"
     );
     let mut lines = Vec::new();
-    let mut csv = vec![Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    let mut csv = vec![Vec::new(); 7];
     for (i, (label, preset)) in cases.iter().enumerate() {
         let run = if i == 0 {
             matched.clone()
@@ -262,7 +257,7 @@ fn alpha_table(ctx: &Context, matched: &ResultTable, out: &mut String) -> Result
         let (e, tau) = torque_error(&run, STEADY_FROM)?;
         let _ = writeln!(
             out,
-            "  {label:<20} {steady:>16.3} {whole:>16.3} {:>13.4}%",
+            "  {label:<40} {steady:>16.3} {whole:>16.3} {:>13.4}%",
             100.0 * e / tau
         );
         csv[0].push(preset.stiffness_factor);
@@ -270,8 +265,16 @@ fn alpha_table(ctx: &Context, matched: &ResultTable, out: &mut String) -> Result
         csv[2].push(steady);
         csv[3].push(whole);
         csv[4].push(e / tau);
+        csv[5].push(preset.q_des[0]);
+        csv[6].push(preset.q_des[1]);
         let (x, y) = running_alpha(&run)?;
-        lines.push(Series::new(label, x, y));
+        let series = Series::new(label.as_str(), x, y);
+        // Dashed: the default configuration (the palette repeats after six curves).
+        lines.push(if preset.q_des == Q_DEFAULT {
+            series.dashed()
+        } else {
+            series
+        });
     }
     write_csv(
         &ctx.figures.join("vsa_arm_alpha.csv"),
@@ -281,6 +284,8 @@ fn alpha_table(ctx: &Context, matched: &ResultTable, out: &mut String) -> Result
             "alpha_steady_10_20",
             "alpha_0_20",
             "steady_error_ratio",
+            "q1_des",
+            "q2_des",
         ],
         &csv,
     )?;

@@ -109,14 +109,20 @@ pub fn energy(fmus: &Path, push: f64, stop: f64) -> Result<ResultTable, String> 
 pub struct Preset {
     pub g: f64,
     pub stiffness_factor: f64,
+    /// Desired configuration of the controller; the plant starts [`VSA_PUSH`] off it in `q1`.
+    pub q_des: [f64; 2],
 }
 
 impl Preset {
     pub const MATCHED: Preset = Preset {
         g: 9.81,
         stiffness_factor: 1.0,
+        q_des: Q_D,
     };
 }
+
+/// The desired configuration of the FMUs' defaults (the arm stretched out horizontally).
+pub const Q_DEFAULT: [f64; 2] = [0.0, 0.0];
 
 /// The system file with the FMUs taken from `fmus`, stopped at `stop`, under `preset`.
 pub fn vsa_system_file(
@@ -135,6 +141,17 @@ pub fn vsa_system_file(
         spec.path = fmus.join(file);
         let p = &mut spec.parameters;
         p.insert("g".into(), toml::Value::Float(preset.g));
+        if p.contains_key("q1_des") {
+            p.insert("q1_des".into(), toml::Value::Float(preset.q_des[0]));
+            p.insert("q2_des".into(), toml::Value::Float(preset.q_des[1]));
+        }
+        if p.contains_key("q1_start") {
+            p.insert(
+                "q1_start".into(),
+                toml::Value::Float(preset.q_des[0] + VSA_PUSH),
+            );
+            p.insert("q2_start".into(), toml::Value::Float(preset.q_des[1]));
+        }
         p.insert(
             "K_psi1".into(),
             toml::Value::Float(K_D[0] * preset.stiffness_factor),
@@ -501,9 +518,55 @@ fn vsa_rows(ctx: &Context) -> Result<Vec<Row>, String> {
     ])
 }
 
+/// Start of the window of the steady power ratio (s) and the length of its runs (s).
+pub const ALPHA_WINDOW: (f64, f64) = (10.0, 20.0);
+
+/// The power ratio (43) of the four presets at the FMUs' default desired configuration, against
+/// the independent figures quoted for it (about 2.1 and 1.4 with `g = 0`, both about 1.1 with
+/// gravity), and the ordering that matters: without gravity the matched preset's ratio clearly
+/// exceeds the stiff one's.
+fn alpha_rows(ctx: &Context) -> Result<Vec<Row>, String> {
+    let (t0, t1) = ALPHA_WINDOW;
+    let mut rows = Vec::new();
+    let mut at_zero_g = [0.0; 2];
+    for (g, factor, label, independent) in [
+        (0.0, 1.0, "matched, g = 0", 2.1),
+        (0.0, 3.0, "stiff x3, g = 0", 1.4),
+        (9.81, 1.0, "matched, g = 9.81", 1.1),
+        (9.81, 3.0, "stiff x3, g = 9.81", 1.1),
+    ] {
+        let preset = Preset {
+            g,
+            stiffness_factor: factor,
+            q_des: Q_DEFAULT,
+        };
+        let run = vsa_system(&ctx.root, &ctx.fmus, t1, preset)?;
+        let a = alpha(&run, t0, t1)?;
+        if g == 0.0 {
+            at_zero_g[usize::from(factor != 1.0)] = a;
+        }
+        rows.push(Row::relative(
+            NAME,
+            &format!(
+                "power ratio alpha (43) over [{t0}, {t1}] s, {label}, q_d = (0, 0), vs the independent figure (relative)"
+            ),
+            a,
+            independent,
+            0.05,
+        ));
+    }
+    rows.push(check(
+        "power ratio, g = 0: alpha(matched) - alpha(stiff) (must clearly exceed 0)",
+        at_zero_g[0] - at_zero_g[1],
+        at_zero_g[0] - at_zero_g[1] > 0.3,
+        0.3,
+    ));
+    Ok(rows)
+}
+
 pub fn run(ctx: &Context) -> Result<Vec<Row>, String> {
     let mut rows = Vec::new();
-    for part in [decoupling_rows, energy_rows, vsa_rows] {
+    for part in [decoupling_rows, energy_rows, vsa_rows, alpha_rows] {
         match part(ctx) {
             Ok(r) => rows.extend(r),
             Err(e) => rows.push(Row::failure(NAME, &e)),
