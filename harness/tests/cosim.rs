@@ -5,21 +5,18 @@
 use std::path::{Path, PathBuf};
 
 use harness::c_fmu::{Variant, build_dahlquist};
-use harness::cosim::{SystemFile, cosimulate};
 use harness::results::ResultTable;
 
+mod common;
+
 fn setup(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("harness-cosim-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("cosim", test);
     build_dahlquist(&dir, "Dahlquist.fmu", &Variant::default()).unwrap();
     dir
 }
 
 fn run(dir: &Path, toml: &str) -> Result<ResultTable, String> {
-    let path = dir.join("system.toml");
-    std::fs::write(&path, toml).unwrap();
-    cosimulate(&SystemFile::read(&path)?)
+    common::run_system(dir, toml)
 }
 
 const TWO: &str = r#"

@@ -8,12 +8,11 @@ use harness::import::{Fmu, ImportError, InstanceOptions, Status, Value};
 use harness::input::InputTable;
 use harness::simulate::{SimulationOptions, simulate};
 
+mod common;
+
 /// A fresh scratch directory per test.
 fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("harness-it-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("it", test)
 }
 
 fn dahlquist(test: &str, variant: &Variant) -> (PathBuf, Fmu) {
@@ -25,10 +24,7 @@ fn dahlquist(test: &str, variant: &Variant) -> (PathBuf, Fmu) {
 
 fn open_err(test: &str, variant: &Variant) -> ImportError {
     let dir = scratch(test);
-    let path = build_dahlquist(&dir, "Dahlquist.fmu", variant).unwrap();
-    Fmu::open(&path)
-        .and_then(|f| f.instantiate("i", InstanceOptions::default()).map(|_| ()))
-        .expect_err("expected an error")
+    common::open_err(&build_dahlquist(&dir, "Dahlquist.fmu", variant).unwrap())
 }
 
 #[test]

@@ -5,18 +5,16 @@
 use std::path::PathBuf;
 
 use harness::c_fmu::{DECAY3_XML, Variant, Variant3, build_dahlquist, build_decay3};
-use harness::cosim::{SystemFile, cosimulate};
 use harness::import::{
     CoSimulationOptions, FmiVersion, Fmu, ImportError, Instance, InstanceOptions, Status, Value,
 };
 use harness::simulate::{SimulationOptions, simulate};
 
+mod common;
+
 /// A fresh scratch directory per test.
 fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("harness-it3-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("it3", test)
 }
 
 fn decay3(test: &str, variant: &Variant3) -> (PathBuf, Fmu) {
@@ -28,10 +26,15 @@ fn decay3(test: &str, variant: &Variant3) -> (PathBuf, Fmu) {
 
 fn open_err(test: &str, variant: &Variant3) -> ImportError {
     let dir = scratch(test);
-    let path = build_decay3(&dir, "Decay3.fmu", variant).unwrap();
-    Fmu::open(&path)
-        .and_then(|f| f.instantiate("i", InstanceOptions::default()).map(|_| ()))
-        .expect_err("expected an error")
+    common::open_err(&build_decay3(&dir, "Decay3.fmu", variant).unwrap())
+}
+
+/// The FMU with `xml` as its model description.
+fn with_xml(xml: String) -> Variant3 {
+    Variant3 {
+        xml: Some(xml),
+        ..Default::default()
+    }
 }
 
 /// The closed form: recharges every T = ln(x0/threshold)/r, exponential decay in between.
@@ -344,9 +347,7 @@ parameters = { k = 0 }
 from = "a.x"
 to = "b.u"
 "#;
-    let path = dir.join("system.toml");
-    std::fs::write(&path, toml).unwrap();
-    let t = cosimulate(&SystemFile::read(&path).unwrap()).unwrap();
+    let t = common::run_system(&dir, toml).unwrap();
     // b integrates a's output with forward Euler, fed from the previous communication point.
     let closed = Closed::new(1.0, 1.0, 0.25);
     let expected: f64 = 1.0
@@ -417,10 +418,7 @@ fn a_missing_binary_names_the_fmi3_platform_folder() {
 fn a_wrong_instantiation_token_fails_instantiation_with_the_log() {
     let e = open_err(
         "token",
-        &Variant3 {
-            xml: Some(DECAY3_XML.replace("{d3c4a7e2-", "{00000000-")),
-            ..Default::default()
-        },
+        &with_xml(DECAY3_XML.replace("{d3c4a7e2-", "{00000000-")),
     );
     assert!(matches!(e, ImportError::Instantiate { .. }), "{e:?}");
     let m = e.to_string();
@@ -435,30 +433,21 @@ fn a_wrong_instantiation_token_fails_instantiation_with_the_log() {
 fn malformed_or_inconsistent_xml_is_reported() {
     let e = open_err(
         "malformed",
-        &Variant3 {
-            xml: Some(DECAY3_XML.replace("</ModelVariables>", "")),
-            ..Default::default()
-        },
+        &with_xml(DECAY3_XML.replace("</ModelVariables>", "")),
     );
     assert!(matches!(e, ImportError::Xml { .. }), "{e:?}");
     assert!(e.to_string().contains("FMI 3.0"), "{e}");
     let e = open_err(
         "inconsistent",
-        &Variant3 {
-            xml: Some(DECAY3_XML.replace(r#"derivative="4""#, r#"derivative="40""#)),
-            ..Default::default()
-        },
+        &with_xml(DECAY3_XML.replace(r#"derivative="4""#, r#"derivative="40""#)),
     );
     assert!(matches!(e, ImportError::Description { .. }), "{e:?}");
     let e = open_err(
         "nocs",
-        &Variant3 {
-            xml: Some(DECAY3_XML.replace(
-                "<CoSimulation modelIdentifier",
-                "<ModelExchange modelIdentifier",
-            )),
-            ..Default::default()
-        },
+        &with_xml(DECAY3_XML.replace(
+            "<CoSimulation modelIdentifier",
+            "<ModelExchange modelIdentifier",
+        )),
     );
     assert!(e.to_string().contains("Co-Simulation"), "{e}");
 }
@@ -508,10 +497,7 @@ fn failing_calls_carry_the_fmi3_status_and_log() {
     let path = build_decay3(
         &dir,
         "Decay3.fmu",
-        &Variant3 {
-            xml: Some(DECAY3_XML.replace(r#"hasEventMode="true""#, r#"hasEventMode="false""#)),
-            ..Default::default()
-        },
+        &with_xml(DECAY3_XML.replace(r#"hasEventMode="true""#, r#"hasEventMode="false""#)),
     )
     .unwrap();
     let fmu = Fmu::open(&path).unwrap();

@@ -1,8 +1,10 @@
 //! The FMI 2.0 C types and the table of functions resolved from an FMU's shared library.
+//! `fmi2Byte` (C `char`) is taken as `u8`, the same in the C ABI, so that the FMU-state
+//! functions have the signature of their FMI 3.0 counterparts.
 
 use std::ffi::{c_char, c_int, c_void};
 
-use libloading::Library;
+use super::function_table::function_table;
 
 pub type Component = *mut c_void;
 pub type ComponentEnvironment = *mut c_void;
@@ -13,7 +15,6 @@ pub type Fmi2Boolean = c_int;
 pub type Fmi2Real = f64;
 pub type Fmi2Integer = c_int;
 pub type Fmi2String = *const c_char;
-pub type Fmi2Byte = c_char;
 
 pub const FMI2_TRUE: Fmi2Boolean = 1;
 pub const FMI2_FALSE: Fmi2Boolean = 0;
@@ -40,53 +41,8 @@ pub struct CallbackFunctions {
     pub component_environment: ComponentEnvironment,
 }
 
-macro_rules! fmi2_functions {
-    ($( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        /// Every function a Co-Simulation FMU must export (the common and the CS functions of
-        /// fmi2Functions.h), resolved once when the binary is loaded. All are resolved, also
-        /// those the safe API does not wrap yet, so that a non-conforming binary is reported
-        /// at load time.
-        #[allow(dead_code)]
-        #[derive(Clone, Copy)]
-        pub struct Functions {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        /// Names of the functions in [`Functions`], in the header's order.
-        pub const REQUIRED_FUNCTIONS: &[&str] = &[$($symbol),*];
-
-        impl Functions {
-            /// Resolves every function; `Err` lists the names that are missing.
-            ///
-            /// # Safety
-            /// `library` must be an FMI 2.0 binary: each symbol found is taken to have the
-            /// signature of the standard's header.
-            pub unsafe fn resolve(library: &Library) -> Result<Functions, Vec<String>> {
-                let mut missing = Vec::new();
-                $(
-                    // SAFETY: the caller guarantees the library follows fmi2Functions.h, so the
-                    // symbol (if present) has exactly this signature.
-                    let $field = unsafe {
-                        library.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                            concat!($symbol, "\0").as_bytes(),
-                        )
-                    }
-                    .ok()
-                    .map(|s| *s);
-                    if $field.is_none() {
-                        missing.push($symbol.to_string());
-                    }
-                )*
-                match ($($field,)*) {
-                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
-                    _ => Err(missing),
-                }
-            }
-        }
-    };
-}
-
-fmi2_functions! {
+function_table! {
+    "fmi2Functions.h";
     get_types_platform = "fmi2GetTypesPlatform": fn() -> *const c_char;
     get_version = "fmi2GetVersion": fn() -> *const c_char;
     set_debug_logging = "fmi2SetDebugLogging": fn(Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
@@ -109,8 +65,8 @@ fmi2_functions! {
     set_fmu_state = "fmi2SetFMUstate": fn(Component, FmuStatePtr) -> Fmi2Status;
     free_fmu_state = "fmi2FreeFMUstate": fn(Component, *mut FmuStatePtr) -> Fmi2Status;
     serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(Component, FmuStatePtr, *mut usize) -> Fmi2Status;
-    serialize_fmu_state = "fmi2SerializeFMUstate": fn(Component, FmuStatePtr, *mut Fmi2Byte, usize) -> Fmi2Status;
-    deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Component, *const Fmi2Byte, usize, *mut FmuStatePtr) -> Fmi2Status;
+    serialize_fmu_state = "fmi2SerializeFMUstate": fn(Component, FmuStatePtr, *mut u8, usize) -> Fmi2Status;
+    deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Component, *const u8, usize, *mut FmuStatePtr) -> Fmi2Status;
     get_directional_derivative = "fmi2GetDirectionalDerivative": fn(Component, *const ValueReference, usize, *const ValueReference, usize, *const Fmi2Real, *mut Fmi2Real) -> Fmi2Status;
     set_real_input_derivatives = "fmi2SetRealInputDerivatives": fn(Component, *const ValueReference, usize, *const Fmi2Integer, *const Fmi2Real) -> Fmi2Status;
     get_real_output_derivatives = "fmi2GetRealOutputDerivatives": fn(Component, *const ValueReference, usize, *const Fmi2Integer, *mut Fmi2Real) -> Fmi2Status;
@@ -137,16 +93,3 @@ pub const MODEL_EXCHANGE_FUNCTIONS: &[&str] = &[
     "fmi2GetContinuousStates",
     "fmi2GetNominalsOfContinuousStates",
 ];
-
-/// Which of `names` the library does not export.
-pub fn missing_symbols(library: &Library, names: &[&str]) -> Vec<String> {
-    names
-        .iter()
-        .filter(|name| {
-            let symbol = format!("{name}\0");
-            // SAFETY: the symbol is only looked up, never called, so its type does not matter.
-            unsafe { library.get::<*const c_void>(symbol.as_bytes()) }.is_err()
-        })
-        .map(|n| n.to_string())
-        .collect()
-}

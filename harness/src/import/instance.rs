@@ -13,6 +13,7 @@ use super::description::{BaseType, FmiVersion, ModelDescription, ScalarVariable,
 use super::error::{ImportError, Result};
 use super::ffi::ValueReference;
 use super::fmi3::{DiscreteStates, Instance3};
+use super::instance_core::InstanceCore;
 use super::instance2::Instance2;
 use super::logger::LogMessage;
 
@@ -113,15 +114,6 @@ macro_rules! forward {
     };
 }
 
-macro_rules! forward_ref {
-    ($self:ident . $method:ident ( $($arg:expr),* )) => {
-        match &$self.backend {
-            Backend::Fmi2(i) => i.$method($($arg),*),
-            Backend::Fmi3(i) => i.$method($($arg),*),
-        }
-    };
-}
-
 impl Instance {
     pub(super) fn fmi2(inner: Instance2) -> Instance {
         Instance {
@@ -135,12 +127,27 @@ impl Instance {
         }
     }
 
+    /// What both versions share (name, log, FMU state).
+    fn core(&self) -> &InstanceCore {
+        match &self.backend {
+            Backend::Fmi2(i) => i.core(),
+            Backend::Fmi3(i) => i.core(),
+        }
+    }
+
+    fn core_mut(&mut self) -> &mut InstanceCore {
+        match &mut self.backend {
+            Backend::Fmi2(i) => i.core_mut(),
+            Backend::Fmi3(i) => i.core_mut(),
+        }
+    }
+
     pub fn name(&self) -> &str {
-        forward_ref!(self.name())
+        self.core().name()
     }
 
     pub fn description(&self) -> &ModelDescription {
-        forward_ref!(self.description())
+        self.core().description()
     }
 
     /// The standard the instance's FMU follows.
@@ -161,29 +168,20 @@ impl Instance {
 
     /// All messages the FMU logged that are still kept (the most recent 200).
     pub fn log(&self) -> Vec<LogMessage> {
-        forward_ref!(self.log())
+        self.core().log()
     }
 
     pub fn clear_log(&self) {
-        match &self.backend {
-            Backend::Fmi2(i) => i.clear_log(),
-            Backend::Fmi3(i) => i.sink().clear(),
-        }
+        self.core().sink().clear();
     }
 
     /// Print messages to stderr as they arrive.
     pub fn set_echo_log(&self, echo: bool) {
-        match &self.backend {
-            Backend::Fmi2(i) => i.set_echo_log(echo),
-            Backend::Fmi3(i) => i.sink().set_echo(echo),
-        }
+        self.core().sink().set_echo(echo);
     }
 
     fn usage(&self, message: impl Into<String>) -> ImportError {
-        ImportError::Usage {
-            instance: self.name().to_string(),
-            message: message.into(),
-        }
+        self.core().usage(message)
     }
 
     /// fmi2SetDebugLogging / fmi3SetDebugLogging; an empty `categories` means all categories.
@@ -284,10 +282,9 @@ impl Instance {
     fn fmi3_mut(&mut self, what: &str) -> Result<&mut Instance3> {
         match &mut self.backend {
             Backend::Fmi3(i) => Ok(i),
-            Backend::Fmi2(i) => Err(ImportError::Usage {
-                instance: i.name().to_string(),
-                message: format!("{what} is an FMI 3.0 function; this FMU is FMI 2.0"),
-            }),
+            Backend::Fmi2(i) => Err(i.core().usage(format!(
+                "{what} is an FMI 3.0 function; this FMU is FMI 2.0"
+            ))),
         }
     }
 
@@ -414,38 +411,35 @@ impl Instance {
 
     /// Saves the FMU's state into a new state (fmi2GetFMUstate / fmi3GetFMUState).
     pub fn get_fmu_state(&mut self) -> Result<FmuState> {
-        forward!(self.get_fmu_state())
+        self.core_mut().get_fmu_state()
     }
 
     /// Saves the FMU's state, overwriting an existing state.
     pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
-        forward!(self.update_fmu_state(state))
+        self.core_mut().update_fmu_state(state)
     }
 
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<()> {
-        forward!(self.set_fmu_state(state))
+        self.core_mut().set_fmu_state(state)
     }
 
     pub fn free_fmu_state(&mut self, state: FmuState) -> Result<()> {
-        forward!(self.free_fmu_state(state))
+        self.core_mut().free_fmu_state(state)
     }
 
     /// The serialized form of `state`.
     pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
-        forward!(self.serialize_fmu_state(state))
+        self.core_mut().serialize_fmu_state(state)
     }
 
     /// A new state from serialized bytes.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
-        forward!(self.deserialize_fmu_state(bytes))
+        self.core_mut().deserialize_fmu_state(bytes)
     }
 
     /// Frees the instance now (also done on drop); returns what the FMU logged while freeing.
     pub fn free(self) -> Vec<LogMessage> {
-        let sink = match &self.backend {
-            Backend::Fmi2(i) => i.sink(),
-            Backend::Fmi3(i) => i.sink(),
-        };
+        let sink = self.core().sink();
         let mark = sink.mark();
         drop(self);
         sink.since(mark)

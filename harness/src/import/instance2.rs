@@ -4,26 +4,36 @@
 //! an [`ImportError::Call`] naming the function, the instance, the status and the messages the
 //! FMU logged during the call.
 
-use std::ffi::{CStr, CString, c_int};
-use std::ptr::NonNull;
+use std::ffi::c_int;
 use std::sync::Arc;
 
 use super::Binary;
 use super::description::ModelDescription;
-use super::error::{ImportError, Result, Status};
+use super::error::{Result, Status};
 use super::ffi::{
     CallbackFunctions, Component, FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
-    Fmi2Boolean, Fmi2String, FmuStatePtr, Functions, ValueReference, fmi2_bool,
+    Fmi2Boolean, Fmi2String, Functions, ValueReference, fmi2_bool,
 };
-use super::instance::{FmuState, InstanceOptions, cstring};
-use super::logger::{self, LogMessage, LogSink, LoggerEnv};
+use super::instance::{InstanceOptions, cstring};
+use super::instance_core::{InstanceCore, Names};
+use super::logger::{self, LogSink, LoggerEnv};
+
+/// The FMI 2.0 spelling of the names in messages.
+static NAMES: Names = Names {
+    get_fmu_state: "fmi2GetFMUstate",
+    set_fmu_state: "fmi2SetFMUstate",
+    free_fmu_state: "fmi2FreeFMUstate",
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize",
+    serialize_fmu_state: "fmi2SerializeFMUstate",
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate",
+    can_get_and_set_fmu_state: "canGetAndSetFMUstate",
+    can_serialize_fmu_state: "canSerializeFMUstate",
+};
 
 /// One FMI 2.0 instance. Dropping it calls fmi2FreeInstance.
 pub struct Instance2 {
-    component: NonNull<std::ffi::c_void>,
-    name: String,
-    description: Arc<ModelDescription>,
-    sink: Arc<LogSink>,
+    // First, so that fmi2FreeInstance runs while the callbacks and the library still exist.
+    core: InstanceCore,
     // Must outlive the component: the FMU may keep pointers to both.
     _callbacks: Box<CallbackFunctions>,
     _env: Box<LoggerEnv>,
@@ -38,10 +48,7 @@ unsafe impl Send for Instance2 {}
 
 impl std::fmt::Debug for Instance2 {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Instance2")
-            .field("name", &self.name)
-            .field("model", &self.description.model_name)
-            .finish()
+        self.core.debug(f, "Instance2")
     }
 }
 
@@ -79,19 +86,17 @@ impl Instance2 {
                 fmi2_bool(options.logging_on),
             )
         };
-        let Some(component) = NonNull::new(component) else {
-            return Err(ImportError::Instantiate {
-                function: "fmi2Instantiate",
-                instance: name.to_string(),
-                model: description.model_name.clone(),
-                log: sink.messages(),
-            });
-        };
-        Ok(Instance2 {
+        let core = InstanceCore::new(
             component,
-            name: name.to_string(),
+            "fmi2Instantiate",
+            name,
             description,
             sink,
+            functions.shared(),
+            &NAMES,
+        )?;
+        Ok(Instance2 {
+            core,
             _callbacks: callbacks,
             _env: env,
             functions,
@@ -99,33 +104,12 @@ impl Instance2 {
         })
     }
 
-    pub fn name(&self) -> &str {
-        &self.name
+    pub(super) fn core(&self) -> &InstanceCore {
+        &self.core
     }
 
-    pub fn description(&self) -> &ModelDescription {
-        &self.description
-    }
-
-    /// All messages the FMU logged that are still kept (the most recent 200).
-    pub fn log(&self) -> Vec<LogMessage> {
-        self.sink.messages()
-    }
-
-    pub fn clear_log(&self) {
-        self.sink.clear();
-    }
-
-    /// Print messages to stderr as they arrive.
-    pub fn set_echo_log(&self, echo: bool) {
-        self.sink.set_echo(echo);
-    }
-
-    fn usage(&self, message: impl Into<String>) -> ImportError {
-        ImportError::Usage {
-            instance: self.name.clone(),
-            message: message.into(),
-        }
+    pub(super) fn core_mut(&mut self) -> &mut InstanceCore {
+        &mut self.core
     }
 
     /// Runs one FMI call and turns its status into a `Result`.
@@ -134,36 +118,17 @@ impl Instance2 {
         function: &'static str,
         f: impl FnOnce(&Functions, Component) -> c_int,
     ) -> Result<Status> {
-        let mark = self.sink.mark();
-        let raw = f(&self.functions, self.component.as_ptr());
-        let status = Status::from_raw(raw);
-        match status {
-            Status::Ok | Status::Warning => Ok(status),
-            _ => Err(ImportError::Call {
-                function,
-                instance: self.name.clone(),
-                status,
-                log: self.sink.since(mark),
-            }),
-        }
+        let functions = &self.functions;
+        self.core.call(function, |c| f(functions, c))
     }
 
     fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        if vrs != values {
-            return Err(self.usage(format!(
-                "{function}: {vrs} value references but {values} values"
-            )));
-        }
-        Ok(())
+        self.core.check_lengths(function, vrs, values)
     }
 
     /// fmi2SetDebugLogging; an empty `categories` means all categories.
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| cstring(c, "log category", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let ptrs = self.core.c_strings(categories, "log category")?;
         self.call("fmi2SetDebugLogging", |f, c| {
             // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
             unsafe { (f.set_debug_logging)(c, fmi2_bool(logging_on), ptrs.len(), ptrs.as_ptr()) }
@@ -333,150 +298,16 @@ impl Instance2 {
             // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr()) }
         })?;
-        let mut out = Vec::with_capacity(ptrs.len());
-        for (vr, p) in vrs.iter().zip(ptrs) {
-            if p.is_null() {
-                return Err(self.usage(format!(
-                    "fmi2GetString returned NULL for value reference {vr}"
-                )));
-            }
-            // SAFETY: the FMU returned a NUL-terminated string valid until its next call;
-            // it is copied right away.
-            out.push(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
-        }
-        Ok(out)
+        self.core.copy_strings("fmi2GetString", vrs, ptrs)
     }
 
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
         self.check_lengths("fmi2SetString", vrs.len(), values.len())?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| cstring(v, "string value", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let ptrs = self.core.c_strings(values, "string value")?;
         self.call("fmi2SetString", |f, c| {
             // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
             unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
         })?;
         Ok(())
-    }
-
-    // ----- FMU state -----
-
-    fn require_capability(&self, ok: bool, what: &str, flag: &str) -> Result<()> {
-        if ok {
-            Ok(())
-        } else {
-            Err(self.usage(format!(
-                "model '{}' does not support {what} ({flag}=\"false\")",
-                self.description.model_name
-            )))
-        }
-    }
-
-    fn can_get_set(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_get_and_set_fmu_state);
-        self.require_capability(ok, "saving and restoring its state", "canGetAndSetFMUstate")
-    }
-
-    fn can_serialize(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_serialize_fmu_state);
-        self.require_capability(ok, "serializing its state", "canSerializeFMUstate")
-    }
-
-    /// fmi2GetFMUstate into a new state.
-    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
-        self.can_get_set()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi2GetFMUstate", |f, c| {
-            // SAFETY: `ptr` is NULL, asking the FMU for a new state; the out pointer is valid.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))
-    }
-
-    /// fmi2GetFMUstate overwriting an existing state.
-    pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
-        self.can_get_set()?;
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi2GetFMUstate", |f, c| {
-            // SAFETY: `ptr` is a state this instance created; the FMU may replace it.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        state.ptr = NonNull::new(ptr)
-            .ok_or_else(|| self.usage("fmi2GetFMUstate returned OK but no state"))?;
-        Ok(())
-    }
-
-    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<()> {
-        self.can_get_set()?;
-        self.call("fmi2SetFMUstate", |f, c| {
-            // SAFETY: a state created by this instance and not yet freed.
-            unsafe { (f.set_fmu_state)(c, state.ptr.as_ptr()) }
-        })?;
-        Ok(())
-    }
-
-    pub fn free_fmu_state(&mut self, state: FmuState) -> Result<()> {
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi2FreeFMUstate", |f, c| {
-            // SAFETY: a state created by this instance; it is consumed here, so never reused.
-            unsafe { (f.free_fmu_state)(c, &mut ptr) }
-        })?;
-        Ok(())
-    }
-
-    /// fmi2SerializedFMUstateSize + fmi2SerializeFMUstate.
-    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
-        self.can_serialize()?;
-        let mut size = 0usize;
-        self.call("fmi2SerializedFMUstateSize", |f, c| {
-            // SAFETY: a live state of this instance; `size` is a valid out pointer.
-            unsafe { (f.serialized_fmu_state_size)(c, state.ptr.as_ptr(), &mut size) }
-        })?;
-        let mut bytes = vec![0u8; size];
-        self.call("fmi2SerializeFMUstate", |f, c| {
-            // SAFETY: `bytes` has exactly `size` writable bytes.
-            unsafe {
-                (f.serialize_fmu_state)(c, state.ptr.as_ptr(), bytes.as_mut_ptr().cast(), size)
-            }
-        })?;
-        Ok(bytes)
-    }
-
-    /// fmi2DeSerializeFMUstate into a new state.
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
-        self.can_serialize()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi2DeSerializeFMUstate", |f, c| {
-            // SAFETY: `bytes` is readable for its length; `ptr` is NULL, asking for a new state.
-            unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr().cast(), bytes.len(), &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi2DeSerializeFMUstate returned OK but no state"))
-    }
-
-    /// The log sink, for [`super::Instance::free`].
-    pub fn sink(&self) -> Arc<LogSink> {
-        self.sink.clone()
-    }
-}
-
-impl Drop for Instance2 {
-    fn drop(&mut self) {
-        // SAFETY: the component is live and freed exactly once, here; the callbacks and logger
-        // environment it may use are fields dropped only after this body.
-        unsafe { (self.functions.free_instance)(self.component.as_ptr()) };
     }
 }

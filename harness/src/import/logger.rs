@@ -101,6 +101,28 @@ impl LogSink {
     pub fn clear(&self) {
         self.lock().messages.clear();
     }
+
+    /// Stores a message whose category and text the FMU passed as C strings, as both the
+    /// FMI 2.0 shim and the FMI 3.0 callback receive them.
+    ///
+    /// # Safety
+    /// `category` and `message` are NULL or NUL-terminated strings valid during the call.
+    pub(crate) unsafe fn push_c(
+        &self,
+        instance: String,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+    ) {
+        // SAFETY: by the caller's contract.
+        let (category, message) = unsafe { (text(category), text(message)) };
+        self.push(LogMessage {
+            instance,
+            status: Status::from_raw(status),
+            category,
+            message,
+        });
+    }
 }
 
 type ForwardFn =
@@ -166,19 +188,12 @@ unsafe extern "C" fn forward_message(
         if sink.is_null() {
             return;
         }
-        // SAFETY: the C shim passes the strings it received from the FMU (valid during the
-        // logger call) and the message it formatted itself.
-        let (instance, category, message) =
-            unsafe { (text(instance_name), text(category), text(message)) };
         // SAFETY: `sink` comes from the instance's LoggerEnv, whose LogSink lives in an Arc held
         // by the instance until after fmi2FreeInstance returned.
         let sink = unsafe { &*(sink as *const LogSink) };
-        sink.push(LogMessage {
-            instance,
-            status: Status::from_raw(status),
-            category,
-            message,
-        });
+        // SAFETY: the C shim passes the strings it received from the FMU (valid during the
+        // logger call) and the message it formatted itself.
+        unsafe { sink.push_c(text(instance_name), status, category, message) };
     });
 }
 

@@ -8,8 +8,10 @@ pub mod description;
 mod error;
 mod ffi;
 pub mod fmi3;
+mod function_table;
 mod instance;
 mod instance2;
+mod instance_core;
 mod logger;
 
 use std::path::{Path, PathBuf};
@@ -274,13 +276,11 @@ impl Binary {
             FmiVersion::Fmi2 => {
                 // SAFETY: the library is an FMI 2.0 binary by the FMU's contract; the symbols
                 // are typed as in fmi2FunctionTypes.h.
-                let functions = unsafe { ffi::Functions::resolve(&library) }.map_err(|names| {
-                    ImportError::MissingFunctions {
-                        path: path.clone(),
-                        standard: "FMI 2.0",
-                        names,
-                    }
-                })?;
+                let functions = resolved(
+                    unsafe { ffi::Functions::resolve(&library) },
+                    &path,
+                    "FMI 2.0",
+                )?;
                 // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
                 let version = unsafe { (functions.get_version)() };
                 (
@@ -293,13 +293,11 @@ impl Binary {
             FmiVersion::Fmi3 => {
                 // SAFETY: the description says FMI 3.0, so the library follows
                 // fmi3FunctionTypes.h and the symbols are typed as there.
-                let functions = unsafe { fmi3::Functions::resolve(&library) }.map_err(|names| {
-                    ImportError::MissingFunctions {
-                        path: path.clone(),
-                        standard: "FMI 3.0",
-                        names,
-                    }
-                })?;
+                let functions = resolved(
+                    unsafe { fmi3::Functions::resolve(&library) },
+                    &path,
+                    "FMI 3.0",
+                )?;
                 // SAFETY: fmi3GetVersion takes no arguments and returns a static string.
                 let version = unsafe { (functions.get_version)() };
                 (
@@ -325,7 +323,7 @@ impl Binary {
                 message: format!("{function} returned \"{version}\", expected \"{wanted}\""),
             });
         }
-        let missing_model_exchange = ffi::missing_symbols(&library, other);
+        let missing_model_exchange = function_table::missing_symbols(&library, other);
         Ok(Binary {
             api,
             missing_model_exchange,
@@ -348,6 +346,19 @@ impl Binary {
     pub fn missing_model_exchange_functions(&self) -> &[String] {
         &self.missing_model_exchange
     }
+}
+
+/// A resolved function table, or the names it lacks as [`ImportError::MissingFunctions`].
+fn resolved<T>(
+    table: std::result::Result<T, Vec<String>>,
+    path: &Path,
+    standard: &'static str,
+) -> Result<T> {
+    table.map_err(|names| ImportError::MissingFunctions {
+        path: path.to_path_buf(),
+        standard,
+        names,
+    })
 }
 
 fn list_binaries(dir: &Path, platform: &str) -> Vec<String> {

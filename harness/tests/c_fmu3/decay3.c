@@ -296,96 +296,45 @@ EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], 
     return fmi3OK;
 }
 
-EXPORT fmi3Status fmi3GetFloat32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, float v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 8) return fmi3Error;
-        v[i] = (float)((Instance *)c)->s.x;
+/* An accessor of value references handled one by one: BODY runs for each element i with s the
+ * instance's state and returns fmi3Error for a reference it does not serve. */
+#define ACCESSOR(name, type, body) \
+    EXPORT fmi3Status name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, type v[], size_t nv) { \
+        State *s = &((Instance *)c)->s; \
+        size_t i; \
+        CHECK_N(nvr, nv); \
+        for (i = 0; i < nvr; i++) { body } \
+        return fmi3OK; \
     }
-    return fmi3OK;
-}
 
-EXPORT fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, int32_t v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] == 6) v[i] = ((Instance *)c)->s.events;
-        else if (vr[i] == 15) v[i] = ((Instance *)c)->s.max_events;
-        else return fmi3Error;
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const int32_t v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 15) return fmi3Error;
-        ((Instance *)c)->s.max_events = v[i];
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3GetUInt8(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, uint8_t v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 9) return fmi3Error;
-        v[i] = (uint8_t)(((Instance *)c)->s.events % 256);
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3GetInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, int64_t v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 11) return fmi3Error;
-        v[i] = ((Instance *)c)->s.mode;
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3SetInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const int64_t v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 11 || v[i] < 1 || v[i] > 2) return fmi3Error;
-        ((Instance *)c)->s.mode = v[i];
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, bool v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 7) return fmi3Error;
-        v[i] = ((Instance *)c)->s.events > 0;
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3String v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 10) return fmi3Error;
-        v[i] = ((Instance *)c)->s.label;
-    }
-    return fmi3OK;
-}
-
-EXPORT fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3String v[], size_t nv) {
-    size_t i;
-    CHECK_N(nvr, nv);
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] != 10 || v[i] == NULL) return fmi3Error;
-        strncpy(((Instance *)c)->s.label, v[i], sizeof(((Instance *)c)->s.label) - 1);
-    }
-    return fmi3OK;
-}
+ACCESSOR(fmi3GetFloat32, float,
+         if (vr[i] != 8) return fmi3Error;
+         v[i] = (float)s->x;)
+ACCESSOR(fmi3GetInt32, int32_t,
+         if (vr[i] == 6) v[i] = s->events;
+         else if (vr[i] == 15) v[i] = s->max_events;
+         else return fmi3Error;)
+ACCESSOR(fmi3SetInt32, const int32_t,
+         if (vr[i] != 15) return fmi3Error;
+         s->max_events = v[i];)
+ACCESSOR(fmi3GetUInt8, uint8_t,
+         if (vr[i] != 9) return fmi3Error;
+         v[i] = (uint8_t)(s->events % 256);)
+ACCESSOR(fmi3GetInt64, int64_t,
+         if (vr[i] != 11) return fmi3Error;
+         v[i] = s->mode;)
+ACCESSOR(fmi3SetInt64, const int64_t,
+         if (vr[i] != 11 || v[i] < 1 || v[i] > 2) return fmi3Error;
+         s->mode = v[i];)
+ACCESSOR(fmi3GetBoolean, bool,
+         if (vr[i] != 7) return fmi3Error;
+         v[i] = s->events > 0;)
+ACCESSOR(fmi3GetString, fmi3String,
+         if (vr[i] != 10) return fmi3Error;
+         v[i] = s->label;)
+ACCESSOR(fmi3SetString, const fmi3String,
+         if (vr[i] != 10 || v[i] == NULL) return fmi3Error;
+         strncpy(s->label, v[i], sizeof(s->label) - 1);)
 
 /* ----- FMU state ----- */
 

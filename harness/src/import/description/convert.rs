@@ -95,6 +95,109 @@ pub(super) fn enum_attr<T: Copy>(
         })
 }
 
+/// `variableNamingConvention`, "flat" when absent.
+pub(super) fn naming_convention(v: &Option<String>) -> R<String> {
+    match v.as_deref() {
+        None => Ok("flat".to_string()),
+        Some(s @ ("flat" | "structured")) => Ok(s.to_string()),
+        Some(other) => Err(format!(
+            "variableNamingConvention=\"{other}\" is neither flat nor structured"
+        )),
+    }
+}
+
+/// The modelIdentifier of `<ModelExchange>`, which must have one if present.
+pub(super) fn model_exchange_identifier(me: Option<&raw::RawInterface>) -> R<Option<String>> {
+    me.map(|me| required(&me.model_identifier, "modelIdentifier", "<ModelExchange>"))
+        .transpose()
+}
+
+/// `causality`, local when absent; `structural` admits FMI 3.0's structuralParameter.
+pub(super) fn causality_attr(v: &Option<String>, owner: &str, structural: bool) -> R<Causality> {
+    let all = [
+        ("parameter", Causality::Parameter),
+        ("calculatedParameter", Causality::CalculatedParameter),
+        ("structuralParameter", Causality::StructuralParameter),
+        ("input", Causality::Input),
+        ("output", Causality::Output),
+        ("local", Causality::Local),
+        ("independent", Causality::Independent),
+    ];
+    let options: Vec<(&str, Causality)> = all
+        .into_iter()
+        .filter(|(_, c)| structural || *c != Causality::StructuralParameter)
+        .collect();
+    Ok(enum_attr(v, "causality", owner, &options)?.unwrap_or(Causality::Local))
+}
+
+/// `variability`; the default depends on the version and the type.
+pub(super) fn variability_attr(v: &Option<String>, owner: &str) -> R<Option<Variability>> {
+    enum_attr(
+        v,
+        "variability",
+        owner,
+        &[
+            ("constant", Variability::Constant),
+            ("fixed", Variability::Fixed),
+            ("tunable", Variability::Tunable),
+            ("discrete", Variability::Discrete),
+            ("continuous", Variability::Continuous),
+        ],
+    )
+}
+
+pub(super) fn initial_attr(v: &Option<String>, owner: &str) -> R<Option<Initial>> {
+    enum_attr(
+        v,
+        "initial",
+        owner,
+        &[
+            ("exact", Initial::Exact),
+            ("approx", Initial::Approx),
+            ("calculated", Initial::Calculated),
+        ],
+    )
+}
+
+/// The start value of an enumeration must be one of its declared type's items.
+pub(super) fn check_enumeration_start(
+    start: Option<&Value>,
+    declared: Option<&SimpleType>,
+    is_enumeration: bool,
+    owner: &str,
+) -> R<()> {
+    if let (Some(Value::Integer(v)), Some(st)) = (start, declared) {
+        if is_enumeration && !st.items.iter().any(|i| i.value == *v) {
+            return Err(format!(
+                "{owner} has start=\"{v}\" which is no item of enumeration '{}'",
+                st.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The rules on start values both versions share: none for a calculated variable nor for the
+/// independent one.
+pub(super) fn check_no_start(
+    owner: &str,
+    causality: Causality,
+    initial: Option<Initial>,
+    has_start: bool,
+) -> R<()> {
+    if initial == Some(Initial::Calculated) && has_start {
+        return Err(format!(
+            "{owner} has initial=\"calculated\" and must not have a start value"
+        ));
+    }
+    if causality == Causality::Independent && has_start {
+        return Err(format!(
+            "{owner} is the independent variable and must not have a start value"
+        ));
+    }
+    Ok(())
+}
+
 /// Parses and checks a modelDescription.xml.
 pub fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
     let raw: raw::RawModelDescription = quick_xml::de::from_str(xml).map_err(|e| {
@@ -113,15 +216,7 @@ fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
     }
     let model_name = required(&raw.model_name, "modelName", root)?;
     let guid = required(&raw.guid, "guid", root)?;
-    let variable_naming_convention = match raw.variable_naming_convention.as_deref() {
-        None => "flat".to_string(),
-        Some(s @ ("flat" | "structured")) => s.to_string(),
-        Some(other) => {
-            return Err(format!(
-                "variableNamingConvention=\"{other}\" is neither flat nor structured"
-            ));
-        }
-    };
+    let variable_naming_convention = naming_convention(&raw.variable_naming_convention)?;
     let number_of_event_indicators = u32_attr(
         &raw.number_of_event_indicators,
         "numberOfEventIndicators",
@@ -130,14 +225,7 @@ fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
     .unwrap_or(0);
 
     let co_simulation = raw.co_simulation.as_ref().map(co_simulation).transpose()?;
-    let model_exchange_identifier = match &raw.model_exchange {
-        Some(me) => Some(required(
-            &me.model_identifier,
-            "modelIdentifier",
-            "<ModelExchange>",
-        )?),
-        None => None,
-    };
+    let model_exchange_identifier = model_exchange_identifier(raw.model_exchange.as_ref())?;
 
     let units = units(raw.unit_definitions.as_ref())?;
     let types = simple_types(raw.type_definitions.as_ref(), &units)?;
@@ -510,43 +598,9 @@ fn scalar_variable(
     let owner = format!("variable '{name}'");
     let value_reference = u32_attr(&rv.value_reference, "valueReference", &owner)?
         .ok_or_else(|| format!("{owner} has no valueReference attribute"))?;
-    let causality = enum_attr(
-        &rv.causality,
-        "causality",
-        &owner,
-        &[
-            ("parameter", Causality::Parameter),
-            ("calculatedParameter", Causality::CalculatedParameter),
-            ("input", Causality::Input),
-            ("output", Causality::Output),
-            ("local", Causality::Local),
-            ("independent", Causality::Independent),
-        ],
-    )?
-    .unwrap_or(Causality::Local);
-    let variability = enum_attr(
-        &rv.variability,
-        "variability",
-        &owner,
-        &[
-            ("constant", Variability::Constant),
-            ("fixed", Variability::Fixed),
-            ("tunable", Variability::Tunable),
-            ("discrete", Variability::Discrete),
-            ("continuous", Variability::Continuous),
-        ],
-    )?
-    .unwrap_or(Variability::Continuous);
-    let initial = enum_attr(
-        &rv.initial,
-        "initial",
-        &owner,
-        &[
-            ("exact", Initial::Exact),
-            ("approx", Initial::Approx),
-            ("calculated", Initial::Calculated),
-        ],
-    )?;
+    let causality = causality_attr(&rv.causality, &owner, false)?;
+    let variability = variability_attr(&rv.variability, &owner)?.unwrap_or(Variability::Continuous);
+    let initial = initial_attr(&rv.initial, &owner)?;
     let (ty, a) = type_element(
         &owner,
         &rv.real,
@@ -588,14 +642,12 @@ fn scalar_variable(
         }
         (Some(s), VariableType::String) => Some(Value::String(s.clone())),
     };
-    if let (Some(Value::Integer(v)), Some(st)) = (&start, declared) {
-        if ty == VariableType::Enumeration && !st.items.iter().any(|i| i.value == *v) {
-            return Err(format!(
-                "{owner} has start=\"{v}\" which is no item of enumeration '{}'",
-                st.name
-            ));
-        }
-    }
+    check_enumeration_start(
+        start.as_ref(),
+        declared,
+        ty == VariableType::Enumeration,
+        &owner,
+    )?;
 
     let (min, max, nominal, unit, derivative) = match ty {
         VariableType::Real | VariableType::Integer | VariableType::Enumeration => {
@@ -701,17 +753,7 @@ fn check_causality_rules(
             "{owner} (causality=\"{causality}\", variability=\"{variability}\") needs a start value"
         ));
     }
-    if initial == Some(Initial::Calculated) && has_start {
-        return Err(format!(
-            "{owner} has initial=\"calculated\" and must not have a start value"
-        ));
-    }
-    if causality == C::Independent && has_start {
-        return Err(format!(
-            "{owner} is the independent variable and must not have a start value"
-        ));
-    }
-    Ok(())
+    check_no_start(owner, causality, initial, has_start)
 }
 
 /// Unique names; unique value references per base type, except for FMI 2.0 aliases (several

@@ -6,8 +6,10 @@
 use std::collections::{HashMap, HashSet};
 
 use super::convert::{
-    R, bool_attr, check_model_identifier, check_range, check_unit, default_experiment, enum_attr,
-    f64_attr, log_categories, parse_attr, required, u32_attr, units,
+    R, bool_attr, causality_attr, check_enumeration_start, check_model_identifier, check_no_start,
+    check_range, check_unit, default_experiment, f64_attr, initial_attr, log_categories,
+    model_exchange_identifier, naming_convention, parse_attr, required, u32_attr, units,
+    variability_attr,
 };
 use super::raw3::{
     RawCoSimulation3, RawModelDescription3, RawType3, RawTypeDefinition3, RawUnknown3, RawVar3,
@@ -100,24 +102,9 @@ fn convert(raw: RawModelDescription3) -> R<ModelDescription> {
     let fmi_version = required(&raw.fmi_version, "fmiVersion", root)?;
     let model_name = required(&raw.model_name, "modelName", root)?;
     let guid = required(&raw.instantiation_token, "instantiationToken", root)?;
-    let variable_naming_convention = match raw.variable_naming_convention.as_deref() {
-        None => "flat".to_string(),
-        Some(s @ ("flat" | "structured")) => s.to_string(),
-        Some(other) => {
-            return Err(format!(
-                "variableNamingConvention=\"{other}\" is neither flat nor structured"
-            ));
-        }
-    };
+    let variable_naming_convention = naming_convention(&raw.variable_naming_convention)?;
     let co_simulation = raw.co_simulation.as_ref().map(co_simulation).transpose()?;
-    let model_exchange_identifier = match &raw.model_exchange {
-        Some(me) => Some(required(
-            &me.model_identifier,
-            "modelIdentifier",
-            "<ModelExchange>",
-        )?),
-        None => None,
-    };
+    let model_exchange_identifier = model_exchange_identifier(raw.model_exchange.as_ref())?;
     let units = units(raw.unit_definitions.as_ref())?;
     let typed = type_definitions(&raw, &units)?;
     let log_categories = log_categories(raw.log_categories.as_ref())?;
@@ -433,49 +420,15 @@ fn variable(
     types: &[(Fmi3Type, SimpleType)],
     units: &[Unit],
 ) -> R<(ScalarVariable, Option<u32>)> {
-    let causality = enum_attr(
-        &r.causality,
-        "causality",
-        owner,
-        &[
-            ("parameter", Causality::Parameter),
-            ("calculatedParameter", Causality::CalculatedParameter),
-            ("structuralParameter", Causality::StructuralParameter),
-            ("input", Causality::Input),
-            ("output", Causality::Output),
-            ("local", Causality::Local),
-            ("independent", Causality::Independent),
-        ],
-    )?
-    .unwrap_or(Causality::Local);
-    let variability = enum_attr(
-        &r.variability,
-        "variability",
-        owner,
-        &[
-            ("constant", Variability::Constant),
-            ("fixed", Variability::Fixed),
-            ("tunable", Variability::Tunable),
-            ("discrete", Variability::Discrete),
-            ("continuous", Variability::Continuous),
-        ],
-    )?
-    // FMI 3.0: continuous for floating-point variables, discrete for all others.
-    .unwrap_or(if is_float(kind) {
-        Variability::Continuous
-    } else {
-        Variability::Discrete
-    });
-    let initial = enum_attr(
-        &r.initial,
-        "initial",
-        owner,
-        &[
-            ("exact", Initial::Exact),
-            ("approx", Initial::Approx),
-            ("calculated", Initial::Calculated),
-        ],
-    )?;
+    let causality = causality_attr(&r.causality, owner, true)?;
+    let variability = variability_attr(&r.variability, owner)?
+        // FMI 3.0: continuous for floating-point variables, discrete for all others.
+        .unwrap_or(if is_float(kind) {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        });
+    let initial = initial_attr(&r.initial, owner)?;
     let declared = match &r.declared_type {
         None if kind == Fmi3Type::Enumeration => {
             return Err(format!("{owner} is an Enumeration without declaredType"));
@@ -513,14 +466,12 @@ fn variable(
         (Some(s), Fmi3Type::String) => Some(Value::String(s.clone())),
         (Some(s), _) => integer_start(s, kind, owner)?,
     };
-    if let (Some(Value::Integer(v)), Some(st)) = (&start, declared) {
-        if kind == Fmi3Type::Enumeration && !st.items.iter().any(|i| i.value == *v) {
-            return Err(format!(
-                "{owner} has start=\"{v}\" which is no item of enumeration '{}'",
-                st.name
-            ));
-        }
-    }
+    check_enumeration_start(
+        start.as_ref(),
+        declared,
+        kind == Fmi3Type::Enumeration,
+        owner,
+    )?;
     let numeric = !matches!(kind, Fmi3Type::Boolean | Fmi3Type::String);
     let (min, max, nominal, unit) = if numeric {
         (
@@ -643,17 +594,7 @@ fn check_causality_rules(
             "{owner} (causality=\"{causality}\", variability=\"{variability}\") needs a start value"
         ));
     }
-    if initial == Some(Initial::Calculated) && has_start {
-        return Err(format!(
-            "{owner} has initial=\"calculated\" and must not have a start value"
-        ));
-    }
-    if causality == C::Independent && has_start {
-        return Err(format!(
-            "{owner} is the independent variable and must not have a start value"
-        ));
-    }
-    Ok(())
+    check_no_start(owner, causality, initial, has_start)
 }
 
 /// FMI 3.0 requires exactly one independent variable, a floating-point one.

@@ -6,7 +6,7 @@
 
 use std::ffi::{c_char, c_int, c_void};
 
-use libloading::Library;
+use crate::import::function_table::function_table;
 
 pub type Fmi3Instance = *mut c_void;
 pub type InstanceEnvironment = *mut c_void;
@@ -27,52 +27,8 @@ pub type IntermediateUpdateCallback =
 
 type Vrs = *const ValueReference;
 
-macro_rules! fmi3_functions {
-    ($( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        /// The common and Co-Simulation functions of fmi3Functions.h, resolved once when the
-        /// binary is loaded. All are resolved, also those the safe API does not wrap, so that
-        /// a non-conforming binary is reported at load time.
-        #[allow(dead_code)]
-        #[derive(Clone, Copy)]
-        pub struct Functions {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        /// Names of the functions in [`Functions`], in the header's order.
-        pub const REQUIRED_FUNCTIONS: &[&str] = &[$($symbol),*];
-
-        impl Functions {
-            /// Resolves every function; `Err` lists the names that are missing.
-            ///
-            /// # Safety
-            /// `library` must be an FMI 3.0 binary: each symbol found is taken to have the
-            /// signature of the standard's header.
-            pub unsafe fn resolve(library: &Library) -> Result<Functions, Vec<String>> {
-                let mut missing = Vec::new();
-                $(
-                    // SAFETY: the caller guarantees the library follows fmi3Functions.h, so the
-                    // symbol (if present) has exactly this signature.
-                    let $field = unsafe {
-                        library.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                            concat!($symbol, "\0").as_bytes(),
-                        )
-                    }
-                    .ok()
-                    .map(|s| *s);
-                    if $field.is_none() {
-                        missing.push($symbol.to_string());
-                    }
-                )*
-                match ($($field,)*) {
-                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
-                    _ => Err(missing),
-                }
-            }
-        }
-    };
-}
-
-fmi3_functions! {
+function_table! {
+    "fmi3Functions.h";
     get_version = "fmi3GetVersion": fn() -> *const c_char;
     set_debug_logging = "fmi3SetDebugLogging": fn(Fmi3Instance, bool, usize, *const Fmi3String) -> Fmi3Status;
     instantiate_co_simulation = "fmi3InstantiateCoSimulation": fn(Fmi3String, Fmi3String, Fmi3String, bool, bool, bool, bool, Vrs, usize, InstanceEnvironment, Option<LogMessageCallback>, Option<IntermediateUpdateCallback>) -> Fmi3Instance;

@@ -6,19 +6,19 @@
 //! event iteration after initialization and after a step that needs it runs automatically.
 
 use std::collections::HashMap;
-use std::ffi::{CStr, CString, c_int};
-use std::ptr::NonNull;
+use std::ffi::c_int;
 use std::sync::Arc;
 
-use super::ffi::{Fmi3Instance, Fmi3String, FmuStatePtr, Functions, OutBool, ValueReference};
+use super::ffi::{Fmi3Instance, Fmi3String, Functions, OutBool, ValueReference};
 use super::logger::{self, LogEnv};
 use crate::import::Binary;
 use crate::import::description::{Fmi3Type, ModelDescription};
 use crate::import::error::{ImportError, Result, Status};
 use crate::import::instance::{
-    CoSimulationOptions, EventUpdate, FmuState, InstanceOptions, StepOutcome, cstring,
+    CoSimulationOptions, EventUpdate, InstanceOptions, StepOutcome, cstring,
 };
-use crate::import::logger::{LogMessage, LogSink};
+use crate::import::instance_core::{InstanceCore, Names};
+use crate::import::logger::LogSink;
 
 /// How many consecutive early returns without progress `do_step` tolerates before it reports
 /// the FMU as stuck.
@@ -46,12 +46,22 @@ struct Experiment {
     stop: Option<f64>,
 }
 
+/// The FMI 3.0 spelling of the names in messages.
+static NAMES: Names = Names {
+    get_fmu_state: "fmi3GetFMUState",
+    set_fmu_state: "fmi3SetFMUState",
+    free_fmu_state: "fmi3FreeFMUState",
+    serialized_fmu_state_size: "fmi3SerializedFMUStateSize",
+    serialize_fmu_state: "fmi3SerializeFMUState",
+    deserialize_fmu_state: "fmi3DeserializeFMUState",
+    can_get_and_set_fmu_state: "canGetAndSetFMUState",
+    can_serialize_fmu_state: "canSerializeFMUState",
+};
+
 /// One FMI 3.0 instance. Dropping it calls fmi3FreeInstance.
 pub struct Instance3 {
-    instance: NonNull<std::ffi::c_void>,
-    name: String,
-    description: Arc<ModelDescription>,
-    sink: Arc<LogSink>,
+    // First, so that fmi3FreeInstance runs while the log environment and the library exist.
+    core: InstanceCore,
     functions: Functions,
     /// The exact type of every value reference the description declares.
     types: HashMap<ValueReference, Fmi3Type>,
@@ -76,10 +86,7 @@ unsafe impl Send for Instance3 {}
 
 impl std::fmt::Debug for Instance3 {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Instance3")
-            .field("name", &self.name)
-            .field("model", &self.description.model_name)
-            .finish()
+        self.core.debug(f, "Instance3")
     }
 }
 
@@ -122,14 +129,15 @@ impl Instance3 {
                 None,
             )
         };
-        let Some(instance) = NonNull::new(instance) else {
-            return Err(ImportError::Instantiate {
-                function: "fmi3InstantiateCoSimulation",
-                instance: name.to_string(),
-                model: description.model_name.clone(),
-                log: sink.messages(),
-            });
-        };
+        let core = InstanceCore::new(
+            instance,
+            "fmi3InstantiateCoSimulation",
+            name,
+            description.clone(),
+            sink,
+            functions.shared(),
+            &NAMES,
+        )?;
         let mut types = HashMap::with_capacity(description.variables.len());
         for v in &description.variables {
             if let Some(t) = v.fmi3_type {
@@ -152,10 +160,7 @@ impl Instance3 {
         });
         let start = description.default_experiment.start_time.unwrap_or(0.0);
         Ok(Instance3 {
-            instance,
-            name: name.to_string(),
-            description,
-            sink,
+            core,
             functions,
             types,
             reals_are_float64,
@@ -174,16 +179,12 @@ impl Instance3 {
         })
     }
 
-    pub fn name(&self) -> &str {
-        &self.name
+    pub(in crate::import) fn core(&self) -> &InstanceCore {
+        &self.core
     }
 
-    pub fn description(&self) -> &ModelDescription {
-        &self.description
-    }
-
-    pub fn sink(&self) -> Arc<LogSink> {
-        self.sink.clone()
+    pub(in crate::import) fn core_mut(&mut self) -> &mut InstanceCore {
+        &mut self.core
     }
 
     pub fn options(&self) -> CoSimulationOptions {
@@ -191,10 +192,7 @@ impl Instance3 {
     }
 
     fn usage(&self, message: impl Into<String>) -> ImportError {
-        ImportError::Usage {
-            instance: self.name.clone(),
-            message: message.into(),
-        }
+        self.core.usage(message)
     }
 
     /// Runs one FMI call and turns its status into a `Result`.
@@ -203,51 +201,25 @@ impl Instance3 {
         function: &'static str,
         f: impl FnOnce(&Functions, Fmi3Instance) -> c_int,
     ) -> Result<Status> {
-        let mark = self.sink.mark();
-        let raw = f(&self.functions, self.instance.as_ptr());
-        let status = Status::from_raw(raw);
-        match status {
-            Status::Ok | Status::Warning => Ok(status),
-            _ => Err(ImportError::Call {
-                function,
-                instance: self.name.clone(),
-                status,
-                log: self.sink.since(mark),
-            }),
-        }
+        let functions = &self.functions;
+        self.core.call(function, |c| f(functions, c))
     }
 
     fn terminated_error(&self, function: &'static str, time: f64) -> ImportError {
         ImportError::Terminated {
             function,
-            instance: self.name.clone(),
+            instance: self.core.name().to_string(),
             time,
-            log: self
-                .sink
-                .messages()
-                .into_iter()
-                .rev()
-                .take(5)
-                .rev()
-                .collect(),
+            log: self.core.last_messages(5),
         }
     }
 
     fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        if vrs != values {
-            return Err(self.usage(format!(
-                "{function}: {vrs} value references but {values} values"
-            )));
-        }
-        Ok(())
+        self.core.check_lengths(function, vrs, values)
     }
 
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| cstring(c, "log category", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi3String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let ptrs = self.core.c_strings(categories, "log category")?;
         self.call("fmi3SetDebugLogging", |f, c| {
             // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
             unsafe { (f.set_debug_logging)(c, logging_on, ptrs.len(), ptrs.as_ptr()) }
@@ -552,8 +524,17 @@ impl Instance3 {
         self.types.get(&vr).copied().unwrap_or(default)
     }
 
-    /// Positions in `vrs` grouped by exact type (unknown references get `default`).
-    fn group(&self, vrs: &[ValueReference], default: Fmi3Type) -> Vec<(Fmi3Type, Vec<usize>)> {
+    /// Positions in `vrs` grouped by exact type (unknown references get `default`); one group
+    /// of `default` when the model is known to have no other type of the family.
+    fn group(
+        &self,
+        vrs: &[ValueReference],
+        default: Fmi3Type,
+        all_default: bool,
+    ) -> Vec<(Fmi3Type, Vec<usize>)> {
+        if all_default {
+            return vec![(default, (0..vrs.len()).collect())];
+        }
         let mut groups: Vec<(Fmi3Type, Vec<usize>)> = Vec::new();
         for (i, &vr) in vrs.iter().enumerate() {
             let t = self.type_of(vr, default);
@@ -588,7 +569,7 @@ impl Instance3 {
         if self.reals_are_float64 {
             return self.get_float64_raw(vrs, out);
         }
-        for (t, positions) in self.group(vrs, Fmi3Type::Float64) {
+        for (t, positions) in self.group(vrs, Fmi3Type::Float64, false) {
             let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
             match t {
                 Fmi3Type::Float32 => {
@@ -618,11 +599,7 @@ impl Instance3 {
 
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
         self.check_lengths("fmi3SetFloat64", vrs.len(), values.len())?;
-        let groups = if self.reals_are_float64 {
-            vec![(Fmi3Type::Float64, (0..vrs.len()).collect())]
-        } else {
-            self.group(vrs, Fmi3Type::Float64)
-        };
+        let groups = self.group(vrs, Fmi3Type::Float64, self.reals_are_float64);
         for (t, positions) in groups {
             let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
             match t {
@@ -648,11 +625,7 @@ impl Instance3 {
 
     pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
         let mut out = vec![0i32; vrs.len()];
-        let groups = if self.integers_are_int32 {
-            vec![(Fmi3Type::Int32, (0..vrs.len()).collect())]
-        } else {
-            self.group(vrs, Fmi3Type::Int32)
-        };
+        let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
         macro_rules! get_as {
             ($getter:ident, $name:literal, $t:ty, $sub:expr, $positions:expr) => {{
                 let sub: &Vec<ValueReference> = $sub;
@@ -710,11 +683,7 @@ impl Instance3 {
 
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
         self.check_lengths("fmi3SetInt32", vrs.len(), values.len())?;
-        let groups = if self.integers_are_int32 {
-            vec![(Fmi3Type::Int32, (0..vrs.len()).collect())]
-        } else {
-            self.group(vrs, Fmi3Type::Int32)
-        };
+        let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
         macro_rules! set_as {
             ($setter:ident, $name:literal, $t:ty, $sub:expr, $positions:expr) => {{
                 let sub: &Vec<ValueReference> = $sub;
@@ -778,137 +747,17 @@ impl Instance3 {
             // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr(), ptrs.len()) }
         })?;
-        let mut out = Vec::with_capacity(ptrs.len());
-        for (vr, p) in vrs.iter().zip(ptrs) {
-            if p.is_null() {
-                return Err(self.usage(format!(
-                    "fmi3GetString returned NULL for value reference {vr}"
-                )));
-            }
-            // SAFETY: the FMU returned a NUL-terminated string valid until its next call;
-            // it is copied right away.
-            out.push(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
-        }
-        Ok(out)
+        self.core.copy_strings("fmi3GetString", vrs, ptrs)
     }
 
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
         self.check_lengths("fmi3SetString", vrs.len(), values.len())?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| cstring(v, "string value", &self.name))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<Fmi3String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let ptrs = self.core.c_strings(values, "string value")?;
         self.call("fmi3SetString", |f, c| {
             // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
             unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr(), ptrs.len()) }
         })?;
         Ok(())
-    }
-
-    // ----- FMU state -----
-
-    fn require_capability(&self, ok: bool, what: &str, flag: &str) -> Result<()> {
-        if ok {
-            Ok(())
-        } else {
-            Err(self.usage(format!(
-                "model '{}' does not support {what} ({flag}=\"false\")",
-                self.description.model_name
-            )))
-        }
-    }
-
-    fn can_get_set(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_get_and_set_fmu_state);
-        self.require_capability(ok, "saving and restoring its state", "canGetAndSetFMUState")
-    }
-
-    fn can_serialize(&self) -> Result<()> {
-        let ok = self
-            .description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_serialize_fmu_state);
-        self.require_capability(ok, "serializing its state", "canSerializeFMUState")
-    }
-
-    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
-        self.can_get_set()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi3GetFMUState", |f, c| {
-            // SAFETY: `ptr` is NULL, asking the FMU for a new state; the out pointer is valid.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi3GetFMUState returned OK but no state"))
-    }
-
-    pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
-        self.can_get_set()?;
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi3GetFMUState", |f, c| {
-            // SAFETY: `ptr` is a state this instance created; the FMU may replace it.
-            unsafe { (f.get_fmu_state)(c, &mut ptr) }
-        })?;
-        state.ptr = NonNull::new(ptr)
-            .ok_or_else(|| self.usage("fmi3GetFMUState returned OK but no state"))?;
-        Ok(())
-    }
-
-    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<()> {
-        self.can_get_set()?;
-        self.call("fmi3SetFMUState", |f, c| {
-            // SAFETY: a state created by this instance and not yet freed.
-            unsafe { (f.set_fmu_state)(c, state.ptr.as_ptr()) }
-        })?;
-        Ok(())
-    }
-
-    pub fn free_fmu_state(&mut self, state: FmuState) -> Result<()> {
-        let mut ptr = state.ptr.as_ptr();
-        self.call("fmi3FreeFMUState", |f, c| {
-            // SAFETY: a state created by this instance; it is consumed here, so never reused.
-            unsafe { (f.free_fmu_state)(c, &mut ptr) }
-        })?;
-        Ok(())
-    }
-
-    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
-        self.can_serialize()?;
-        let mut size = 0usize;
-        self.call("fmi3SerializedFMUStateSize", |f, c| {
-            // SAFETY: a live state of this instance; `size` is a valid out pointer.
-            unsafe { (f.serialized_fmu_state_size)(c, state.ptr.as_ptr(), &mut size) }
-        })?;
-        let mut bytes = vec![0u8; size];
-        self.call("fmi3SerializeFMUState", |f, c| {
-            // SAFETY: `bytes` has exactly `size` writable bytes.
-            unsafe { (f.serialize_fmu_state)(c, state.ptr.as_ptr(), bytes.as_mut_ptr(), size) }
-        })?;
-        Ok(bytes)
-    }
-
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
-        self.can_serialize()?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
-        self.call("fmi3DeserializeFMUState", |f, c| {
-            // SAFETY: `bytes` is readable for its length; `ptr` is NULL, asking for a new state.
-            unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), &mut ptr) }
-        })?;
-        NonNull::new(ptr)
-            .map(|ptr| FmuState { ptr })
-            .ok_or_else(|| self.usage("fmi3DeserializeFMUState returned OK but no state"))
-    }
-
-    /// Messages logged so far (used by the facade).
-    pub fn log(&self) -> Vec<LogMessage> {
-        self.sink.messages()
     }
 }
 
@@ -920,12 +769,4 @@ pub struct DiscreteStates {
     pub nominals_of_continuous_states_changed: bool,
     pub values_of_continuous_states_changed: bool,
     pub next_event_time: Option<f64>,
-}
-
-impl Drop for Instance3 {
-    fn drop(&mut self) {
-        // SAFETY: the instance is live and freed exactly once, here; the environment it may
-        // use is a field dropped only after this body.
-        unsafe { (self.functions.free_instance)(self.instance.as_ptr()) };
-    }
 }

@@ -2,11 +2,10 @@
 //! variadic), so it is a plain Rust `extern "C"` function; the instance environment tells it
 //! which instance's buffer to fill.
 
-use std::ffi::{CStr, c_char};
+use std::ffi::c_char;
 
 use super::ffi::{Fmi3Status, InstanceEnvironment, LogMessageCallback};
-use crate::import::error::Status;
-use crate::import::logger::{LogMessage, LogSink};
+use crate::import::logger::LogSink;
 
 /// The `instanceEnvironment` handed to the FMU. FMI 3.0 does not pass the instance name to the
 /// callback, so it is kept here.
@@ -31,18 +30,6 @@ pub fn callback() -> LogMessageCallback {
     log_message
 }
 
-/// Copies a C string the FMU passed; NULL becomes empty, invalid UTF-8 is replaced.
-///
-/// # Safety
-/// `p` is NULL or points to a NUL-terminated string valid for the duration of the call.
-unsafe fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        return String::new();
-    }
-    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
-    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-}
-
 unsafe extern "C" fn log_message(
     env: InstanceEnvironment,
     status: Fmi3Status,
@@ -60,22 +47,17 @@ unsafe extern "C" fn log_message(
         if env.sink.is_null() {
             return;
         }
-        // SAFETY: the FMU passes NUL-terminated strings valid during the callback.
-        let (category, message) = unsafe { (text(category), text(message)) };
         // SAFETY: see above; the sink outlives the instance.
         let sink = unsafe { &*env.sink };
-        sink.push(LogMessage {
-            instance: env.instance.clone(),
-            status: Status::from_raw(status),
-            category,
-            message,
-        });
+        // SAFETY: the FMU passes NUL-terminated strings (or NULL) valid during the callback.
+        unsafe { sink.push_c(env.instance.clone(), status, category, message) };
     });
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::import::error::Status;
     use std::ffi::CString;
 
     #[test]

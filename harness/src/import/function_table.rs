@@ -1,0 +1,81 @@
+//! The table of C functions resolved from an FMU's shared library, generated from one list per
+//! version so that both resolve every symbol and report the missing ones the same way.
+
+/// Declares `Functions` (one typed pointer per entry), `REQUIRED_FUNCTIONS` (their names) and
+/// `Functions::resolve`.
+macro_rules! function_table {
+    ($header:literal; $( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
+        #[doc = concat!(
+            "The common and Co-Simulation functions of ", $header, ", resolved once when the \
+             binary is loaded. All are resolved, also those the safe API does not wrap, so that \
+             a non-conforming binary is reported at load time."
+        )]
+        #[allow(dead_code)]
+        #[derive(Clone, Copy)]
+        pub struct Functions {
+            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
+        }
+
+        /// Names of the functions in [`Functions`], in the header's order.
+        pub const REQUIRED_FUNCTIONS: &[&str] = &[$($symbol),*];
+
+        impl Functions {
+            /// Resolves every function; `Err` lists the names that are missing.
+            ///
+            /// # Safety
+            #[doc = concat!(
+                "`library` must follow ", $header, ": each symbol found is taken to have the \
+                 signature of the standard's header."
+            )]
+            pub unsafe fn resolve(library: &libloading::Library) -> Result<Functions, Vec<String>> {
+                let mut missing = Vec::new();
+                $(
+                    // SAFETY: the caller guarantees the library follows the header, so the
+                    // symbol (if present) has exactly this signature.
+                    let $field = unsafe {
+                        library.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
+                            concat!($symbol, "\0").as_bytes(),
+                        )
+                    }
+                    .ok()
+                    .map(|s| *s);
+                    if $field.is_none() {
+                        missing.push($symbol.to_string());
+                    }
+                )*
+                match ($($field,)*) {
+                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
+                    _ => Err(missing),
+                }
+            }
+
+            /// The functions whose signature is the same in FMI 2.0 and 3.0.
+            pub(in crate::import) fn shared(&self) -> crate::import::instance_core::SharedFunctions {
+                crate::import::instance_core::SharedFunctions {
+                    free_instance: self.free_instance,
+                    get_fmu_state: self.get_fmu_state,
+                    set_fmu_state: self.set_fmu_state,
+                    free_fmu_state: self.free_fmu_state,
+                    serialized_fmu_state_size: self.serialized_fmu_state_size,
+                    serialize_fmu_state: self.serialize_fmu_state,
+                    deserialize_fmu_state: self.deserialize_fmu_state,
+                }
+            }
+        }
+    };
+}
+
+pub(super) use function_table;
+
+/// Which of `names` the library does not export.
+pub fn missing_symbols(library: &libloading::Library, names: &[&str]) -> Vec<String> {
+    names
+        .iter()
+        .filter(|name| {
+            let symbol = format!("{name}\0");
+            // SAFETY: the symbol is only looked up, never called, so its type does not matter.
+            unsafe { library.get::<*const std::ffi::c_void>(symbol.as_bytes()) }.is_err()
+        })
+        .map(|n| n.to_string())
+        .collect()
+}
