@@ -8,7 +8,6 @@ use crate::description::values::{
 use crate::description::{Decl, Fmi3Vars, token_of};
 use crate::layout::Layout;
 use crate::model::{Access, Model};
-use crate::units;
 use std::fmt::Write;
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:80em;margin:2em auto;padding:0 1em;\
@@ -247,11 +246,7 @@ fn enumerations<M>(h: &mut String, decl: &Decl<M>) {
 }
 
 fn unit_table<M>(h: &mut String, decl: &Decl<M>) {
-    let used: Vec<&units::Unit> = decl
-        .unit_symbols()
-        .into_iter()
-        .filter_map(units::lookup)
-        .collect();
+    let used = decl.units();
     if used.is_empty() {
         return;
     }

@@ -140,6 +140,45 @@ impl Api {
     }
 }
 
+/// What a derivative call's unknown is: the derivative of state `i` (a row of the model's
+/// Jacobian) or state `i` itself (a unit row).
+#[derive(Debug, Clone, Copy)]
+enum JacobianRow {
+    Derivative(usize),
+    State(usize),
+}
+
+/// The selection of a derivative call and the model's Jacobian it selects from.
+struct JacobianParts {
+    rows: Vec<JacobianRow>,
+    /// Column of each known: `0..n` a state, `n..` a Real input.
+    cols: Vec<usize>,
+    dfdx: DMatrix<f64>,
+    dfdu: DMatrix<f64>,
+}
+
+/// Every state but the fatal one (reset and the FMU-state calls).
+const NOT_FATAL: &[Lifecycle] = &[
+    Lifecycle::Instantiated,
+    Lifecycle::InitializationMode,
+    Lifecycle::StepComplete,
+    Lifecycle::EventMode,
+    Lifecycle::ContinuousTimeMode,
+    Lifecycle::Terminated,
+    Lifecycle::Error,
+];
+
+/// Where values computed from the model can be read: from Initialization Mode on, but not
+/// in the fatal state.
+const AFTER_INSTANTIATION: &[Lifecycle] = &[
+    Lifecycle::InitializationMode,
+    Lifecycle::StepComplete,
+    Lifecycle::EventMode,
+    Lifecycle::ContinuousTimeMode,
+    Lifecycle::Terminated,
+    Lifecycle::Error,
+];
+
 /// What `fmi2NewDiscreteStates` (`fmi3UpdateDiscreteStates`) reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EventInfo {
@@ -655,18 +694,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.require(
-            "fmi2Reset",
-            &[
-                Lifecycle::Instantiated,
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        ) {
+        if let Err(s) = self.require("fmi2Reset", NOT_FATAL) {
             return s;
         }
         self.trace(|| "fmi2Reset".into());
@@ -730,17 +758,7 @@ impl<M: Model> Instance<M> {
 
     pub fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
         let call = T::GET;
-        if let Err(s) = self.require(
-            call,
-            &[
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        ) {
+        if let Err(s) = self.require(call, AFTER_INSTANTIATION) {
             return s;
         }
         if vrs.len() != out.len() {
@@ -1404,120 +1422,33 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> Status {
         let call = "fmi2GetDirectionalDerivative";
-        if let Err(s) = self.require(
-            call,
-            &[
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        ) {
-            return s;
-        }
-        if !M::INFO.capabilities.provides_directional_derivative {
-            return self.fail(
-                Status::Error,
-                format!("{call} is not supported: providesDirectionalDerivative is false"),
-            );
-        }
-        if knowns.len() != seed.len() || unknowns.len() != out.len() {
-            return self.fail(
-                Status::Error,
-                format!(
-                    "{call}: {} knowns with {} seed values, {} unknowns with {} result values",
-                    knowns.len(),
-                    seed.len(),
-                    unknowns.len(),
-                    out.len()
-                ),
-            );
-        }
-        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
-            return self.fail(
-                Status::Error,
-                format!("{call}: seed value {i} is not finite ({})", seed[i]),
-            );
-        }
-        // Columns: 0..n states, n.. Real inputs.
+        let checked = self
+            .require_derivatives(call, "providesDirectionalDerivative")
+            .and_then(|()| {
+                self.check_seed(call, ("knowns", knowns), ("unknowns", unknowns), seed, out)
+            })
+            .and_then(|()| self.jacobian_parts(call, unknowns, knowns, "directional derivatives"));
+        let jac = match checked {
+            Ok(j) => j,
+            Err(s) => return s,
+        };
         let n = M::N_STATES;
-        let mut cols = Vec::with_capacity(knowns.len());
-        for &vr in knowns {
-            let col = self
-                .layout
-                .state_of(vr)
-                .or_else(|| self.layout.input_of(vr).map(|j| n + j));
-            match col {
-                Some(c) => cols.push(c),
-                None => {
-                    let what = if (vr as usize) < self.layout.n_total() {
-                        self.var_name(vr)
-                    } else {
-                        format!("value reference {vr}")
-                    };
-                    return self.fail(
-                        Status::Error,
-                        format!(
-                            "{call}: known {what} is neither a continuous state nor a Real input"
-                        ),
-                    );
-                }
-            }
-        }
-        enum Row {
-            Derivative(usize),
-            State(usize),
-        }
-        let mut rows = Vec::with_capacity(unknowns.len());
-        for &vr in unknowns {
-            let row = match (self.layout.derivative_of(vr), self.layout.state_of(vr)) {
-                (Some(i), _) => Row::Derivative(i),
-                (None, Some(i)) => Row::State(i),
-                (None, None) => {
-                    let what = if (vr as usize) < self.layout.n_total() {
-                        self.var_name(vr)
-                    } else {
-                        format!("value reference {vr}")
-                    };
-                    return self.fail(Status::Error, format!("{call}: unknown {what} is neither a state derivative nor a state; directional derivatives are provided for those"));
-                }
-            };
-            rows.push(row);
-        }
-        if let Err(s) = self.prepare_read(call) {
-            return s;
-        }
-        let m = self.layout.real_inputs.len();
-        let mut dfdx = DMatrix::zeros(n, n);
-        let mut dfdu = DMatrix::zeros(n, m);
-        let mut x = vec![0.0; n];
-        self.core.model.states(&mut x);
-        if !self
-            .core
-            .model
-            .jacobian(self.core.time, &x, &mut dfdx, &mut dfdu)
-        {
-            return self.fail(
-                Status::Error,
-                format!("{call}: the model provides no Jacobian here"),
-            );
-        }
-        for (o, row) in out.iter_mut().zip(&rows) {
+        for (o, row) in out.iter_mut().zip(&jac.rows) {
             *o = match *row {
-                Row::Derivative(i) => cols
+                JacobianRow::Derivative(i) => jac
+                    .cols
                     .iter()
                     .zip(seed)
                     .map(|(&c, &s)| {
                         if c < n {
-                            dfdx[(i, c)] * s
+                            jac.dfdx[(i, c)] * s
                         } else {
-                            dfdu[(i, c - n)] * s
+                            jac.dfdu[(i, c - n)] * s
                         }
                     })
                     .sum(),
-                Row::State(i) => cols
+                JacobianRow::State(i) => jac
+                    .cols
                     .iter()
                     .zip(seed)
                     .filter(|(c, _)| **c == i)
@@ -1535,20 +1466,54 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// The lifecycle and capability check of the derivative calls; `flag` names the
+    /// capability attribute in the message.
+    fn require_derivatives(&mut self, call: &str, flag: &str) -> Result<(), Status> {
+        self.require(call, AFTER_INSTANTIATION)?;
+        if !M::INFO.capabilities.provides_directional_derivative {
+            return Err(self.fail(
+                Status::Error,
+                format!("{call} is not supported: {flag} is false"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The seed has one finite value per `seed_side` variable, the result one slot per
+    /// `out_side` variable (knowns and unknowns, the other way round for the adjoint).
+    fn check_seed(
+        &mut self,
+        call: &str,
+        seed_side: (&str, &[u32]),
+        out_side: (&str, &[u32]),
+        seed: &[f64],
+        out: &[f64],
+    ) -> Result<(), Status> {
+        let ((seed_name, seed_vrs), (out_name, out_vrs)) = (seed_side, out_side);
+        if seed_vrs.len() != seed.len() || out_vrs.len() != out.len() {
+            return Err(self.fail(
+                Status::Error,
+                format!(
+                    "{call}: {} {seed_name} with {} seed values, {} {out_name} with {} result values",
+                    seed_vrs.len(),
+                    seed.len(),
+                    out_vrs.len(),
+                    out.len()
+                ),
+            ));
+        }
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return Err(self.fail(
+                Status::Error,
+                format!("{call}: seed value {i} is not finite ({})", seed[i]),
+            ));
+        }
+        Ok(())
+    }
+
     /// A copy of everything an FMU state holds.
     pub fn get_state(&mut self) -> Result<Core<M>, Status> {
-        self.require(
-            "fmi2GetFMUstate",
-            &[
-                Lifecycle::Instantiated,
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        )?;
+        self.require("fmi2GetFMUstate", NOT_FATAL)?;
         if !M::INFO.capabilities.can_get_and_set_fmu_state {
             return Err(self.fail(Status::Error, "fmi2GetFMUstate: this FMU does not support FMU states (canGetAndSetFMUstate=false)"));
         }
@@ -1559,18 +1524,7 @@ impl<M: Model> Instance<M> {
 
     /// Restores a state taken with [`Instance::get_state`] (also leaves the error state).
     pub fn set_state(&mut self, state: &Core<M>) -> Status {
-        if let Err(s) = self.require(
-            "fmi2SetFMUstate",
-            &[
-                Lifecycle::Instantiated,
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        ) {
+        if let Err(s) = self.require("fmi2SetFMUstate", NOT_FATAL) {
             return s;
         }
         if !M::INFO.capabilities.can_get_and_set_fmu_state {
@@ -1594,18 +1548,7 @@ impl<M: Model> Instance<M> {
 
     /// Checks that serialization is allowed now (capability and lifecycle).
     pub fn require_serialization(&mut self, call: &str) -> Result<(), Status> {
-        self.require(
-            call,
-            &[
-                Lifecycle::Instantiated,
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        )?;
+        self.require(call, NOT_FATAL)?;
         if !M::INFO.capabilities.can_serialize_fmu_state {
             return Err(self.fail(
                 Status::Error,
@@ -1632,25 +1575,10 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> Status {
         let call = "fmi3GetAdjointDerivative";
-        if unknowns.len() != seed.len() || knowns.len() != out.len() {
-            return self.fail(
-                Status::Error,
-                format!(
-                    "{call}: {} unknowns with {} seed values, {} knowns with {} result values",
-                    unknowns.len(),
-                    seed.len(),
-                    knowns.len(),
-                    out.len()
-                ),
-            );
-        }
-        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
-            return self.fail(
-                Status::Error,
-                format!("{call}: seed value {i} is not finite ({})", seed[i]),
-            );
-        }
-        let jac = match self.jacobian_of(call, unknowns, knowns) {
+        let checked = self
+            .check_seed(call, ("unknowns", unknowns), ("knowns", knowns), seed, out)
+            .and_then(|()| self.jacobian_of(call, unknowns, knowns));
+        let jac = match checked {
             Ok(j) => j,
             Err(s) => return s,
         };
@@ -1677,23 +1605,32 @@ impl<M: Model> Instance<M> {
         unknowns: &[u32],
         knowns: &[u32],
     ) -> Result<DMatrix<f64>, Status> {
-        self.require(
-            call,
-            &[
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        )?;
-        if !M::INFO.capabilities.provides_directional_derivative {
-            return Err(self.fail(
-                Status::Error,
-                format!("{call} is not supported: providesAdjointDerivatives is false"),
-            ));
+        self.require_derivatives(call, "providesAdjointDerivatives")?;
+        let parts = self.jacobian_parts(call, unknowns, knowns, "derivatives")?;
+        let n = M::N_STATES;
+        let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
+        for (r, row) in parts.rows.iter().enumerate() {
+            for (k, &c) in parts.cols.iter().enumerate() {
+                jac[(r, k)] = match *row {
+                    JacobianRow::Derivative(i) if c < n => parts.dfdx[(i, c)],
+                    JacobianRow::Derivative(i) => parts.dfdu[(i, c - n)],
+                    JacobianRow::State(i) => f64::from(u8::from(c == i)),
+                };
+            }
         }
+        Ok(jac)
+    }
+
+    /// What a derivative call multiplies with: the rows and columns the unknowns and knowns
+    /// select, and the model's full Jacobian at the current state. `provided` says in the
+    /// message for a wrong unknown what the call provides.
+    fn jacobian_parts(
+        &mut self,
+        call: &str,
+        unknowns: &[u32],
+        knowns: &[u32],
+        provided: &str,
+    ) -> Result<JacobianParts, Status> {
         let n = M::N_STATES;
         let describe = |this: &Self, vr: u32| {
             if (vr as usize) < this.layout.n_total() {
@@ -1722,17 +1659,16 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
-        // Rows: Ok(i) the derivative of state i, Err(i) state i itself.
         let mut rows = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
             match (self.layout.derivative_of(vr), self.layout.state_of(vr)) {
-                (Some(i), _) => rows.push(Ok(i)),
-                (None, Some(i)) => rows.push(Err(i)),
+                (Some(i), _) => rows.push(JacobianRow::Derivative(i)),
+                (None, Some(i)) => rows.push(JacobianRow::State(i)),
                 (None, None) => {
                     let what = describe(self, vr);
                     return Err(self.fail(
                         Status::Error,
-                        format!("{call}: unknown {what} is neither a state derivative nor a state; derivatives are provided for those"),
+                        format!("{call}: unknown {what} is neither a state derivative nor a state; {provided} are provided for those"),
                     ));
                 }
             }
@@ -1753,34 +1689,19 @@ impl<M: Model> Instance<M> {
                 format!("{call}: the model provides no Jacobian here"),
             ));
         }
-        let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
-        for (r, row) in rows.iter().enumerate() {
-            for (k, &c) in cols.iter().enumerate() {
-                jac[(r, k)] = match *row {
-                    Ok(i) if c < n => dfdx[(i, c)],
-                    Ok(i) => dfdu[(i, c - n)],
-                    Err(i) => f64::from(u8::from(c == i)),
-                };
-            }
-        }
-        Ok(jac)
+        Ok(JacobianParts {
+            rows,
+            cols,
+            dfdx,
+            dfdu,
+        })
     }
 
     /// FMI 3.0: the event indicators read as variables (`eventIndicator_<k>`), in any
     /// interface, as `fmi2GetEventIndicators` computes them.
     pub fn read_event_indicators(&mut self, call: &str, out: &mut [f64]) -> Status {
         if let Err(s) = self
-            .require(
-                call,
-                &[
-                    Lifecycle::InitializationMode,
-                    Lifecycle::StepComplete,
-                    Lifecycle::EventMode,
-                    Lifecycle::ContinuousTimeMode,
-                    Lifecycle::Terminated,
-                    Lifecycle::Error,
-                ],
-            )
+            .require(call, AFTER_INSTANTIATION)
             .and_then(|()| {
                 self.require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
             })

@@ -7,6 +7,7 @@
 
 pub mod description;
 pub mod documentation;
+pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;

@@ -15,6 +15,16 @@ use std::path::Path;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
+/// What differs between the FMI 2.0 and the FMI 3.0 archive of a model.
+struct Flavour {
+    /// The modelDescription.xml at a generation time.
+    xml: fn(i64) -> Result<String, String>,
+    /// The directory below `binaries/` (`linux64`, or FMI 3.0's platform tuple).
+    platform: &'static str,
+    /// The generated `documentation/index.html`.
+    index_html: fn() -> String,
+}
+
 /// Writes the FMU of model `M` to `out`: the declarations are checked first, `shared_object`
 /// (the model's cdylib) becomes `binaries/linux64/<INFO.name>.so`, and each `(name, bytes)` of
 /// `extra_docs` becomes `documentation/<name>` next to the generated `index.html`.
@@ -25,30 +35,7 @@ pub fn write_fmu<M: Model>(
     out: &Path,
     extra_docs: &[(&str, Vec<u8>)],
 ) -> Result<(), String> {
-    description::check::<M>()?;
-    for (name, _) in extra_docs {
-        doc_name_ok(name)?;
-    }
-    let secs = date::generation_time()?;
-    let xml = description::fmi2_xml_at::<M>(secs)?;
-    let binary = fs::read(shared_object)
-        .map_err(|e| format!("cannot read the binary {}: {e}", shared_object.display()))?;
-    let bytes = zip_bytes::<M>(secs, &xml, &binary, extra_docs)
-        .map_err(|e| format!("cannot write the FMU {}: {e}", out.display()))?;
-
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
-    }
-    let mut tmp = out.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = Path::new(&tmp);
-    fs::write(tmp, bytes)
-        .and_then(|()| fs::rename(tmp, out))
-        .map_err(|e| {
-            let _ = fs::remove_file(tmp);
-            format!("cannot write the FMU {}: {e}", out.display())
-        })
+    write_flavour::<M>(&fmi2::<M>(), shared_object, out, extra_docs)
 }
 
 /// Writes the FMI 3.0 FMU of model `M` to `out`, like [`write_fmu`]: the FMI 3.0
@@ -62,21 +49,44 @@ pub fn write_fmu3<M: Model>(
     out: &Path,
     extra_docs: &[(&str, Vec<u8>)],
 ) -> Result<(), String> {
+    let fmi3 = Flavour {
+        xml: description::fmi3_xml_at::<M>,
+        platform: FMI3_PLATFORM,
+        index_html: documentation::html3::<M>,
+    };
+    write_flavour::<M>(&fmi3, shared_object, out, extra_docs)
+}
+
+/// The FMI 3.0 platform directory of the binary (`<arch>-<os>`, FMI 3.0 section 2.5.1.1).
+pub const FMI3_PLATFORM: &str = "x86_64-linux";
+
+fn fmi2<M: Model>() -> Flavour {
+    Flavour {
+        xml: description::fmi2_xml_at::<M>,
+        platform: "linux64",
+        index_html: documentation::html::<M>,
+    }
+}
+
+/// The checks and the writing both versions share.
+fn write_flavour<M: Model>(
+    flavour: &Flavour,
+    shared_object: &Path,
+    out: &Path,
+    extra_docs: &[(&str, Vec<u8>)],
+) -> Result<(), String> {
     description::check::<M>()?;
     for (name, _) in extra_docs {
         doc_name_ok(name)?;
     }
     let secs = date::generation_time()?;
-    let xml = description::fmi3_xml_at::<M>(secs)?;
+    let xml = (flavour.xml)(secs)?;
     let binary = fs::read(shared_object)
         .map_err(|e| format!("cannot read the binary {}: {e}", shared_object.display()))?;
-    let bytes = zip_bytes3::<M>(secs, &xml, &binary, extra_docs)
+    let bytes = zip_flavour::<M>(flavour, secs, &xml, &binary, extra_docs)
         .map_err(|e| format!("cannot write the FMU {}: {e}", out.display()))?;
     write_atomically(out, &bytes)
 }
-
-/// The FMI 3.0 platform directory of the binary (`<arch>-<os>`, FMI 3.0 section 2.5.1.1).
-pub const FMI3_PLATFORM: &str = "x86_64-linux";
 
 /// Writes `bytes` next to `out` and renames the file into place.
 fn write_atomically(out: &Path, bytes: &[u8]) -> Result<(), String> {
@@ -93,39 +103,6 @@ fn write_atomically(out: &Path, bytes: &[u8]) -> Result<(), String> {
             let _ = fs::remove_file(tmp);
             format!("cannot write the FMU {}: {e}", out.display())
         })
-}
-
-fn zip_bytes3<M: Model>(
-    secs: i64,
-    xml: &str,
-    binary: &[u8],
-    extra_docs: &[(&str, Vec<u8>)],
-) -> zip::result::ZipResult<Vec<u8>> {
-    let file = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(zip_time(secs))
-        .unix_permissions(0o644);
-    let dir = file.unix_permissions(0o755);
-    let executable = file.unix_permissions(0o755);
-
-    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    zip.start_file("modelDescription.xml", file)?;
-    zip.write_all(xml.as_bytes())?;
-    zip.add_directory("binaries/", dir)?;
-    zip.add_directory(format!("binaries/{FMI3_PLATFORM}/"), dir)?;
-    zip.start_file(
-        format!("binaries/{FMI3_PLATFORM}/{}.so", M::INFO.name),
-        executable,
-    )?;
-    zip.write_all(binary)?;
-    zip.add_directory("documentation/", dir)?;
-    zip.start_file("documentation/index.html", file)?;
-    zip.write_all(documentation::html3::<M>().as_bytes())?;
-    for (name, bytes) in extra_docs {
-        zip.start_file(format!("documentation/{name}"), file)?;
-        zip.write_all(bytes)?;
-    }
-    Ok(zip.finish()?.into_inner())
 }
 
 /// Documentation file names: relative, `/`-separated, no `..`, not the generated index.
@@ -171,7 +148,19 @@ fn zip_time(secs: i64) -> DateTime {
     .unwrap_or_default()
 }
 
+/// The FMI 2.0 archive's bytes.
+#[cfg(test)]
 fn zip_bytes<M: Model>(
+    secs: i64,
+    xml: &str,
+    binary: &[u8],
+    extra_docs: &[(&str, Vec<u8>)],
+) -> zip::result::ZipResult<Vec<u8>> {
+    zip_flavour::<M>(&fmi2::<M>(), secs, xml, binary, extra_docs)
+}
+
+fn zip_flavour<M: Model>(
+    flavour: &Flavour,
     secs: i64,
     xml: &str,
     binary: &[u8],
@@ -183,17 +172,21 @@ fn zip_bytes<M: Model>(
         .unix_permissions(0o644);
     let dir = file.unix_permissions(0o755);
     let executable = file.unix_permissions(0o755);
+    let platform = flavour.platform;
 
     let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     zip.start_file("modelDescription.xml", file)?;
     zip.write_all(xml.as_bytes())?;
     zip.add_directory("binaries/", dir)?;
-    zip.add_directory("binaries/linux64/", dir)?;
-    zip.start_file(format!("binaries/linux64/{}.so", M::INFO.name), executable)?;
+    zip.add_directory(format!("binaries/{platform}/"), dir)?;
+    zip.start_file(
+        format!("binaries/{platform}/{}.so", M::INFO.name),
+        executable,
+    )?;
     zip.write_all(binary)?;
     zip.add_directory("documentation/", dir)?;
     zip.start_file("documentation/index.html", file)?;
-    zip.write_all(documentation::html::<M>().as_bytes())?;
+    zip.write_all((flavour.index_html)().as_bytes())?;
     for (name, bytes) in extra_docs {
         zip.start_file(format!("documentation/{name}"), file)?;
         zip.write_all(bytes)?;

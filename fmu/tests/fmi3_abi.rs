@@ -2,7 +2,9 @@
 //! model (an underdamped oscillator whose zero crossings have a closed form).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmu::Model;
+mod common;
+
+use common::{last, vr};
 use fmu::fmi3::types::*;
 use oscillator::Oscillator;
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -31,21 +33,6 @@ unsafe extern "C" fn log_message(
         )
     };
     log.lock().unwrap().push((status, cat, msg));
-}
-
-fn last(log: &Log) -> String {
-    log.lock()
-        .unwrap()
-        .last()
-        .map(|m| m.2.clone())
-        .unwrap_or_default()
-}
-
-fn vr(name: &str) -> u32 {
-    Oscillator::variables()
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap() as u32
 }
 
 fn token() -> CString {
@@ -116,27 +103,74 @@ unsafe extern "C" fn log_into_intermediate(
     host.log.lock().unwrap().push((status, cat, msg));
 }
 
+/// `fmi3InstantiateModelExchange` with no resources, invisible, logging off.
+fn instantiate_me(
+    name: &CStr,
+    token: &CStr,
+    env: *mut c_void,
+    log: Fmi3LogMessageCallback,
+) -> Fmi3Instance {
+    // SAFETY: valid strings; `env` is what `log` (if any) expects.
+    unsafe {
+        f::fmi3InstantiateModelExchange(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            env,
+            log,
+        )
+    }
+}
+
+/// What `fmi3InstantiateCoSimulation` is given besides name, token and environment.
+struct CoSim<'a> {
+    event_mode: bool,
+    early_return: bool,
+    required: &'a [u32],
+    log: Fmi3LogMessageCallback,
+    intermediate: Fmi3IntermediateUpdateCallback,
+}
+
+/// `fmi3InstantiateCoSimulation` with no resources, invisible, logging off; no required
+/// intermediate variables are passed as `(NULL, 0)`.
+fn instantiate_cs(name: &CStr, token: &CStr, env: *mut c_void, o: CoSim) -> Fmi3Instance {
+    let required = if o.required.is_empty() {
+        std::ptr::null()
+    } else {
+        o.required.as_ptr()
+    };
+    // SAFETY: valid strings and array; `env` is what the callbacks (if any) expect.
+    unsafe {
+        f::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            u8::from(o.event_mode),
+            u8::from(o.early_return),
+            required,
+            o.required.len(),
+            env,
+            o.log,
+            o.intermediate,
+        )
+    }
+}
+
 fn co_simulation(event_mode: bool, early_return: bool) -> Inst {
     let log: Box<Log> = Box::default();
     let name = CString::new("osc").unwrap();
-    let tok = token();
-    // SAFETY: valid strings, a live environment, a valid callback.
-    let c = unsafe {
-        f::fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            tok.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            u8::from(event_mode),
-            u8::from(early_return),
-            std::ptr::null(),
-            0,
-            &*log as *const Log as *mut c_void,
-            Some(log_message),
-            None,
-        )
+    let options = CoSim {
+        event_mode,
+        early_return,
+        required: &[],
+        log: Some(log_message),
+        intermediate: None,
     };
+    let c = instantiate_cs(&name, &token(), &*log as *const Log as *mut c_void, options);
     assert!(!c.is_null(), "{}", last(&log));
     Inst { c, log }
 }
@@ -144,19 +178,8 @@ fn co_simulation(event_mode: bool, early_return: bool) -> Inst {
 fn model_exchange() -> Inst {
     let log: Box<Log> = Box::default();
     let name = CString::new("osc").unwrap();
-    let tok = token();
-    // SAFETY: valid strings, a live environment, a valid callback.
-    let c = unsafe {
-        f::fmi3InstantiateModelExchange(
-            name.as_ptr(),
-            tok.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            &*log as *const Log as *mut c_void,
-            Some(log_message),
-        )
-    };
+    let env = &*log as *const Log as *mut c_void;
+    let c = instantiate_me(&name, &token(), env, Some(log_message));
     assert!(!c.is_null(), "{}", last(&log));
     Inst { c, log }
 }
@@ -332,24 +355,14 @@ fn without_early_return_the_step_reaches_its_end() {
 
 fn with_callback(host: *mut Intermediate) -> Fmi3Instance {
     let name = CString::new("osc").unwrap();
-    let tok = token();
-    // SAFETY: valid strings, a live environment, valid callbacks.
-    let c = unsafe {
-        f::fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            tok.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            0,
-            1,
-            std::ptr::null(),
-            0,
-            host.cast::<c_void>(),
-            Some(log_into_intermediate),
-            Some(intermediate_update),
-        )
+    let options = CoSim {
+        event_mode: false,
+        early_return: true,
+        required: &[],
+        log: Some(log_into_intermediate),
+        intermediate: Some(intermediate_update),
     };
+    let c = instantiate_cs(&name, &token(), host.cast::<c_void>(), options);
     assert!(!c.is_null());
     // SAFETY: live instance.
     unsafe {
@@ -593,18 +606,7 @@ fn instantiation_refusals_are_logged() {
     let env = &*log as *const Log as *mut c_void;
     let name = CString::new("osc").unwrap();
     let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-    // SAFETY: valid strings and callback.
-    let c = unsafe {
-        f::fmi3InstantiateModelExchange(
-            name.as_ptr(),
-            wrong.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            env,
-            Some(log_message),
-        )
-    };
+    let c = instantiate_me(&name, &wrong, env, Some(log_message));
     assert!(c.is_null());
     assert!(last(&log).contains("does not match"), "{}", last(&log));
     let tok = token();
@@ -624,39 +626,19 @@ fn instantiation_refusals_are_logged() {
     assert!(last(&log).contains("Scheduled Execution"), "{}", last(&log));
     // Required intermediate variables cannot be served.
     let req = [vr("x")];
-    // SAFETY: valid strings, array and callback.
-    let c = unsafe {
-        f::fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            tok.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            0,
-            0,
-            req.as_ptr(),
-            1,
-            env,
-            Some(log_message),
-            None,
-        )
+    let options = CoSim {
+        event_mode: false,
+        early_return: false,
+        required: &req,
+        log: Some(log_message),
+        intermediate: None,
     };
+    let c = instantiate_cs(&name, &tok, env, options);
     assert!(c.is_null());
     assert!(last(&log).contains("intermediateUpdate"), "{}", last(&log));
     // No logger at all: refused silently, without a crash.
     let empty = CString::new("").unwrap();
-    // SAFETY: valid strings.
-    let c = unsafe {
-        f::fmi3InstantiateModelExchange(
-            empty.as_ptr(),
-            tok.as_ptr(),
-            std::ptr::null(),
-            0,
-            0,
-            std::ptr::null_mut(),
-            None,
-        )
-    };
+    let c = instantiate_me(&empty, &tok, std::ptr::null_mut(), None);
     assert!(c.is_null());
 }
 

@@ -3,43 +3,18 @@
 //! tests.)
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmu::Model;
+mod common;
+
+use common::{Log, Shared, last, vr};
 use fmu::instance::{Instance, Lifecycle};
-use fmu::log::{Category, LogSink, Status};
+use fmu::log::{Category, Status};
 use oscillator::Oscillator;
-use std::sync::{Arc, Mutex};
-
-type Log = Arc<Mutex<Vec<(Status, Category, String)>>>;
-
-struct Shared(Log);
-impl LogSink for Shared {
-    fn emit(&mut self, status: Status, category: Category, message: &str) {
-        self.0
-            .lock()
-            .unwrap()
-            .push((status, category, message.to_owned()));
-    }
-}
+use std::sync::Arc;
 
 fn new(logging: bool) -> (Instance<Oscillator>, Log) {
     let log: Log = Arc::default();
     let inst = Instance::<Oscillator>::new("osc", logging, Box::new(Shared(log.clone()))).unwrap();
     (inst, log)
-}
-
-fn vr(name: &str) -> u32 {
-    Oscillator::variables()
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap() as u32
-}
-
-fn last(log: &Log) -> String {
-    log.lock()
-        .unwrap()
-        .last()
-        .map(|m| m.2.clone())
-        .unwrap_or_default()
 }
 
 fn initialized() -> (Instance<Oscillator>, Log) {

@@ -3,23 +3,14 @@
 //! mode, directional derivatives and the separation of the two interfaces.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod common;
+
+use common::{Log, Shared, last, vr};
 use fmu::Model;
 use fmu::instance::{Api, Instance, Interface, Lifecycle};
-use fmu::log::{Category, LogSink, Status};
+use fmu::log::Status;
 use oscillator::Oscillator;
-use std::sync::{Arc, Mutex};
-
-type Log = Arc<Mutex<Vec<(Status, Category, String)>>>;
-
-struct Shared(Log);
-impl LogSink for Shared {
-    fn emit(&mut self, status: Status, category: Category, message: &str) {
-        self.0
-            .lock()
-            .unwrap()
-            .push((status, category, message.to_owned()));
-    }
-}
+use std::sync::Arc;
 
 fn create(interface: Interface, api: Api) -> (Instance<Oscillator>, Log) {
     let log: Log = Arc::default();
@@ -27,21 +18,6 @@ fn create(interface: Interface, api: Api) -> (Instance<Oscillator>, Log) {
         Instance::<Oscillator>::create("osc", interface, api, false, Box::new(Shared(log.clone())))
             .unwrap();
     (inst, log)
-}
-
-fn last(log: &Log) -> String {
-    log.lock()
-        .unwrap()
-        .last()
-        .map(|m| m.2.clone())
-        .unwrap_or_default()
-}
-
-fn vr(name: &str) -> u32 {
-    Oscillator::variables()
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap() as u32
 }
 
 /// Closed form of m x'' + c x' + k x = 0 with the test model's defaults (x0 = 1, v0 = 0).

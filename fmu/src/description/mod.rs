@@ -12,6 +12,7 @@ mod hash;
 pub mod names;
 pub mod text;
 pub mod values;
+mod writer;
 mod xml;
 mod xml3;
 
@@ -23,6 +24,7 @@ pub(crate) mod test_model;
 pub(crate) mod tests;
 
 use crate::model::{EnumType, Model, ModelInfo, Var};
+use crate::units;
 
 /// The generating tool, written to `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("elastic-fmu ", env!("CARGO_PKG_VERSION"));
@@ -75,6 +77,15 @@ impl<M> Decl<M> {
             }
         }
         out
+    }
+
+    /// The units used (known ones only; the check reports the others), each once, in order of
+    /// first use: what the description's `<UnitDefinitions>` and the documentation list.
+    pub fn units(&self) -> Vec<&'static units::Unit> {
+        self.unit_symbols()
+            .into_iter()
+            .filter_map(units::lookup)
+            .collect()
     }
 
     /// 1-based indices of the state variables, in state order (unknown names are skipped; the

@@ -1,105 +1,24 @@
-//! Rendering the FMI 2.0 modelDescription.xml from a declaration.
-//!
-//! Written with a small indenting writer rather than serde: the element order, the attribute
-//! order and the number formats are then exactly what the schema and a human reader expect,
-//! and rendering cannot fail (so the token can be computed from it anywhere).
+//! Rendering the FMI 2.0 modelDescription.xml from a declaration, with the writer and the
+//! elements it shares with FMI 3.0 ([`super::writer`]).
 
+use super::Decl;
 use super::values::{
     Value, effective_initial, enum_type, has_start, integer_bound, real, type_name,
 };
-use super::{Decl, GENERATION_TOOL, names, text::escape};
+use super::writer::{
+    Attrs, Writer, default_experiment, enumeration_items, log_categories, root_attrs,
+    unit_definitions,
+};
 use crate::layout::Layout;
-use crate::log::Category;
-use crate::model::{Access, Causality, Initial, Var};
-use crate::units;
-
-/// An element's attributes in the order they are written.
-#[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
-
-impl Attrs {
-    fn set(mut self, key: &'static str, value: impl ToString) -> Self {
-        self.0.push((key, value.to_string()));
-        self
-    }
-    fn opt(self, key: &'static str, value: Option<impl ToString>) -> Self {
-        match value {
-            Some(v) => self.set(key, v),
-            None => self,
-        }
-    }
-    /// Sets `key` unless `value` is empty (optional text attributes).
-    fn text(self, key: &'static str, value: &str) -> Self {
-        self.opt(key, (!value.is_empty()).then_some(value))
-    }
-}
-
-/// Lines longer than this put each attribute on its own line.
-const WRAP: usize = 100;
-
-struct Writer {
-    out: String,
-    depth: usize,
-}
-
-impl Writer {
-    fn tag(&mut self, name: &str, attrs: Attrs, close: &str) {
-        let indent = "  ".repeat(self.depth);
-        let one_line: String = attrs
-            .0
-            .iter()
-            .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
-            .collect();
-        if indent.len() + name.len() + one_line.len() + 3 <= WRAP || attrs.0.len() < 2 {
-            self.out += &format!("{indent}<{name}{one_line}{close}\n");
-        } else {
-            self.out += &format!("{indent}<{name}");
-            for (k, v) in &attrs.0 {
-                self.out += &format!("\n{indent}    {k}=\"{}\"", escape(v));
-            }
-            self.out += &format!("{close}\n");
-        }
-    }
-    fn open(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, attrs, ">");
-        self.depth += 1;
-    }
-    fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, attrs, "/>");
-    }
-    fn close(&mut self, name: &str) {
-        self.depth = self.depth.saturating_sub(1);
-        self.out += &format!("{}</{name}>\n", "  ".repeat(self.depth));
-    }
-    fn comment(&mut self, text: &str) {
-        // "--" is not allowed inside a comment.
-        let text = escape(text).replace("--", "- -");
-        self.out += &format!("{}<!-- {text} -->\n", "  ".repeat(self.depth));
-    }
-}
+use crate::model::{Access, Capabilities, Causality, Initial, Var};
 
 /// The description; `guid` and `date` are left out when `None` (the token hashes that form).
 pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) -> String {
-    let mut w = Writer {
-        out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
-        depth: 0,
-    };
+    let mut w = Writer::new();
     let info = &decl.info;
     w.open(
         "fmiModelDescription",
-        Attrs::default()
-            .set("fmiVersion", "2.0")
-            .set("modelName", info.name)
-            .opt("guid", guid)
-            .text("description", info.description)
-            .text("author", info.author)
-            .text("version", info.version)
-            .set("generationTool", GENERATION_TOOL)
-            .opt("generationDateAndTime", date)
-            .set(
-                "variableNamingConvention",
-                names::convention(decl.vars.iter().map(|v| v.name)),
-            )
+        root_attrs(decl, "2.0", ("guid", guid), date)
             .set("numberOfEventIndicators", decl.n_event_indicators),
     );
     model_exchange(&mut w, decl);
@@ -107,19 +26,11 @@ pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) 
     unit_definitions(&mut w, decl);
     type_definitions(&mut w, decl);
     log_categories(&mut w);
-    let e = &info.default_experiment;
-    w.empty(
-        "DefaultExperiment",
-        Attrs::default()
-            .set("startTime", real(e.start_time))
-            .set("stopTime", real(e.stop_time))
-            .set("tolerance", real(e.tolerance))
-            .set("stepSize", real(e.step_size)),
-    );
+    default_experiment(&mut w, info);
     model_variables(&mut w, decl);
     model_structure(&mut w, decl);
     w.close("fmiModelDescription");
-    w.out
+    w.finish()
 }
 
 fn model_exchange<M>(w: &mut Writer, decl: &Decl<M>) {
@@ -131,14 +42,7 @@ fn model_exchange<M>(w: &mut Writer, decl: &Decl<M>) {
             .set("needsExecutionTool", false)
             // No step events: fmi2CompletedIntegratorStep never asks for event mode.
             .set("completedIntegratorStepNotNeeded", true)
-            .set("canBeInstantiatedOnlyOncePerProcess", false)
-            .set("canNotUseMemoryManagementFunctions", true)
-            .set("canGetAndSetFMUstate", c.can_get_and_set_fmu_state)
-            .set("canSerializeFMUstate", c.can_serialize_fmu_state)
-            .set(
-                "providesDirectionalDerivative",
-                c.provides_directional_derivative,
-            ),
+            .common_flags(c),
     );
 }
 
@@ -157,42 +61,26 @@ fn co_simulation<M>(w: &mut Writer, decl: &Decl<M>) {
             .set("maxOutputDerivativeOrder", 0)
             // The schema's spelling.
             .set("canRunAsynchronuously", false)
-            .set("canBeInstantiatedOnlyOncePerProcess", false)
+            .common_flags(c),
+    );
+}
+
+/// The attributes `<ModelExchange>` and `<CoSimulation>` end with alike, in schema order.
+trait CommonFlags {
+    fn common_flags(self, c: &Capabilities) -> Self;
+}
+
+impl CommonFlags for Attrs {
+    fn common_flags(self, c: &Capabilities) -> Self {
+        self.set("canBeInstantiatedOnlyOncePerProcess", false)
             .set("canNotUseMemoryManagementFunctions", true)
             .set("canGetAndSetFMUstate", c.can_get_and_set_fmu_state)
             .set("canSerializeFMUstate", c.can_serialize_fmu_state)
             .set(
                 "providesDirectionalDerivative",
                 c.provides_directional_derivative,
-            ),
-    );
-}
-
-fn unit_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
-    let used: Vec<_> = decl
-        .unit_symbols()
-        .into_iter()
-        .filter_map(units::lookup)
-        .collect();
-    if used.is_empty() {
-        return;
+            )
     }
-    w.open("UnitDefinitions", Attrs::default());
-    for unit in used {
-        w.open("Unit", Attrs::default().set("name", unit.symbol));
-        let mut base = Attrs::default();
-        for (key, exponent) in unit.exponents() {
-            if exponent != 0 {
-                base = base.set(key, exponent);
-            }
-        }
-        if unit.factor != 1.0 {
-            base = base.set("factor", real(unit.factor));
-        }
-        w.empty("BaseUnit", base);
-        w.close("Unit");
-    }
-    w.close("UnitDefinitions");
 }
 
 fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
@@ -209,32 +97,11 @@ fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
                 .text("description", ty.description),
         );
         w.open("Enumeration", Attrs::default());
-        for &(name, value, description) in ty.items {
-            w.empty(
-                "Item",
-                Attrs::default()
-                    .set("name", name)
-                    .set("value", value)
-                    .text("description", description),
-            );
-        }
+        enumeration_items(w, ty);
         w.close("Enumeration");
         w.close("SimpleType");
     }
     w.close("TypeDefinitions");
-}
-
-fn log_categories(w: &mut Writer) {
-    w.open("LogCategories", Attrs::default());
-    for (name, description) in Category::ALL.map(|c| (c.name(), c.description())) {
-        w.empty(
-            "Category",
-            Attrs::default()
-                .set("name", name)
-                .set("description", description),
-        );
-    }
-    w.close("LogCategories");
 }
 
 fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>) {

@@ -10,12 +10,14 @@
 //! outputs with declared feed-through) and computed by [`dependencies`], which the ABI's
 //! `fmi3GetVariableDependencies` also answers from, so the two always agree.
 
+use super::Decl;
 use super::values::{Value, effective_initial, enum_type, has_start, integer_bound, real};
-use super::{Decl, GENERATION_TOOL, names, text::escape};
+use super::writer::{
+    Attrs, Writer, default_experiment, enumeration_items, log_categories, root_attrs,
+    unit_definitions,
+};
 use crate::layout::Layout;
-use crate::log::Category;
 use crate::model::{Access, Causality, Initial, Var, Variability};
-use crate::units;
 
 /// Where the FMI 3.0-only variables sit among the value references.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -196,113 +198,24 @@ fn initial_unknowns<M>(decl: &Decl<M>, v3: &Fmi3Vars) -> Vec<u32> {
     out
 }
 
-/// An element's attributes in the order they are written.
-#[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
-
-impl Attrs {
-    fn set(mut self, key: &'static str, value: impl ToString) -> Self {
-        self.0.push((key, value.to_string()));
-        self
-    }
-    fn opt(self, key: &'static str, value: Option<impl ToString>) -> Self {
-        match value {
-            Some(v) => self.set(key, v),
-            None => self,
-        }
-    }
-    fn text(self, key: &'static str, value: &str) -> Self {
-        self.opt(key, (!value.is_empty()).then_some(value))
-    }
-}
-
-/// A small indenting XML writer: one element per line, attributes in the given order.
-struct Writer {
-    out: String,
-    depth: usize,
-}
-
-impl Writer {
-    fn tag(&mut self, name: &str, attrs: &Attrs, close: &str) {
-        let indent = "  ".repeat(self.depth);
-        let one_line: String = attrs
-            .0
-            .iter()
-            .map(|(k, v)| format!(" {k}=\"{}\"", escape(v)))
-            .collect();
-        if indent.len() + name.len() + one_line.len() + 3 <= 100 || attrs.0.len() < 2 {
-            self.out += &format!("{indent}<{name}{one_line}{close}\n");
-        } else {
-            self.out += &format!("{indent}<{name}");
-            for (k, v) in &attrs.0 {
-                self.out += &format!("\n{indent}    {k}=\"{}\"", escape(v));
-            }
-            self.out += &format!("{close}\n");
-        }
-    }
-    fn open(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, &attrs, ">");
-        self.depth += 1;
-    }
-    fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, &attrs, "/>");
-    }
-    fn close(&mut self, name: &str) {
-        self.depth = self.depth.saturating_sub(1);
-        self.out += &format!("{}</{name}>\n", "  ".repeat(self.depth));
-    }
-}
-
 /// The FMI 3.0 description with instantiation token `token` and `generationDateAndTime`
 /// `date`.
 pub fn render<M: Clone>(decl: &Decl<M>, v3: &Fmi3Vars, token: &str, date: &str) -> String {
-    let mut w = Writer {
-        out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
-        depth: 0,
-    };
+    let mut w = Writer::new();
     let info = &decl.info;
     w.open(
         "fmiModelDescription",
-        Attrs::default()
-            .set("fmiVersion", "3.0")
-            .set("modelName", info.name)
-            .set("instantiationToken", token)
-            .text("description", info.description)
-            .text("author", info.author)
-            .text("version", info.version)
-            .set("generationTool", GENERATION_TOOL)
-            .set("generationDateAndTime", date)
-            .set(
-                "variableNamingConvention",
-                names::convention(decl.vars.iter().map(|v| v.name)),
-            ),
+        root_attrs(decl, "3.0", ("instantiationToken", Some(token)), Some(date)),
     );
     interfaces(&mut w, decl);
     unit_definitions(&mut w, decl);
     type_definitions(&mut w, decl);
-    w.open("LogCategories", Attrs::default());
-    for c in Category::ALL {
-        w.empty(
-            "Category",
-            Attrs::default()
-                .set("name", c.name())
-                .set("description", c.description()),
-        );
-    }
-    w.close("LogCategories");
-    let e = &info.default_experiment;
-    w.empty(
-        "DefaultExperiment",
-        Attrs::default()
-            .set("startTime", real(e.start_time))
-            .set("stopTime", real(e.stop_time))
-            .set("tolerance", real(e.tolerance))
-            .set("stepSize", real(e.step_size)),
-    );
+    log_categories(&mut w);
+    default_experiment(&mut w, info);
     model_variables(&mut w, decl, v3);
     model_structure(&mut w, decl, v3);
     w.close("fmiModelDescription");
-    w.out
+    w.finish()
 }
 
 fn interfaces<M>(w: &mut Writer, decl: &Decl<M>) {
@@ -345,33 +258,6 @@ fn interfaces<M>(w: &mut Writer, decl: &Decl<M>) {
     );
 }
 
-fn unit_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
-    let used: Vec<_> = decl
-        .unit_symbols()
-        .into_iter()
-        .filter_map(units::lookup)
-        .collect();
-    if used.is_empty() {
-        return;
-    }
-    w.open("UnitDefinitions", Attrs::default());
-    for unit in used {
-        w.open("Unit", Attrs::default().set("name", unit.symbol));
-        let mut base = Attrs::default();
-        for (key, exponent) in unit.exponents() {
-            if exponent != 0 {
-                base = base.set(key, exponent);
-            }
-        }
-        if unit.factor != 1.0 {
-            base = base.set("factor", real(unit.factor));
-        }
-        w.empty("BaseUnit", base);
-        w.close("Unit");
-    }
-    w.close("UnitDefinitions");
-}
-
 fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
     let types = decl.enum_types();
     if types.is_empty() {
@@ -385,15 +271,7 @@ fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
                 .set("name", ty.name)
                 .text("description", ty.description),
         );
-        for &(name, value, description) in ty.items {
-            w.empty(
-                "Item",
-                Attrs::default()
-                    .set("name", name)
-                    .set("value", value)
-                    .text("description", description),
-            );
-        }
+        enumeration_items(w, ty);
         w.close("EnumerationType");
     }
     w.close("TypeDefinitions");

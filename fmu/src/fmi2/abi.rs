@@ -8,19 +8,25 @@
 
 use super::types::*;
 use crate::description;
-use crate::instance::{Api, Core, Instance, Interface, Lifecycle};
+use crate::ffi::{
+    self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
+};
+use crate::instance::{Api, Instance, Interface};
 use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
-use crate::snapshot;
-use std::any::Any;
-use std::ffi::{CStr, CString, c_char, c_void};
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::ffi::{CString, c_char, c_void};
+use std::panic::catch_unwind;
 
 /// What an `fmi2Component` points to.
 pub struct Fmi2Instance<M: Model> {
     pub inst: Instance<M>,
-    /// FMU states handed out by this instance and not yet freed (addresses of `Box<Core<M>>`).
-    states: Vec<usize>,
+    states: FmuStates<M>,
+}
+
+impl<M: Model> Wrapper<M> for Fmi2Instance<M> {
+    fn instance(&mut self) -> &mut Instance<M> {
+        &mut self.inst
+    }
 }
 
 /// Forwards messages to the host's logger callback.
@@ -36,21 +42,6 @@ struct HostLogger {
     /// `componentEnvironment`, kept as an address: it is only ever passed back to the host.
     env: usize,
     name: CString,
-}
-
-fn category_cstr(c: Category) -> &'static CStr {
-    match c {
-        Category::Events => c"logEvents",
-        Category::StatusWarning => c"logStatusWarning",
-        Category::StatusDiscard => c"logStatusDiscard",
-        Category::StatusError => c"logStatusError",
-        Category::StatusFatal => c"logStatusFatal",
-        Category::All => c"logAll",
-    }
-}
-
-fn to_cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
 }
 
 impl LogSink for HostLogger {
@@ -72,16 +63,6 @@ impl LogSink for HostLogger {
     }
 }
 
-fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        format!("panic: {s}")
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        format!("panic: {s}")
-    } else {
-        "panic".to_string()
-    }
-}
-
 /// Runs `f` on the instance behind `c`, mapping a panic to `fmi2Error`.
 ///
 /// # Safety
@@ -91,68 +72,11 @@ unsafe fn with<M: Model>(
     call: &str,
     f: impl FnOnce(&mut Fmi2Instance<M>) -> Status,
 ) -> Fmi2Status {
-    if c.is_null() {
-        return FMI2_ERROR;
+    // SAFETY: `c` per this function's contract.
+    match unsafe { ffi::guarded(c, call, f) } {
+        Some(s) => status_code(s),
+        None => FMI2_ERROR,
     }
-    let p = c.cast::<Fmi2Instance<M>>();
-    // SAFETY: per this function's contract `p` is a live instance created by `instantiate`, and
-    // FMI allows only one call at a time per instance, so this is the only reference.
-    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *p })));
-    match result {
-        Ok(s) => status_code(s),
-        Err(payload) => {
-            let what = panic_message(payload.as_ref());
-            // SAFETY: as above; the reference used inside the closure is gone.
-            let w = unsafe { &mut *p };
-            let s = catch_unwind(AssertUnwindSafe(|| w.inst.poisoned(call, &what)));
-            status_code(s.unwrap_or(Status::Error))
-        }
-    }
-}
-
-/// A slice from C's `(pointer, count)`; `(NULL, 0)` is legal and gives an empty slice.
-///
-/// # Safety
-/// If non-NULL, `p` must point to `n` valid values for the duration of the call.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL with n elements per this function's contract.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// As [`slice`], and the memory must be writable and not aliased.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL, n writable elements per this function's contract.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg<M: Model>(w: &mut Fmi2Instance<M>, call: &str, arg: &str, n: usize) -> Status {
-    w.inst.fail(
-        Status::Error,
-        format!("{call}: {arg} is NULL but {n} values were announced"),
-    )
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-unsafe fn str_arg<'a>(s: *const c_char) -> Option<&'a str> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL NUL-terminated string per this function's contract.
-    unsafe { CStr::from_ptr(s) }.to_str().ok()
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -252,7 +176,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         let boxed = Box::new(Fmi2Instance {
             inst,
-            states: Vec::new(),
+            states: FmuStates::default(),
         });
         Box::into_raw(boxed).cast::<c_void>()
     });
@@ -262,17 +186,8 @@ pub unsafe fn instantiate<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(|| {
-        // SAFETY: created by Box::into_raw in `instantiate` and freed only here (FMI contract).
-        let w = unsafe { Box::from_raw(c.cast::<Fmi2Instance<M>>()) };
-        for &s in &w.states {
-            // SAFETY: every registered state came from Box::into_raw of a Core<M>.
-            drop(unsafe { Box::from_raw(s as *mut Core<M>) });
-        }
-    });
+    // SAFETY: per this function's contract; instances are boxed `Fmi2Instance<M>`.
+    unsafe { ffi::free_boxed::<Fmi2Instance<M>>(c) }
 }
 
 /// # Safety
@@ -283,28 +198,14 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const Fmi2String,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        // SAFETY: categories holds n string pointers (FMI contract).
-        let Some(cats) = (unsafe { slice(categories, n) }) else {
-            return null_arg(w, "fmi2SetDebugLogging", "categories", n);
-        };
-        let mut names = Vec::with_capacity(n);
-        for &p in cats {
-            // SAFETY: each entry is a NUL-terminated string (FMI contract) or NULL.
-            match unsafe { str_arg(p) } {
-                Some(s) => names.push(s),
-                None => {
-                    return w.inst.fail(
-                        Status::Error,
-                        "fmi2SetDebugLogging: a category is NULL or not UTF-8",
-                    );
-                }
-            }
-        }
-        w.inst.set_debug_logging(logging_on != FMI2_FALSE, &names)
+    let call = "fmi2SetDebugLogging";
+    let on = logging_on != FMI2_FALSE;
+    // SAFETY: categories holds n string pointers (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::set_debug_logging(&mut w.inst, call, on, n, categories)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SetDebugLogging", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
@@ -355,11 +256,11 @@ pub unsafe fn get_values<M: Model, T: crate::instance::Scalar>(
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(w, call, "vr", n);
+            return null_arg(&mut w.inst, call, "vr", n);
         };
         // SAFETY: value has room for n values (FMI contract).
         let Some(out) = (unsafe { slice_mut(value, n) }) else {
-            return null_arg(w, call, "value", n);
+            return null_arg(&mut w.inst, call, "value", n);
         };
         w.inst.get(vrs, out)
     };
@@ -379,11 +280,11 @@ pub unsafe fn set_values<M: Model, T: crate::instance::Scalar>(
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(w, call, "vr", n);
+            return null_arg(&mut w.inst, call, "vr", n);
         };
         // SAFETY: value holds n values (FMI contract).
         let Some(vals) = (unsafe { slice(value, n) }) else {
-            return null_arg(w, call, "value", n);
+            return null_arg(&mut w.inst, call, "value", n);
         };
         w.inst.set(vrs, vals)
     };
@@ -402,11 +303,11 @@ pub unsafe fn get_boolean<M: Model>(
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(w, "fmi2GetBoolean", "vr", n);
+            return null_arg(&mut w.inst, "fmi2GetBoolean", "vr", n);
         };
         // SAFETY: value has room for n values (FMI contract).
         let Some(out) = (unsafe { slice_mut(value, n) }) else {
-            return null_arg(w, "fmi2GetBoolean", "value", n);
+            return null_arg(&mut w.inst, "fmi2GetBoolean", "value", n);
         };
         // fmi2Boolean is an int: read into bools, on the stack for the usual short lists.
         let mut stack = [false; 16];
@@ -420,7 +321,7 @@ pub unsafe fn get_boolean<M: Model>(
         let s = w.inst.get(vrs, b);
         if s <= Status::Warning {
             for (o, &v) in out.iter_mut().zip(b.iter()) {
-                *o = if v { FMI2_TRUE } else { FMI2_FALSE };
+                *o = boolean(v);
             }
         }
         s
@@ -440,11 +341,11 @@ pub unsafe fn set_boolean<M: Model>(
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(w, "fmi2SetBoolean", "vr", n);
+            return null_arg(&mut w.inst, "fmi2SetBoolean", "vr", n);
         };
         // SAFETY: value holds n values (FMI contract).
         let Some(vals) = (unsafe { slice(value, n) }) else {
-            return null_arg(w, "fmi2SetBoolean", "value", n);
+            return null_arg(&mut w.inst, "fmi2SetBoolean", "value", n);
         };
         let b: Vec<bool> = vals.iter().map(|&v| v != FMI2_FALSE).collect();
         w.inst.set(vrs, &b)
@@ -466,7 +367,7 @@ pub unsafe fn string_values<M: Model>(
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         match unsafe { slice(vr, n) } {
-            None => null_arg(w, call, "vr", n),
+            None => null_arg(&mut w.inst, call, "vr", n),
             Some([]) => Status::Ok,
             Some(vrs) => w.inst.fail(
                 Status::Error,
@@ -498,112 +399,38 @@ pub unsafe fn do_step<M: Model>(
     unsafe { with::<M>(c, "fmi2DoStep", body) }
 }
 
-impl<M: Model> Fmi2Instance<M> {
-    fn issue(&mut self, core: Core<M>) -> Fmi2FmuState {
-        let p = Box::into_raw(Box::new(core));
-        self.states.push(p as usize);
-        p.cast::<c_void>()
-    }
-
-    /// The state behind `s`, if this instance issued it and it was not freed.
-    fn state_mut(&mut self, s: Fmi2FmuState) -> Option<&mut Core<M>> {
-        if s.is_null() || !self.states.contains(&(s as usize)) {
-            return None;
-        }
-        // SAFETY: registered addresses come from Box::into_raw of a Core<M> and stay valid
-        // until fmi2FreeFMUstate removes them.
-        Some(unsafe { &mut *s.cast::<Core<M>>() })
-    }
-
-    fn unknown_state(&mut self, call: &str) -> Status {
-        self.inst.fail(
-            Status::Error,
-            format!(
-                "{call}: the FMU state pointer was not issued by this instance or was already freed"
-            ),
-        )
-    }
-}
-
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        if state.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, "fmi2GetFMUstate: FMUstate is NULL");
-        }
-        let core = match w.inst.get_state() {
-            Ok(core) => core,
-            Err(s) => return s,
-        };
-        // SAFETY: `state` is a valid pointer to an FMUstate slot (checked non-NULL).
-        let slot = unsafe { &mut *state };
-        if slot.is_null() {
-            *slot = w.issue(core);
-        } else if let Some(existing) = w.state_mut(*slot) {
-            *existing = core;
-        } else {
-            return w.unknown_state("fmi2GetFMUstate");
-        }
-        Status::Ok
+    let call = "fmi2GetFMUstate";
+    // SAFETY: `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::get_fmu_state(&mut w.inst, &mut w.states, call, state)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2GetFMUstate", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        let Some(core) = w.state_mut(state).map(|s| s.clone()) else {
-            return w.unknown_state("fmi2SetFMUstate");
-        };
-        w.inst.set_state(&core)
-    };
+    let call = "fmi2SetFMUstate";
+    let body =
+        |w: &mut Fmi2Instance<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, call, state);
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SetFMUstate", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        if state.is_null() {
-            return Status::Ok;
-        }
-        // SAFETY: non-NULL pointer to an FMUstate slot.
-        let slot = unsafe { &mut *state };
-        if slot.is_null() {
-            return Status::Ok;
-        }
-        let addr = *slot as usize;
-        let Some(pos) = w.states.iter().position(|&s| s == addr) else {
-            return w.unknown_state("fmi2FreeFMUstate");
-        };
-        w.states.swap_remove(pos);
-        // SAFETY: the address was registered, so it came from Box::into_raw of a Core<M>.
-        drop(unsafe { Box::from_raw(addr as *mut Core<M>) });
-        *slot = std::ptr::null_mut();
-        Status::Ok
+    let call = "fmi2FreeFMUstate";
+    // SAFETY: `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::free_fmu_state(&mut w.inst, &mut w.states, call, state)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2FreeFMUstate", body) }
-}
-
-fn serialized<M: Model>(
-    w: &mut Fmi2Instance<M>,
-    call: &str,
-    state: Fmi2FmuState,
-) -> Result<Vec<u8>, Status> {
-    w.inst.require_serialization(call)?;
-    let token = w.inst.token().to_owned();
-    let Some(core) = w.state_mut(state) else {
-        return Err(w.unknown_state(call));
-    };
-    snapshot::serialize(&token, core)
-        .map_err(|m| w.inst.fail(Status::Error, format!("{call}: {m}")))
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
@@ -613,23 +440,13 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        if size.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, "fmi2SerializedFMUstateSize: size is NULL");
-        }
-        match serialized(w, "fmi2SerializedFMUstateSize", state) {
-            Ok(bytes) => {
-                // SAFETY: non-NULL pointer to a size_t (FMI contract).
-                unsafe { *size = bytes.len() };
-                Status::Ok
-            }
-            Err(s) => s,
-        }
+    let call = "fmi2SerializedFMUstateSize";
+    // SAFETY: `size` NULL or writable (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, call, state, size)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SerializedFMUstateSize", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
@@ -640,29 +457,13 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut Fmi2Byte,
     size: usize,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        let bytes = match serialized(w, "fmi2SerializeFMUstate", state) {
-            Ok(b) => b,
-            Err(s) => return s,
-        };
-        if size != bytes.len() {
-            return w.inst.fail(
-                Status::Error,
-                format!(
-                    "fmi2SerializeFMUstate: size {size} differs from fmi2SerializedFMUstateSize = {}",
-                    bytes.len()
-                ),
-            );
-        }
-        // SAFETY: `out` has room for `size` bytes (FMI contract).
-        let Some(dst) = (unsafe { slice_mut(out.cast::<u8>(), size) }) else {
-            return null_arg(w, "fmi2SerializeFMUstate", "serializedState", size);
-        };
-        dst.copy_from_slice(&bytes);
-        Status::Ok
+    let call = "fmi2SerializeFMUstate";
+    // SAFETY: `out` has room for `size` bytes (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, call, state, out.cast(), size)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SerializeFMUstate", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
@@ -673,46 +474,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        if let Err(s) = w.inst.require_serialization("fmi2DeSerializeFMUstate") {
-            return s;
-        }
-        if state.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, "fmi2DeSerializeFMUstate: FMUstate is NULL");
-        }
-        // SAFETY: `bytes` holds `size` bytes (FMI contract).
-        let Some(src) = (unsafe { slice(bytes.cast::<u8>(), size) }) else {
-            return null_arg(w, "fmi2DeSerializeFMUstate", "serializedState", size);
-        };
-        let core = match snapshot::deserialize::<M>(w.inst.token(), src) {
-            Ok(core) => core,
-            Err(m) => {
-                return w
-                    .inst
-                    .fail(Status::Error, format!("fmi2DeSerializeFMUstate: {m}"));
-            }
-        };
-        if core.lifecycle == Lifecycle::Fatal {
-            return w.inst.fail(
-                Status::Error,
-                "fmi2DeSerializeFMUstate: the state was taken in the fatal state",
-            );
-        }
-        // SAFETY: non-NULL pointer to an FMUstate slot.
-        let slot = unsafe { &mut *state };
-        if slot.is_null() {
-            *slot = w.issue(core);
-        } else if let Some(existing) = w.state_mut(*slot) {
-            *existing = core;
-        } else {
-            return w.unknown_state("fmi2DeSerializeFMUstate");
-        }
-        Status::Ok
+    let call = "fmi2DeSerializeFMUstate";
+    // SAFETY: `bytes` holds `size` bytes, `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, call, bytes.cast(), size, state)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2DeSerializeFMUstate", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// A function of the standard this FMU exports but does not provide (Model Exchange, input and
@@ -809,13 +577,8 @@ pub unsafe fn real_array_in<M: Model>(
     n: usize,
     f: fn(&mut Instance<M>, &[f64]) -> Status,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        // SAFETY: x holds n values (FMI contract).
-        let Some(v) = (unsafe { slice(x, n) }) else {
-            return null_arg(w, call, "the array", n);
-        };
-        f(&mut w.inst, v)
-    };
+    // SAFETY: x holds n values (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe { ffi::real_array_in(&mut w.inst, call, x, n, f) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -832,13 +595,8 @@ pub unsafe fn real_array_out<M: Model>(
     n: usize,
     f: fn(&mut Instance<M>, &mut [f64]) -> Status,
 ) -> Fmi2Status {
-    let body = |w: &mut Fmi2Instance<M>| {
-        // SAFETY: x has room for n values (FMI contract).
-        let Some(v) = (unsafe { slice_mut(x, n) }) else {
-            return null_arg(w, call, "the array", n);
-        };
-        f(&mut w.inst, v)
-    };
+    // SAFETY: x has room for n values (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe { ffi::real_array_out(&mut w.inst, call, x, n, f) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -864,7 +622,7 @@ pub unsafe fn new_discrete_states<M: Model>(
                 .fail(Status::Error, format!("{call}: eventInfo is NULL"));
         }
         let (status, e) = w.inst.new_discrete_states();
-        let b = |v: bool| if v { FMI2_TRUE } else { FMI2_FALSE };
+        let b = boolean;
         // SAFETY: non-NULL, points to an fmi2EventInfo the host owns (FMI contract).
         let out = unsafe { &mut *info };
         *out = Fmi2EventInfo {
@@ -889,20 +647,9 @@ pub unsafe fn completed_integrator_step<M: Model>(
     terminate: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     let call = "fmi2CompletedIntegratorStep";
-    let body = |w: &mut Fmi2Instance<M>| {
-        if enter_event_mode.is_null() || terminate.is_null() {
-            return w.inst.fail(
-                Status::Error,
-                format!("{call}: enterEventMode or terminateSimulation is NULL"),
-            );
-        }
-        let (status, enter, term) = w.inst.completed_integrator_step();
-        // SAFETY: both non-NULL and writable (FMI contract).
-        unsafe {
-            *enter_event_mode = if enter { FMI2_TRUE } else { FMI2_FALSE };
-            *terminate = if term { FMI2_TRUE } else { FMI2_FALSE };
-        }
-        status
+    // SAFETY: both pointers NULL or writable (FMI contract).
+    let body = |w: &mut Fmi2Instance<M>| unsafe {
+        ffi::completed_integrator_step(&mut w.inst, call, enter_event_mode, terminate, boolean)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }

@@ -1,5 +1,6 @@
 //! The C types of `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h` this layer needs.
 
+pub use crate::ffi::status_code;
 use crate::log::Status;
 use std::ffi::{c_char, c_int, c_void};
 
@@ -16,11 +17,11 @@ pub type Fmi2Status = c_int;
 pub type Fmi2Type = c_int;
 pub type Fmi2StatusKind = c_int;
 
-pub const FMI2_OK: Fmi2Status = 0;
-pub const FMI2_WARNING: Fmi2Status = 1;
-pub const FMI2_DISCARD: Fmi2Status = 2;
-pub const FMI2_ERROR: Fmi2Status = 3;
-pub const FMI2_FATAL: Fmi2Status = 4;
+pub const FMI2_OK: Fmi2Status = status_code(Status::Ok);
+pub const FMI2_WARNING: Fmi2Status = status_code(Status::Warning);
+pub const FMI2_DISCARD: Fmi2Status = status_code(Status::Discard);
+pub const FMI2_ERROR: Fmi2Status = status_code(Status::Error);
+pub const FMI2_FATAL: Fmi2Status = status_code(Status::Fatal);
 
 pub const FMI2_MODEL_EXCHANGE: Fmi2Type = 0;
 pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
@@ -65,12 +66,6 @@ pub struct Fmi2EventInfo {
     pub next_event_time: Fmi2Real,
 }
 
-pub fn status_code(s: Status) -> Fmi2Status {
-    match s {
-        Status::Ok => FMI2_OK,
-        Status::Warning => FMI2_WARNING,
-        Status::Discard => FMI2_DISCARD,
-        Status::Error => FMI2_ERROR,
-        Status::Fatal => FMI2_FATAL,
-    }
+pub fn boolean(b: bool) -> Fmi2Boolean {
+    if b { FMI2_TRUE } else { FMI2_FALSE }
 }

@@ -11,24 +11,30 @@
 
 use super::types::*;
 use crate::description::{self, Fmi3Vars, Phase, type_name3};
-use crate::instance::{Api, Core, Instance, Interface, Lifecycle, StepInfo};
+use crate::ffi::{
+    self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
+};
+use crate::instance::{Api, Instance, Interface, Lifecycle, StepInfo};
 use crate::log::{Category, LogSink, Status};
 use crate::model::{Access, Model};
-use crate::snapshot;
-use std::any::Any;
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::{c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// What an `fmi3Instance` points to.
 pub struct InstanceData<M: Model> {
     pub inst: Instance<M>,
-    /// FMU states handed out by this instance and not yet freed (addresses of `Box<Core<M>>`).
-    states: Vec<usize>,
+    states: FmuStates<M>,
     vars: Fmi3Vars,
     /// Co-Simulation: the host's intermediate-update callback, if it gave one.
     intermediate_update: Fmi3IntermediateUpdateCallback,
     /// `instanceEnvironment`, kept as an address: it is only ever passed back to the host.
     env: usize,
+}
+
+impl<M: Model> Wrapper<M> for InstanceData<M> {
+    fn instance(&mut self) -> &mut Instance<M> {
+        &mut self.inst
+    }
 }
 
 /// Forwards messages to the host's `logMessage` callback.
@@ -42,21 +48,6 @@ struct Silent;
 
 impl LogSink for Silent {
     fn emit(&mut self, _: Status, _: Category, _: &str) {}
-}
-
-fn category_cstr(c: Category) -> &'static CStr {
-    match c {
-        Category::Events => c"logEvents",
-        Category::StatusWarning => c"logStatusWarning",
-        Category::StatusDiscard => c"logStatusDiscard",
-        Category::StatusError => c"logStatusError",
-        Category::StatusFatal => c"logStatusFatal",
-        Category::All => c"logAll",
-    }
-}
-
-fn to_cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
 }
 
 impl LogSink for HostLogger {
@@ -86,16 +77,6 @@ fn sink(log: Fmi3LogMessageCallback, env: Fmi3InstanceEnvironment) -> Box<dyn Lo
     }
 }
 
-fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        format!("panic: {s}")
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        format!("panic: {s}")
-    } else {
-        "panic".to_string()
-    }
-}
-
 /// Runs `f` on the instance behind `c`, mapping a panic to `fmi3Error`.
 ///
 /// # Safety
@@ -105,68 +86,11 @@ unsafe fn with<M: Model>(
     call: &str,
     f: impl FnOnce(&mut InstanceData<M>) -> Status,
 ) -> Fmi3Status {
-    if c.is_null() {
-        return FMI3_ERROR;
+    // SAFETY: `c` per this function's contract.
+    match unsafe { ffi::guarded(c, call, f) } {
+        Some(s) => status_code(s),
+        None => FMI3_ERROR,
     }
-    let p = c.cast::<InstanceData<M>>();
-    // SAFETY: per this function's contract `p` is a live instance, and FMI allows only one call
-    // at a time per instance, so this is the only reference.
-    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *p })));
-    match result {
-        Ok(s) => status_code(s),
-        Err(payload) => {
-            let what = panic_message(payload.as_ref());
-            // SAFETY: as above; the reference used inside the closure is gone.
-            let w = unsafe { &mut *p };
-            let s = catch_unwind(AssertUnwindSafe(|| w.inst.poisoned(call, &what)));
-            status_code(s.unwrap_or(Status::Error))
-        }
-    }
-}
-
-/// A slice from C's `(pointer, count)`; `(NULL, 0)` is legal and gives an empty slice.
-///
-/// # Safety
-/// If non-NULL, `p` must point to `n` valid values for the duration of the call.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL with n elements per this function's contract.
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// As [`slice`], and the memory must be writable and not aliased.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL, n writable elements per this function's contract.
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-fn null_arg<M: Model>(w: &mut InstanceData<M>, call: &str, arg: &str, n: usize) -> Status {
-    w.inst.fail(
-        Status::Error,
-        format!("{call}: {arg} is NULL but {n} values were announced"),
-    )
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-unsafe fn str_arg<'a>(s: *const c_char) -> Option<&'a str> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL NUL-terminated string per this function's contract.
-    unsafe { CStr::from_ptr(s) }.to_str().ok()
 }
 
 pub fn get_version() -> *const c_char {
@@ -260,7 +184,7 @@ unsafe fn instantiate<M: Model>(
         };
         let boxed = Box::new(InstanceData {
             inst,
-            states: Vec::new(),
+            states: FmuStates::default(),
             vars,
             intermediate_update,
             env: env as usize,
@@ -370,17 +294,8 @@ pub fn instantiate_scheduled_execution<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi3Instance) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(|| {
-        // SAFETY: created by Box::into_raw in `instantiate` and freed only here (FMI contract).
-        let w = unsafe { Box::from_raw(c.cast::<InstanceData<M>>()) };
-        for &s in &w.states {
-            // SAFETY: every registered state came from Box::into_raw of a Core<M>.
-            drop(unsafe { Box::from_raw(s as *mut Core<M>) });
-        }
-    });
+    // SAFETY: per this function's contract; instances are boxed `InstanceData<M>`.
+    unsafe { ffi::free_boxed::<InstanceData<M>>(c) }
 }
 
 /// # Safety
@@ -392,25 +307,10 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const Fmi3String,
 ) -> Fmi3Status {
     let call = "fmi3SetDebugLogging";
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: categories holds n string pointers (FMI contract).
-        let Some(cats) = (unsafe { slice(categories, n) }) else {
-            return null_arg(w, call, "categories", n);
-        };
-        let mut names = Vec::with_capacity(n);
-        for &p in cats {
-            // SAFETY: each entry is a NUL-terminated string (FMI contract) or NULL.
-            match unsafe { str_arg(p) } {
-                Some(s) => names.push(s),
-                None => {
-                    return w.inst.fail(
-                        Status::Error,
-                        format!("{call}: a category is NULL or not UTF-8"),
-                    );
-                }
-            }
-        }
-        w.inst.set_debug_logging(logging_on != FMI3_FALSE, &names)
+    let on = logging_on != FMI3_FALSE;
+    // SAFETY: categories holds n string pointers (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::set_debug_logging(&mut w.inst, call, on, n, categories)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -543,11 +443,11 @@ unsafe fn get_args<'a, M: Model, T>(
     w.check_counts(call, n_vr, n_values)?;
     // SAFETY: vr holds n_vr value references (FMI contract).
     let Some(vrs) = (unsafe { slice(vr, n_vr) }) else {
-        return Err(null_arg(w, call, "valueReferences", n_vr));
+        return Err(null_arg(&mut w.inst, call, "valueReferences", n_vr));
     };
     // SAFETY: values has room for n_values values (FMI contract).
     let Some(out) = (unsafe { slice_mut(values, n_values) }) else {
-        return Err(null_arg(w, call, "values", n_values));
+        return Err(null_arg(&mut w.inst, call, "values", n_values));
     };
     Ok((vrs, out))
 }
@@ -567,11 +467,11 @@ unsafe fn set_args<'a, M: Model, T>(
     w.check_counts(call, n_vr, n_values)?;
     // SAFETY: vr holds n_vr value references (FMI contract).
     let Some(vrs) = (unsafe { slice(vr, n_vr) }) else {
-        return Err(null_arg(w, call, "valueReferences", n_vr));
+        return Err(null_arg(&mut w.inst, call, "valueReferences", n_vr));
     };
     // SAFETY: values holds n_values values (FMI contract).
     let Some(vals) = (unsafe { slice(values, n_values) }) else {
-        return Err(null_arg(w, call, "values", n_values));
+        return Err(null_arg(&mut w.inst, call, "values", n_values));
     };
     Ok((vrs, vals))
 }
@@ -927,7 +827,7 @@ pub unsafe fn no_variables<M: Model>(
     let body = |w: &mut InstanceData<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         match unsafe { slice(vr, n) } {
-            None => null_arg(w, call, "valueReferences", n),
+            None => null_arg(&mut w.inst, call, "valueReferences", n),
             Some([]) => Status::Ok,
             Some(vrs) => {
                 let what: Vec<String> = vrs.iter().map(|&v| w.describe(v)).collect();
@@ -946,63 +846,13 @@ pub unsafe fn no_variables<M: Model>(
     unsafe { with::<M>(c, call, body) }
 }
 
-impl<M: Model> InstanceData<M> {
-    fn issue(&mut self, core: Core<M>) -> Fmi3FmuState {
-        let p = Box::into_raw(Box::new(core));
-        self.states.push(p as usize);
-        p.cast::<c_void>()
-    }
-
-    /// The state behind `s`, if this instance issued it and it was not freed.
-    fn state_mut(&mut self, s: Fmi3FmuState) -> Option<&mut Core<M>> {
-        if s.is_null() || !self.states.contains(&(s as usize)) {
-            return None;
-        }
-        // SAFETY: registered addresses come from Box::into_raw of a Core<M> and stay valid
-        // until fmi3FreeFMUState removes them.
-        Some(unsafe { &mut *s.cast::<Core<M>>() })
-    }
-
-    fn unknown_state(&mut self, call: &str) -> Status {
-        self.inst.fail(
-            Status::Error,
-            format!(
-                "{call}: the FMU state pointer was not issued by this instance or was already freed"
-            ),
-        )
-    }
-
-    /// Stores `core` in the slot: a new state if the slot is NULL, else overwrites the state
-    /// the slot holds.
-    fn store(&mut self, call: &str, slot: &mut Fmi3FmuState, core: Core<M>) -> Status {
-        if slot.is_null() {
-            *slot = self.issue(core);
-        } else if let Some(existing) = self.state_mut(*slot) {
-            *existing = core;
-        } else {
-            return self.unknown_state(call);
-        }
-        Status::Ok
-    }
-}
-
 /// # Safety
 /// FMI 3.0 pointer contract.
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
     let call = "fmi3GetFMUState";
-    let body = |w: &mut InstanceData<M>| {
-        if state.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, format!("{call}: FMUState is NULL"));
-        }
-        let core = match w.inst.get_state() {
-            Ok(core) => core,
-            Err(s) => return s,
-        };
-        // SAFETY: `state` is a valid pointer to an FMUState slot (checked non-NULL).
-        let slot = unsafe { &mut *state };
-        w.store(call, slot, core)
+    // SAFETY: `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::get_fmu_state(&mut w.inst, &mut w.states, call, state)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1012,12 +862,8 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState)
 /// FMI 3.0 pointer contract.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi3Instance, state: Fmi3FmuState) -> Fmi3Status {
     let call = "fmi3SetFMUState";
-    let body = |w: &mut InstanceData<M>| {
-        let Some(core) = w.state_mut(state).map(|s| s.clone()) else {
-            return w.unknown_state(call);
-        };
-        w.inst.set_state(&core)
-    };
+    let body =
+        |w: &mut InstanceData<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, call, state);
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -1026,41 +872,12 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi3Instance, state: Fmi3FmuState) -> F
 /// FMI 3.0 pointer contract.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
     let call = "fmi3FreeFMUState";
-    let body = |w: &mut InstanceData<M>| {
-        if state.is_null() {
-            return Status::Ok;
-        }
-        // SAFETY: non-NULL pointer to an FMUState slot.
-        let slot = unsafe { &mut *state };
-        if slot.is_null() {
-            return Status::Ok;
-        }
-        let addr = *slot as usize;
-        let Some(pos) = w.states.iter().position(|&s| s == addr) else {
-            return w.unknown_state(call);
-        };
-        w.states.swap_remove(pos);
-        // SAFETY: the address was registered, so it came from Box::into_raw of a Core<M>.
-        drop(unsafe { Box::from_raw(addr as *mut Core<M>) });
-        *slot = std::ptr::null_mut();
-        Status::Ok
+    // SAFETY: `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::free_fmu_state(&mut w.inst, &mut w.states, call, state)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
-}
-
-fn serialized<M: Model>(
-    w: &mut InstanceData<M>,
-    call: &str,
-    state: Fmi3FmuState,
-) -> Result<Vec<u8>, Status> {
-    w.inst.require_serialization(call)?;
-    let token = w.inst.token().to_owned();
-    let Some(core) = w.state_mut(state) else {
-        return Err(w.unknown_state(call));
-    };
-    snapshot::serialize(&token, core)
-        .map_err(|m| w.inst.fail(Status::Error, format!("{call}: {m}")))
 }
 
 /// # Safety
@@ -1071,18 +888,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> Fmi3Status {
     let call = "fmi3SerializedFMUStateSize";
-    let body = |w: &mut InstanceData<M>| {
-        if size.is_null() {
-            return w.inst.fail(Status::Error, format!("{call}: size is NULL"));
-        }
-        match serialized(w, call, state) {
-            Ok(bytes) => {
-                // SAFETY: non-NULL pointer to a size_t (FMI contract).
-                unsafe { *size = bytes.len() };
-                Status::Ok
-            }
-            Err(s) => s,
-        }
+    // SAFETY: `size` NULL or writable (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, call, state, size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1097,26 +905,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> Fmi3Status {
     let call = "fmi3SerializeFMUState";
-    let body = |w: &mut InstanceData<M>| {
-        let bytes = match serialized(w, call, state) {
-            Ok(b) => b,
-            Err(s) => return s,
-        };
-        if size != bytes.len() {
-            return w.inst.fail(
-                Status::Error,
-                format!(
-                    "{call}: size {size} differs from fmi3SerializedFMUStateSize = {}",
-                    bytes.len()
-                ),
-            );
-        }
-        // SAFETY: `out` has room for `size` bytes (FMI contract).
-        let Some(dst) = (unsafe { slice_mut(out, size) }) else {
-            return null_arg(w, call, "serializedState", size);
-        };
-        dst.copy_from_slice(&bytes);
-        Status::Ok
+    // SAFETY: `out` has room for `size` bytes (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, call, state, out, size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1131,32 +922,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     state: *mut Fmi3FmuState,
 ) -> Fmi3Status {
     let call = "fmi3DeserializeFMUState";
-    let body = |w: &mut InstanceData<M>| {
-        if let Err(s) = w.inst.require_serialization(call) {
-            return s;
-        }
-        if state.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, format!("{call}: FMUState is NULL"));
-        }
-        // SAFETY: `bytes` holds `size` bytes (FMI contract).
-        let Some(src) = (unsafe { slice(bytes, size) }) else {
-            return null_arg(w, call, "serializedState", size);
-        };
-        let core = match snapshot::deserialize::<M>(w.inst.token(), src) {
-            Ok(core) => core,
-            Err(m) => return w.inst.fail(Status::Error, format!("{call}: {m}")),
-        };
-        if core.lifecycle == Lifecycle::Fatal {
-            return w.inst.fail(
-                Status::Error,
-                format!("{call}: the state was taken in the fatal state"),
-            );
-        }
-        // SAFETY: non-NULL pointer to an FMUState slot.
-        let slot = unsafe { &mut *state };
-        w.store(call, slot, core)
+    // SAFETY: `bytes` holds `size` bytes, `state` NULL or a state slot (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, call, bytes, size, state)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1387,20 +1155,9 @@ pub unsafe fn completed_integrator_step<M: Model>(
     terminate: *mut Fmi3Boolean,
 ) -> Fmi3Status {
     let call = "fmi3CompletedIntegratorStep";
-    let body = |w: &mut InstanceData<M>| {
-        if enter_event_mode.is_null() || terminate.is_null() {
-            return w.inst.fail(
-                Status::Error,
-                format!("{call}: enterEventMode or terminateSimulation is NULL"),
-            );
-        }
-        let (status, enter, term) = w.inst.completed_integrator_step();
-        // SAFETY: both non-NULL and writable (FMI contract).
-        unsafe {
-            *enter_event_mode = boolean(enter);
-            *terminate = boolean(term);
-        }
-        status
+    // SAFETY: both pointers NULL or writable (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe {
+        ffi::completed_integrator_step(&mut w.inst, call, enter_event_mode, terminate, boolean)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1424,13 +1181,8 @@ pub unsafe fn real_array_in<M: Model>(
     n: usize,
     f: fn(&mut Instance<M>, &[f64]) -> Status,
 ) -> Fmi3Status {
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: x holds n values (FMI contract).
-        let Some(v) = (unsafe { slice(x, n) }) else {
-            return null_arg(w, call, "the array", n);
-        };
-        f(&mut w.inst, v)
-    };
+    // SAFETY: x holds n values (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe { ffi::real_array_in(&mut w.inst, call, x, n, f) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -1447,13 +1199,8 @@ pub unsafe fn real_array_out<M: Model>(
     n: usize,
     f: fn(&mut Instance<M>, &mut [f64]) -> Status,
 ) -> Fmi3Status {
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: x has room for n values (FMI contract).
-        let Some(v) = (unsafe { slice_mut(x, n) }) else {
-            return null_arg(w, call, "the array", n);
-        };
-        f(&mut w.inst, v)
-    };
+    // SAFETY: x has room for n values (FMI contract).
+    let body = |w: &mut InstanceData<M>| unsafe { ffi::real_array_out(&mut w.inst, call, x, n, f) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }

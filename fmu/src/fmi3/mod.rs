@@ -123,6 +123,39 @@ macro_rules! __fmi3_no_variables {
     };
 }
 
+/// One exported getter or setter of a type the model has variables of, over `abi::$f`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_values {
+    ($name:ident, $f:ident, $values:ty) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            c: Fmi3Instance,
+            vr: *const Fmi3ValueReference,
+            n: usize,
+            v: $values,
+            nv: usize,
+        ) -> Fmi3Status {
+            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+            unsafe { abi::$f::<M>(c, vr, n, v, nv) }
+        }
+    };
+}
+
+/// One exported call taking or filling one array of Reals, over `abi::$f` and the instance's
+/// `$method`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_real_array {
+    ($name:ident, $f:ident, $array:ty, $method:path) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: Fmi3Instance, x: $array, n: usize) -> Fmi3Status {
+            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+            unsafe { abi::$f::<M>(c, stringify!($name), x, n, $method) }
+        }
+    };
+}
+
 /// One exported function this FMU does not provide: `fmi3Error` with the reason logged.
 #[doc(hidden)]
 #[macro_export]
@@ -281,56 +314,16 @@ macro_rules! export_fmi3 {
             }
 
             $crate::__fmi3_no_variables!(fmi3GetFloat32, "Float32", (_v: *mut f32, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetFloat64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut f64,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::get_float64::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3GetFloat64, get_float64, *mut f64);
             $crate::__fmi3_no_variables!(fmi3GetInt8, "Int8", (_v: *mut i8, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3GetUInt8, "UInt8", (_v: *mut u8, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3GetInt16, "Int16", (_v: *mut i16, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3GetUInt16, "UInt16", (_v: *mut u16, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt32(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut i32,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::get_int32::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3GetInt32, get_int32, *mut i32);
             $crate::__fmi3_no_variables!(fmi3GetUInt32, "UInt32", (_v: *mut u32, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut i64,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::get_int64::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3GetInt64, get_int64, *mut i64);
             $crate::__fmi3_no_variables!(fmi3GetUInt64, "UInt64", (_v: *mut u64, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetBoolean(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut Fmi3Boolean,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::get_boolean::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3GetBoolean, get_boolean, *mut Fmi3Boolean);
             $crate::__fmi3_no_variables!(fmi3GetString, "String", (_v: *mut Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
                 fmi3GetBinary,
@@ -339,56 +332,16 @@ macro_rules! export_fmi3 {
             );
             $crate::__fmi3_no_variables!(fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
             $crate::__fmi3_no_variables!(fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetFloat64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const f64,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_float64::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3SetFloat64, set_float64, *const f64);
             $crate::__fmi3_no_variables!(fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
             $crate::__fmi3_no_variables!(fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt32(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const i32,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_int32::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3SetInt32, set_int32, *const i32);
             $crate::__fmi3_no_variables!(fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const i64,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_int64::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3SetInt64, set_int64, *const i64);
             $crate::__fmi3_no_variables!(fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetBoolean(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const Fmi3Boolean,
-                nv: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_boolean::<M>(c, vr, n, v, nv) }
-            }
+            $crate::__fmi3_values!(fmi3SetBoolean, set_boolean, *const Fmi3Boolean);
             $crate::__fmi3_no_variables!(fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
                 fmi3SetBinary,
@@ -615,91 +568,11 @@ macro_rules! export_fmi3 {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
                 unsafe { abi::set_time::<M>(c, t) }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(
-                c: Fmi3Instance,
-                x: *const f64,
-                n: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_in::<M>(
-                        c,
-                        "fmi3SetContinuousStates",
-                        x,
-                        n,
-                        Instance::set_continuous_states,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-                c: Fmi3Instance,
-                x: *mut f64,
-                n: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi3GetContinuousStateDerivatives",
-                        x,
-                        n,
-                        Instance::get_derivatives,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(
-                c: Fmi3Instance,
-                x: *mut f64,
-                n: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi3GetEventIndicators",
-                        x,
-                        n,
-                        Instance::get_event_indicators,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(
-                c: Fmi3Instance,
-                x: *mut f64,
-                n: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi3GetContinuousStates",
-                        x,
-                        n,
-                        Instance::get_continuous_states,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-                c: Fmi3Instance,
-                x: *mut f64,
-                n: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi3GetNominalsOfContinuousStates",
-                        x,
-                        n,
-                        Instance::get_nominals,
-                    )
-                }
-            }
+            $crate::__fmi3_real_array!(fmi3SetContinuousStates, real_array_in, *const f64, Instance::set_continuous_states);
+            $crate::__fmi3_real_array!(fmi3GetContinuousStateDerivatives, real_array_out, *mut f64, Instance::get_derivatives);
+            $crate::__fmi3_real_array!(fmi3GetEventIndicators, real_array_out, *mut f64, Instance::get_event_indicators);
+            $crate::__fmi3_real_array!(fmi3GetContinuousStates, real_array_out, *mut f64, Instance::get_continuous_states);
+            $crate::__fmi3_real_array!(fmi3GetNominalsOfContinuousStates, real_array_out, *mut f64, Instance::get_nominals);
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
                 c: Fmi3Instance,

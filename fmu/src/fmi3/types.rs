@@ -3,6 +3,7 @@
 //! `fmi3Boolean` is C `bool` (one byte). It is read as `u8` and compared with zero, so that a
 //! host passing another non-zero byte cannot create an invalid Rust `bool`.
 
+pub use crate::ffi::status_code;
 use crate::log::Status;
 use std::ffi::{c_char, c_int, c_void};
 
@@ -18,11 +19,11 @@ pub type Fmi3Status = c_int;
 pub type Fmi3DependencyKind = c_int;
 pub type Fmi3IntervalQualifier = c_int;
 
-pub const FMI3_OK: Fmi3Status = 0;
-pub const FMI3_WARNING: Fmi3Status = 1;
-pub const FMI3_DISCARD: Fmi3Status = 2;
-pub const FMI3_ERROR: Fmi3Status = 3;
-pub const FMI3_FATAL: Fmi3Status = 4;
+pub const FMI3_OK: Fmi3Status = status_code(Status::Ok);
+pub const FMI3_WARNING: Fmi3Status = status_code(Status::Warning);
+pub const FMI3_DISCARD: Fmi3Status = status_code(Status::Discard);
+pub const FMI3_ERROR: Fmi3Status = status_code(Status::Error);
+pub const FMI3_FATAL: Fmi3Status = status_code(Status::Fatal);
 
 pub const FMI3_TRUE: Fmi3Boolean = 1;
 pub const FMI3_FALSE: Fmi3Boolean = 0;
@@ -51,16 +52,6 @@ pub type Fmi3IntermediateUpdateCallback = Option<
 pub type Fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(Fmi3InstanceEnvironment)>;
 pub type Fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
 pub type Fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;
-
-pub fn status_code(s: Status) -> Fmi3Status {
-    match s {
-        Status::Ok => FMI3_OK,
-        Status::Warning => FMI3_WARNING,
-        Status::Discard => FMI3_DISCARD,
-        Status::Error => FMI3_ERROR,
-        Status::Fatal => FMI3_FATAL,
-    }
-}
 
 pub fn boolean(b: bool) -> Fmi3Boolean {
     if b { FMI3_TRUE } else { FMI3_FALSE }

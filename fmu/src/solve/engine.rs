@@ -91,6 +91,7 @@ enum Segment {
 }
 
 impl Work {
+    #[inline]
     fn ensure(&mut self, n: usize, m: usize) {
         if self.sized && self.n == n && self.m == m {
             return;
@@ -119,7 +120,12 @@ impl Work {
     }
 }
 
+#[inline]
 fn check_states(x: &[f64], t: f64) -> ModelResult {
+    // The common case first, as one branch-free pass.
+    if x.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
     match first_non_finite(x) {
         Some(i) => Err(format!(
             "state {i} is not finite ({}) at t = {t}: the integration diverged",

@@ -56,39 +56,46 @@ pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
     }
 }
 
-/// Systems up to this size take the register-accumulating path of [`step_affine`].
-const SMALL: usize = 8;
-
 /// `out = phi * x + psi * b` in one pass over both column-major matrices, without allocating:
 /// the whole of an exact step when no indicator needs checking.
 pub fn step_affine(phi: &DMatrix<f64>, psi: &DMatrix<f64>, x: &[f64], b: &[f64], out: &mut [f64]) {
-    let n = out.len();
     let (p, q) = (phi.as_slice(), psi.as_slice());
-    if n <= SMALL {
-        // Accumulating in a local array keeps the sums in registers (writing through `out`
-        // would make each column wait for the previous one's stores); same order of additions,
-        // so the same result to the bit.
-        let mut acc = [0.0f64; SMALL];
-        for j in 0..n {
-            let (xj, bj) = (x[j], b[j]);
-            let pc = &p[j * n..(j + 1) * n];
-            let qc = &q[j * n..(j + 1) * n];
-            for ((o, &pij), &qij) in acc.iter_mut().zip(pc).zip(qc) {
-                *o += pij * xj + qij * bj;
+    // Fixed sizes unroll completely (the models have 1 to 8 states); the order of the additions
+    // is the same in every branch, so the result is the same to the bit.
+    match out.len() {
+        1 => step_fixed::<1>(p, q, x, b, out),
+        2 => step_fixed::<2>(p, q, x, b, out),
+        3 => step_fixed::<3>(p, q, x, b, out),
+        4 => step_fixed::<4>(p, q, x, b, out),
+        5 => step_fixed::<5>(p, q, x, b, out),
+        6 => step_fixed::<6>(p, q, x, b, out),
+        7 => step_fixed::<7>(p, q, x, b, out),
+        8 => step_fixed::<8>(p, q, x, b, out),
+        n => {
+            out.fill(0.0);
+            for j in 0..n {
+                let (xj, bj) = (x[j], b[j]);
+                let pc = &p[j * n..(j + 1) * n];
+                let qc = &q[j * n..(j + 1) * n];
+                for ((o, &pij), &qij) in out.iter_mut().zip(pc).zip(qc) {
+                    *o += pij * xj + qij * bj;
+                }
             }
         }
-        out.copy_from_slice(&acc[..n]);
-        return;
     }
-    out.fill(0.0);
-    for j in 0..n {
+}
+
+/// [`step_affine`] for `N` states, accumulating in registers.
+fn step_fixed<const N: usize>(p: &[f64], q: &[f64], x: &[f64], b: &[f64], out: &mut [f64]) {
+    let (p, q, x, b) = (&p[..N * N], &q[..N * N], &x[..N], &b[..N]);
+    let mut acc = [0.0f64; N];
+    for j in 0..N {
         let (xj, bj) = (x[j], b[j]);
-        let pc = &p[j * n..(j + 1) * n];
-        let qc = &q[j * n..(j + 1) * n];
-        for ((o, &pij), &qij) in out.iter_mut().zip(pc).zip(qc) {
-            *o += pij * xj + qij * bj;
+        for i in 0..N {
+            acc[i] += p[j * N + i] * xj + q[j * N + i] * bj;
         }
     }
+    out[..N].copy_from_slice(&acc);
 }
 
 /// `out = m * x` on column-major storage, without allocating.

@@ -1,0 +1,498 @@
+//! What the FMI 2.0 and FMI 3.0 C ABI layers share: turning C's pointers into Rust values,
+//! catching panics at the boundary, the FMU-state registry and the calls whose bodies do not
+//! depend on the FMI version.
+//!
+//! Messages written here use the FMI 2.0 call and argument names where the version's own name
+//! is not passed in; an FMI 3.0 instance translates them ([`crate::instance::Api::translate`]),
+//! as it does for every message of [`Instance`].
+
+use crate::instance::{Core, Instance, Lifecycle};
+use crate::log::{Category, Status};
+use crate::model::Model;
+use crate::snapshot;
+use std::any::Any;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::marker::PhantomData;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// The C status code of `s`: `fmi2Status` and `fmi3Status` enumerate the same five codes in
+/// the same order.
+pub const fn status_code(s: Status) -> c_int {
+    match s {
+        Status::Ok => 0,
+        Status::Warning => 1,
+        Status::Discard => 2,
+        Status::Error => 3,
+        Status::Fatal => 4,
+    }
+}
+
+/// The name of a log category as the host knows it (the same in both versions).
+pub fn category_cstr(c: Category) -> &'static CStr {
+    match c {
+        Category::Events => c"logEvents",
+        Category::StatusWarning => c"logStatusWarning",
+        Category::StatusDiscard => c"logStatusDiscard",
+        Category::StatusError => c"logStatusError",
+        Category::StatusFatal => c"logStatusFatal",
+        Category::All => c"logAll",
+    }
+}
+
+/// A C string of `s`; an interior NUL is written as `\0` so that no message is cut short.
+pub fn to_cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        format!("panic: {s}")
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        format!("panic: {s}")
+    } else {
+        "panic".to_string()
+    }
+}
+
+/// What an FMI instance handle points to: the instance and what the C layer keeps beside it.
+pub trait Wrapper<M: Model> {
+    fn instance(&mut self) -> &mut Instance<M>;
+}
+
+/// Runs `f` on the `W` behind `c`, turning a panic into the error state of the instance with
+/// the panic's message logged: a panic must not unwind into the host. `None` if `c` is NULL.
+///
+/// # Safety
+/// `c` must be NULL or a pointer to a live `W` (from `Box::into_raw`) not used elsewhere now.
+pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
+    c: *mut c_void,
+    call: &str,
+    f: impl FnOnce(&mut W) -> Status,
+) -> Option<Status> {
+    if c.is_null() {
+        return None;
+    }
+    let p = c.cast::<W>();
+    // SAFETY: per this function's contract `p` is a live instance, and FMI allows only one call
+    // at a time per instance, so this is the only reference.
+    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *p })));
+    Some(match result {
+        Ok(s) => s,
+        Err(payload) => {
+            let what = panic_message(payload.as_ref());
+            // SAFETY: as above; the reference used inside the closure is gone.
+            let w = unsafe { &mut *p };
+            let s = catch_unwind(AssertUnwindSafe(|| w.instance().poisoned(call, &what)));
+            s.unwrap_or(Status::Error)
+        }
+    })
+}
+
+/// Frees the `W` behind `c` (and with it the FMU states it issued); a panic is swallowed.
+///
+/// # Safety
+/// `c` NULL or a pointer from `Box::into_raw` of a `W`; it must not be used afterwards.
+pub unsafe fn free_boxed<W>(c: *mut c_void) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(|| {
+        // SAFETY: created by Box::into_raw at instantiation and freed only here (FMI contract).
+        drop(unsafe { Box::from_raw(c.cast::<W>()) });
+    });
+}
+
+/// A slice from C's `(pointer, count)`; `(NULL, 0)` is legal and gives an empty slice.
+///
+/// # Safety
+/// If non-NULL, `p` must point to `n` valid values for the duration of the call.
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL with n elements per this function's contract.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// As [`slice`], and the memory must be writable and not aliased.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL, n writable elements per this function's contract.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// # Safety
+/// `s` must be NULL or a NUL-terminated string.
+pub unsafe fn str_arg<'a>(s: *const c_char) -> Option<&'a str> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL NUL-terminated string per this function's contract.
+    unsafe { CStr::from_ptr(s) }.to_str().ok()
+}
+
+/// The error for an array argument that is NULL although `n` values were announced.
+pub fn null_arg<M: Model>(inst: &mut Instance<M>, call: &str, arg: &str, n: usize) -> Status {
+    inst.fail(
+        Status::Error,
+        format!("{call}: {arg} is NULL but {n} values were announced"),
+    )
+}
+
+/// `fmi2SetDebugLogging` / `fmi3SetDebugLogging`.
+///
+/// # Safety
+/// `categories` NULL or `n` pointers, each NULL or a NUL-terminated string.
+pub unsafe fn set_debug_logging<M: Model>(
+    inst: &mut Instance<M>,
+    call: &str,
+    logging_on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> Status {
+    // SAFETY: categories holds n string pointers (this function's contract).
+    let Some(cats) = (unsafe { slice(categories, n) }) else {
+        return null_arg(inst, call, "categories", n);
+    };
+    let mut names = Vec::with_capacity(n);
+    for &p in cats {
+        // SAFETY: each entry is a NUL-terminated string or NULL (this function's contract).
+        match unsafe { str_arg(p) } {
+            Some(s) => names.push(s),
+            None => {
+                return inst.fail(
+                    Status::Error,
+                    format!("{call}: a category is NULL or not UTF-8"),
+                );
+            }
+        }
+    }
+    inst.set_debug_logging(logging_on, &names)
+}
+
+/// The calls taking one array of Reals (`fmi2SetContinuousStates`, ...).
+///
+/// # Safety
+/// `x` NULL or `n` values.
+pub unsafe fn real_array_in<M: Model>(
+    inst: &mut Instance<M>,
+    call: &str,
+    x: *const f64,
+    n: usize,
+    f: fn(&mut Instance<M>, &[f64]) -> Status,
+) -> Status {
+    // SAFETY: x holds n values (this function's contract).
+    let Some(v) = (unsafe { slice(x, n) }) else {
+        return null_arg(inst, call, "the array", n);
+    };
+    f(inst, v)
+}
+
+/// The calls filling one array of Reals (`fmi2GetDerivatives`, ...).
+///
+/// # Safety
+/// `x` NULL or room for `n` values.
+pub unsafe fn real_array_out<M: Model>(
+    inst: &mut Instance<M>,
+    call: &str,
+    x: *mut f64,
+    n: usize,
+    f: fn(&mut Instance<M>, &mut [f64]) -> Status,
+) -> Status {
+    // SAFETY: x has room for n values (this function's contract).
+    let Some(v) = (unsafe { slice_mut(x, n) }) else {
+        return null_arg(inst, call, "the array", n);
+    };
+    f(inst, v)
+}
+
+/// `fmi2CompletedIntegratorStep` / `fmi3CompletedIntegratorStep`; `boolean` is the version's
+/// C boolean of a `bool`.
+///
+/// # Safety
+/// Both pointers NULL or writable.
+pub unsafe fn completed_integrator_step<M: Model, B>(
+    inst: &mut Instance<M>,
+    call: &str,
+    enter_event_mode: *mut B,
+    terminate: *mut B,
+    boolean: fn(bool) -> B,
+) -> Status {
+    if enter_event_mode.is_null() || terminate.is_null() {
+        return inst.fail(
+            Status::Error,
+            format!("{call}: enterEventMode or terminateSimulation is NULL"),
+        );
+    }
+    let (status, enter, term) = inst.completed_integrator_step();
+    // SAFETY: both non-NULL and writable (this function's contract).
+    unsafe {
+        *enter_event_mode = boolean(enter);
+        *terminate = boolean(term);
+    }
+    status
+}
+
+/// The FMU states an instance has handed out and not yet freed: a state pointer from the host
+/// is used only if it is one of these, so a stale or foreign pointer is an error, not a crash.
+pub struct FmuStates<M: Model> {
+    /// Addresses of `Box<Core<M>>`.
+    addrs: Vec<usize>,
+    _core: PhantomData<Core<M>>,
+}
+
+impl<M: Model> Default for FmuStates<M> {
+    fn default() -> Self {
+        FmuStates {
+            addrs: Vec::new(),
+            _core: PhantomData,
+        }
+    }
+}
+
+impl<M: Model> Drop for FmuStates<M> {
+    fn drop(&mut self) {
+        for &s in &self.addrs {
+            // SAFETY: every registered address came from Box::into_raw of a Core<M> and is
+            // freed only here or in `free`, which unregisters it.
+            drop(unsafe { Box::from_raw(s as *mut Core<M>) });
+        }
+    }
+}
+
+impl<M: Model> FmuStates<M> {
+    fn issue(&mut self, core: Core<M>) -> *mut c_void {
+        let p = Box::into_raw(Box::new(core));
+        self.addrs.push(p as usize);
+        p.cast::<c_void>()
+    }
+
+    /// The state behind `s`, if this instance issued it and it was not freed.
+    fn get_mut(&mut self, s: *mut c_void) -> Option<&mut Core<M>> {
+        if s.is_null() || !self.addrs.contains(&(s as usize)) {
+            return None;
+        }
+        // SAFETY: registered addresses come from Box::into_raw of a Core<M> and stay valid
+        // until `free` removes them.
+        Some(unsafe { &mut *s.cast::<Core<M>>() })
+    }
+
+    /// Frees the state behind `s`; false if this instance did not issue it.
+    fn free(&mut self, s: *mut c_void) -> bool {
+        let addr = s as usize;
+        let Some(pos) = self.addrs.iter().position(|&a| a == addr) else {
+            return false;
+        };
+        self.addrs.swap_remove(pos);
+        // SAFETY: the address was registered, so it came from Box::into_raw of a Core<M>.
+        drop(unsafe { Box::from_raw(addr as *mut Core<M>) });
+        true
+    }
+
+    /// Stores `core` in the slot: a new state if the slot is NULL, else overwrites the state
+    /// the slot holds.
+    fn store(
+        &mut self,
+        inst: &mut Instance<M>,
+        call: &str,
+        slot: &mut *mut c_void,
+        core: Core<M>,
+    ) -> Status {
+        if slot.is_null() {
+            *slot = self.issue(core);
+        } else if let Some(existing) = self.get_mut(*slot) {
+            *existing = core;
+        } else {
+            return unknown_state(inst, call);
+        }
+        Status::Ok
+    }
+
+    /// The serialized bytes of the state behind `state`.
+    fn serialized(
+        &mut self,
+        inst: &mut Instance<M>,
+        call: &str,
+        state: *mut c_void,
+    ) -> Result<Vec<u8>, Status> {
+        inst.require_serialization(call)?;
+        let token = inst.token().to_owned();
+        let Some(core) = self.get_mut(state) else {
+            return Err(unknown_state(inst, call));
+        };
+        snapshot::serialize(&token, core)
+            .map_err(|m| inst.fail(Status::Error, format!("{call}: {m}")))
+    }
+}
+
+fn unknown_state<M: Model>(inst: &mut Instance<M>, call: &str) -> Status {
+    inst.fail(
+        Status::Error,
+        format!(
+            "{call}: the FMU state pointer was not issued by this instance or was already freed"
+        ),
+    )
+}
+
+/// `fmi2GetFMUstate` / `fmi3GetFMUState`.
+///
+/// # Safety
+/// `state` NULL or a valid pointer to a state slot.
+pub unsafe fn get_fmu_state<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    state: *mut *mut c_void,
+) -> Status {
+    if state.is_null() {
+        return inst.fail(Status::Error, format!("{call}: FMUstate is NULL"));
+    }
+    let core = match inst.get_state() {
+        Ok(core) => core,
+        Err(s) => return s,
+    };
+    // SAFETY: `state` is a valid pointer to an FMUstate slot (checked non-NULL).
+    let slot = unsafe { &mut *state };
+    states.store(inst, call, slot, core)
+}
+
+/// `fmi2SetFMUstate` / `fmi3SetFMUState`.
+pub fn set_fmu_state<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    state: *mut c_void,
+) -> Status {
+    let Some(core) = states.get_mut(state).map(|s| s.clone()) else {
+        return unknown_state(inst, call);
+    };
+    inst.set_state(&core)
+}
+
+/// `fmi2FreeFMUstate` / `fmi3FreeFMUState`.
+///
+/// # Safety
+/// `state` NULL or a valid pointer to a state slot.
+pub unsafe fn free_fmu_state<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    state: *mut *mut c_void,
+) -> Status {
+    if state.is_null() {
+        return Status::Ok;
+    }
+    // SAFETY: non-NULL pointer to an FMUstate slot (this function's contract).
+    let slot = unsafe { &mut *state };
+    if slot.is_null() {
+        return Status::Ok;
+    }
+    if !states.free(*slot) {
+        return unknown_state(inst, call);
+    }
+    *slot = std::ptr::null_mut();
+    Status::Ok
+}
+
+/// `fmi2SerializedFMUstateSize` / `fmi3SerializedFMUStateSize`.
+///
+/// # Safety
+/// `size` NULL or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Status {
+    if size.is_null() {
+        return inst.fail(Status::Error, format!("{call}: size is NULL"));
+    }
+    match states.serialized(inst, call, state) {
+        Ok(bytes) => {
+            // SAFETY: non-NULL pointer to a size_t (this function's contract).
+            unsafe { *size = bytes.len() };
+            Status::Ok
+        }
+        Err(s) => s,
+    }
+}
+
+/// `fmi2SerializeFMUstate` / `fmi3SerializeFMUState`.
+///
+/// # Safety
+/// `out` NULL or room for `size` bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    state: *mut c_void,
+    out: *mut u8,
+    size: usize,
+) -> Status {
+    let bytes = match states.serialized(inst, call, state) {
+        Ok(b) => b,
+        Err(s) => return s,
+    };
+    if size != bytes.len() {
+        return inst.fail(
+            Status::Error,
+            format!(
+                "{call}: size {size} differs from fmi2SerializedFMUstateSize = {}",
+                bytes.len()
+            ),
+        );
+    }
+    // SAFETY: `out` has room for `size` bytes (this function's contract).
+    let Some(dst) = (unsafe { slice_mut(out, size) }) else {
+        return null_arg(inst, call, "serializedState", size);
+    };
+    dst.copy_from_slice(&bytes);
+    Status::Ok
+}
+
+/// `fmi2DeSerializeFMUstate` / `fmi3DeserializeFMUState`.
+///
+/// # Safety
+/// `bytes` NULL or `size` bytes; `state` NULL or a valid pointer to a state slot.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    inst: &mut Instance<M>,
+    states: &mut FmuStates<M>,
+    call: &str,
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Status {
+    if let Err(s) = inst.require_serialization(call) {
+        return s;
+    }
+    if state.is_null() {
+        return inst.fail(Status::Error, format!("{call}: FMUstate is NULL"));
+    }
+    // SAFETY: `bytes` holds `size` bytes (this function's contract).
+    let Some(src) = (unsafe { slice(bytes, size) }) else {
+        return null_arg(inst, call, "serializedState", size);
+    };
+    let core = match snapshot::deserialize::<M>(inst.token(), src) {
+        Ok(core) => core,
+        Err(m) => return inst.fail(Status::Error, format!("{call}: {m}")),
+    };
+    if core.lifecycle == Lifecycle::Fatal {
+        return inst.fail(
+            Status::Error,
+            format!("{call}: the state was taken in the fatal state"),
+        );
+    }
+    // SAFETY: non-NULL pointer to an FMUstate slot (this function's contract).
+    let slot = unsafe { &mut *state };
+    states.store(inst, call, slot, core)
+}
