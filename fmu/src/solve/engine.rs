@@ -456,7 +456,10 @@ impl Engine {
             let stop = time_event.unwrap_or(t_end);
             w.a.as_mut_slice().fill(0.0);
             w.b.as_mut_slice().fill(0.0);
-            let segment = if n > 0 && model.linear(&mut w.a, &mut w.b) {
+            let segment = if n == 0 && m == 0 {
+                // Nothing moves continuously and nothing is watched: only time events matter.
+                Segment::Reached
+            } else if n > 0 && model.linear(&mut w.a, &mut w.b) {
                 w.linear_segment(model, &self.signs, now, stop)?
             } else {
                 w.dopri_segment(model, &mut self.ctl, &mut self.signs, now, stop, tolerance)?
