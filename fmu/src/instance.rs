@@ -432,6 +432,10 @@ impl<M: Model> Instance<M> {
     pub fn variables(&self) -> &[Var<M>] {
         &self.vars
     }
+    /// Matrix exponentials computed so far (diagnostics of the solver's cache).
+    pub fn transitions_computed(&self) -> u64 {
+        self.core.engine.transitions_computed()
+    }
     /// The model value (read-only), e.g. for in-process drivers and tests.
     pub fn model(&self) -> &M {
         &self.core.model
@@ -698,7 +702,9 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| "fmi2Reset".into());
-        self.core = Core::fresh(self.core.interface);
+        let interface = self.core.interface;
+        let old = std::mem::replace(&mut self.core, Core::fresh(interface));
+        self.core.engine.keep_caches_of(old.engine);
         self.filter = LogFilter::new(self.logging_on_at_instantiate);
         self.outputs_dirty = true;
         Status::Ok

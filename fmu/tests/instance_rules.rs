@@ -326,3 +326,27 @@ fn instances_step_on_their_own_threads() {
         assert!((x - y[0]).abs() < 1e-12, "k = {k}: {x} vs {}", y[0]);
     }
 }
+
+#[test]
+fn reset_keeps_the_solver_caches_and_the_results() {
+    let run = |i: &mut Instance<Oscillator>| {
+        assert_eq!(i.setup_experiment(Some(1e-10), 0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        for k in 0..50 {
+            assert_eq!(i.do_step(f64::from(k) * 0.01, 0.01), Status::Ok);
+        }
+        let mut x = [0.0; 2];
+        assert_eq!(i.get(&[vr("x"), vr("v")], &mut x), Status::Ok);
+        x
+    };
+    let (mut i, _) = new(false);
+    let first = run(&mut i);
+    let computed = i.transitions_computed();
+    assert!(computed >= 1);
+    assert_eq!(i.reset(), Status::Ok);
+    let second = run(&mut i);
+    // The same bits, and no exponential computed again.
+    assert_eq!(first.map(f64::to_bits), second.map(f64::to_bits));
+    assert_eq!(i.transitions_computed(), computed);
+}

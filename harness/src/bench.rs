@@ -14,9 +14,15 @@ pub struct BenchResult {
     pub ns_per_step: f64,
 }
 
-/// Steps `fmu` `steps` times at its default step size (else `1e-3`) and times the doStep calls.
-/// A run restarts (fmi2Reset, outside the timing) when it reaches the default stop time, so that
-/// models whose state runs away over long horizons stay within their intended experiment.
+/// The steps of a measurement are taken in this many rounds and the fastest round counts, both
+/// here and in the fmpy loop: on a shared machine a round that was descheduled or shared its
+/// core says nothing about the code.
+pub const ROUNDS: usize = 5;
+
+/// Steps `fmu` `steps` times at its default step size (else `1e-3`) and times the doStep calls,
+/// in [`ROUNDS`] rounds; `ns_per_step` is the fastest round's. A run restarts (fmi2Reset,
+/// outside the timing) when it reaches the default stop time, so that models whose state runs
+/// away over long horizons stay within their intended experiment.
 pub fn bench_fmu(path: &Path, steps: usize) -> Result<BenchResult, String> {
     let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
     let d = fmu.description();
@@ -30,8 +36,11 @@ pub fn bench_fmu(path: &Path, steps: usize) -> Result<BenchResult, String> {
         .instantiate("bench", InstanceOptions::default())
         .map_err(|e| e.to_string())?;
     let e = |e: crate::import::ImportError| e.to_string();
+    let round = (steps / ROUNDS).max(1);
+    let mut best = f64::INFINITY;
     let mut elapsed = Duration::ZERO;
     let mut done = 0;
+    let mut in_round = 0;
     while done < steps {
         if done > 0 {
             inst.reset().map_err(e)?;
@@ -40,20 +49,27 @@ pub fn bench_fmu(path: &Path, steps: usize) -> Result<BenchResult, String> {
             .map_err(e)?;
         inst.enter_initialization_mode().map_err(e)?;
         inst.exit_initialization_mode().map_err(e)?;
-        let n = per_run.min(steps - done);
+        // A run ends at the default stop time, at the end of the round or of all steps.
+        let n = per_run.min(steps - done).min(round - in_round);
         let begin = Instant::now();
         for k in 0..n {
             inst.do_step(start + k as f64 * h, h, true).map_err(e)?;
         }
         elapsed += begin.elapsed();
         done += n;
+        in_round += n;
+        if in_round == round || done == steps {
+            best = best.min(elapsed.as_nanos() as f64 / in_round.max(1) as f64);
+            elapsed = Duration::ZERO;
+            in_round = 0;
+        }
         inst.terminate().map_err(e)?;
     }
     Ok(BenchResult {
         model: d.model_name.clone(),
         step: h,
         steps,
-        ns_per_step: elapsed.as_nanos() as f64 / steps.max(1) as f64,
+        ns_per_step: best,
     })
 }
 
@@ -73,13 +89,19 @@ tol = float(de.tolerance) if de is not None and de.tolerance is not None else No
 fmu.setupExperiment(tolerance=tol, startTime=start)
 fmu.enterInitializationMode()
 fmu.exitInitializationMode()
-begin = time.perf_counter()
-for k in range(steps):
-    fmu.doStep(currentCommunicationPoint=start + k * h, communicationStepSize=h)
-elapsed = time.perf_counter() - begin
+rounds = int(sys.argv[4])
+per_round = max(1, steps // rounds)
+best = float("inf")
+k = 0
+for r in range(rounds):
+    begin = time.perf_counter()
+    for _ in range(per_round):
+        fmu.doStep(currentCommunicationPoint=start + k * h, communicationStepSize=h)
+        k += 1
+    best = min(best, (time.perf_counter() - begin) / per_round)
 fmu.terminate()
 fmu.freeInstance()
-print(elapsed / steps * 1e9)
+print(best * 1e9)
 "#;
 
 /// ns per doStep of the same FMU stepped from fmpy with `python`, or why it could not run.
@@ -97,6 +119,7 @@ pub fn bench_fmpy(python: &str, path: &Path, steps: usize) -> Result<f64, String
         .arg(path)
         .arg(steps.to_string())
         .arg(format!("{h:?}"))
+        .arg(ROUNDS.to_string())
         .output()
         .map_err(|e| format!("cannot run {python}: {e}"))?;
     if !out.status.success() {

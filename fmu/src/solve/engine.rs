@@ -392,6 +392,13 @@ impl Work {
 }
 
 impl Engine {
+    /// Takes over the caches of `old` (exponentials of earlier steps), which never change
+    /// results: an instance reset with `fmi2Reset` and run again with the same parameters
+    /// does not recompute them.
+    pub fn keep_caches_of(&mut self, old: Engine) {
+        self.work = old.work;
+    }
+
     /// An engine sized for `M` (sizes are also fixed lazily, e.g. after deserialization).
     pub fn new<M: Model>() -> Self {
         let mut e = Engine {
