@@ -1231,11 +1231,17 @@ impl<M: Model> Instance<M> {
 
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
         let call = "fmi2GetEventIndicators";
+        if let Err(s) = self.require_me(call, &Self::READABLE) {
+            return s;
+        }
+        self.indicators_into(call, out)
+    }
+
+    /// The event indicators at the current time and states into `out`, after the length
+    /// check and bringing the model up to date.
+    fn indicators_into(&mut self, call: &str, out: &mut [f64]) -> Status {
         if let Err(s) = self
-            .require_me(call, &Self::READABLE)
-            .and_then(|()| {
-                self.require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
-            })
+            .require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
             .and_then(|()| self.prepare_read(call))
         {
             return s;
@@ -1706,21 +1712,9 @@ impl<M: Model> Instance<M> {
     /// FMI 3.0: the event indicators read as variables (`eventIndicator_<k>`), in any
     /// interface, as `fmi2GetEventIndicators` computes them.
     pub fn read_event_indicators(&mut self, call: &str, out: &mut [f64]) -> Status {
-        if let Err(s) = self
-            .require(call, AFTER_INSTANTIATION)
-            .and_then(|()| {
-                self.require_len(call, "event indicators", out.len(), M::N_EVENT_INDICATORS)
-            })
-            .and_then(|()| self.prepare_read(call))
-        {
+        if let Err(s) = self.require(call, AFTER_INSTANTIATION) {
             return s;
         }
-        match self.indicators() {
-            Ok(z) => {
-                out.copy_from_slice(&z);
-                Status::Ok
-            }
-            Err(msg) => self.fail(Status::Error, format!("{call}: {msg}")),
-        }
+        self.indicators_into(call, out)
     }
 }
