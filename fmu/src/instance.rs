@@ -763,7 +763,12 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
-        let call = T::GET;
+        self.get_as(T::GET, vrs, out)
+    }
+
+    /// [`Instance::get`] reported under the name `call` (FMI 3.0 reads enumerations, stored
+    /// as `i32`, with `fmi3GetInt64`).
+    pub fn get_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], out: &mut [T]) -> Status {
         if let Err(s) = self.require(call, AFTER_INSTANTIATION) {
             return s;
         }
@@ -865,7 +870,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> Status {
-        let call = T::SET;
+        self.set_as(T::SET, vrs, values)
+    }
+
+    /// [`Instance::set`] reported under the name `call` (see [`Instance::get_as`]).
+    pub fn set_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) -> Status {
         if let Err(s) = self.require(
             call,
             &[

@@ -428,6 +428,13 @@ fn enumerations_are_int64_and_integers_int32() {
     let mut v32 = [0i32];
     // SAFETY: arrays of the announced lengths on a live instance.
     unsafe {
+        // Before initialization the call is refused under its own name.
+        assert_eq!(
+            f::fmi3GetInt64(i.c, fm.as_ptr(), 1, v64.as_mut_ptr(), 1),
+            FMI3_ERROR
+        );
+        let m = last(&i.log);
+        assert!(m.contains("fmi3GetInt64 is not allowed"), "{m}");
         assert_eq!(
             f::fmi3EnterInitializationMode(i.c, 0, 0.0, 0.0, 0, 0.0),
             FMI3_OK

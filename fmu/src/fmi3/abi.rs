@@ -691,7 +691,7 @@ pub unsafe fn get_int64<M: Model>(
             return s;
         }
         let mut narrow = vec![0i32; vrs.len()];
-        let s = w.inst.get(vrs, &mut narrow);
+        let s = w.inst.get_as(call, vrs, &mut narrow);
         if s <= Status::Warning {
             for (o, &v) in out.iter_mut().zip(&narrow) {
                 *o = i64::from(v);
@@ -747,7 +747,7 @@ pub unsafe fn set_int64<M: Model>(
                 }
             }
         }
-        w.inst.set(vrs, &narrow)
+        w.inst.set_as(call, vrs, &narrow)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
