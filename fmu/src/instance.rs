@@ -363,6 +363,8 @@ pub struct Instance<M: Model> {
     event_mode_used: bool,
     /// FMI 3.0 Co-Simulation: the host allows returning early at events.
     early_return_allowed: bool,
+    /// Work vector for the states in the Model Exchange calls (no allocation per call).
+    scratch: Vec<f64>,
 }
 
 /// Look-ahead time (relative to max(1, |t|)) that decides the direction of an event indicator
@@ -402,6 +404,7 @@ impl<M: Model> Instance<M> {
             api,
             event_mode_used: false,
             early_return_allowed: false,
+            scratch: vec![0.0; M::N_STATES],
         })
     }
 
@@ -1031,14 +1034,22 @@ impl<M: Model> Instance<M> {
 
     /// Derivatives at the current time, states and inputs.
     fn current_derivatives(&mut self) -> Vec<f64> {
-        let n = M::N_STATES;
-        let mut x = vec![0.0; n];
-        let mut dx = vec![0.0; n];
-        if n > 0 {
-            self.core.model.states(&mut x);
-            self.core.model.derivatives(self.core.time, &x, &mut dx);
-        }
+        let mut dx = vec![0.0; M::N_STATES];
+        self.derivatives_into(&mut dx);
         dx
+    }
+
+    /// Derivatives at the current time, states and inputs into `dx` (`N_STATES` long), without
+    /// allocating: Model Exchange hosts call this at every right-hand-side evaluation.
+    fn derivatives_into(&mut self, dx: &mut [f64]) {
+        if M::N_STATES == 0 {
+            return;
+        }
+        let mut x = std::mem::take(&mut self.scratch);
+        x.resize(M::N_STATES, 0.0);
+        self.core.model.states(&mut x);
+        self.core.model.derivatives(self.core.time, &x, dx);
+        self.scratch = x;
     }
 
     /// Takes the reference signs of the indicators and the next time event at the current
@@ -1054,19 +1065,29 @@ impl<M: Model> Instance<M> {
 
     /// Event indicators at the current time and states (an error if one is not finite).
     fn indicators(&mut self) -> Result<Vec<f64>, String> {
-        let t = self.core.time;
-        let mut x = vec![0.0; M::N_STATES];
-        self.core.model.states(&mut x);
         let mut z = vec![0.0; M::N_EVENT_INDICATORS];
-        if !z.is_empty() {
-            self.core.model.event_indicators(t, &x, &mut z);
+        self.evaluate_indicators(&mut z)?;
+        Ok(z)
+    }
+
+    /// [`Instance::indicators`] into `z` (`N_EVENT_INDICATORS` long), without allocating: the
+    /// host's root finder calls this at every evaluation.
+    fn evaluate_indicators(&mut self, z: &mut [f64]) -> Result<(), String> {
+        if z.is_empty() {
+            return Ok(());
         }
+        let t = self.core.time;
+        let mut x = std::mem::take(&mut self.scratch);
+        x.resize(M::N_STATES, 0.0);
+        self.core.model.states(&mut x);
+        self.core.model.event_indicators(t, &x, z);
+        self.scratch = x;
         match z.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(format!(
                 "event indicator {i} is not finite ({}) at t = {t}",
                 z[i]
             )),
-            None => Ok(z),
+            None => Ok(()),
         }
     }
 
@@ -1224,14 +1245,13 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        let dx = self.current_derivatives();
-        out.copy_from_slice(&dx);
-        if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
+        self.derivatives_into(out);
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return self.fail(
                 Status::Error,
                 format!(
                     "{call}: the derivative of state {i} is not finite ({}) at t = {}",
-                    dx[i], self.core.time
+                    out[i], self.core.time
                 ),
             );
         }
@@ -1255,11 +1275,8 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        match self.indicators() {
-            Ok(z) => {
-                out.copy_from_slice(&z);
-                Status::Ok
-            }
+        match self.evaluate_indicators(out) {
+            Ok(()) => Status::Ok,
             Err(msg) => self.fail(Status::Error, format!("{call}: {msg}")),
         }
     }
@@ -1381,11 +1398,12 @@ impl<M: Model> Instance<M> {
 
         // An indicator handled at exactly zero keeps the side it was moving to, so that its
         // leaving zero later is not a second crossing.
-        for &(i, side) in &landed {
-            if self.core.signs.get(i).is_some() {
-                let now = self.indicators().ok().and_then(|z| z.get(i).copied());
-                if now == Some(0.0) {
-                    self.core.signs[i] = side;
+        if !landed.is_empty() {
+            if let Ok(now) = self.indicators() {
+                for &(i, side) in &landed {
+                    if now.get(i) == Some(&0.0) && i < self.core.signs.len() {
+                        self.core.signs[i] = side;
+                    }
                 }
             }
         }

@@ -56,6 +56,19 @@ pub const FUNCTIONS: [&str; 44] = [
     "fmi2GetStringStatus",
 ];
 
+/// One exported function taking a single array of Reals (the Model Exchange state calls).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_real_array {
+    ($name:ident, $f:ident, $array:ty, $method:path) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: Fmi2Component, x: $array, n: usize) -> Fmi2Status {
+            // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+            unsafe { abi::$f::<M>(c, stringify!($name), x, n, $method) }
+        }
+    };
+}
+
 /// Emits the FMI 2.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
 ///
 /// ```ignore
@@ -345,91 +358,36 @@ macro_rules! export_fmi2 {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe { abi::set_time::<M>(c, t) }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetContinuousStates(
-                c: Fmi2Component,
-                x: *const Fmi2Real,
-                nx: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_in::<M>(
-                        c,
-                        "fmi2SetContinuousStates",
-                        x,
-                        nx,
-                        Instance::set_continuous_states,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDerivatives(
-                c: Fmi2Component,
-                x: *mut Fmi2Real,
-                n: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi2GetDerivatives",
-                        x,
-                        n,
-                        Instance::get_derivatives,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(
-                c: Fmi2Component,
-                x: *mut Fmi2Real,
-                n: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi2GetEventIndicators",
-                        x,
-                        n,
-                        Instance::get_event_indicators,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetContinuousStates(
-                c: Fmi2Component,
-                x: *mut Fmi2Real,
-                n: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi2GetContinuousStates",
-                        x,
-                        n,
-                        Instance::get_continuous_states,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-                c: Fmi2Component,
-                x: *mut Fmi2Real,
-                n: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::real_array_out::<M>(
-                        c,
-                        "fmi2GetNominalsOfContinuousStates",
-                        x,
-                        n,
-                        Instance::get_nominals,
-                    )
-                }
-            }
+            $crate::__fmi2_real_array!(
+                fmi2SetContinuousStates,
+                real_array_in,
+                *const Fmi2Real,
+                Instance::set_continuous_states
+            );
+            $crate::__fmi2_real_array!(
+                fmi2GetDerivatives,
+                real_array_out,
+                *mut Fmi2Real,
+                Instance::get_derivatives
+            );
+            $crate::__fmi2_real_array!(
+                fmi2GetEventIndicators,
+                real_array_out,
+                *mut Fmi2Real,
+                Instance::get_event_indicators
+            );
+            $crate::__fmi2_real_array!(
+                fmi2GetContinuousStates,
+                real_array_out,
+                *mut Fmi2Real,
+                Instance::get_continuous_states
+            );
+            $crate::__fmi2_real_array!(
+                fmi2GetNominalsOfContinuousStates,
+                real_array_out,
+                *mut Fmi2Real,
+                Instance::get_nominals
+            );
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
                 c: Fmi2Component,
