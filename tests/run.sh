@@ -1,24 +1,35 @@
 #!/usr/bin/env bash
-# Every test of the project, from a fresh clone: builds and packages the FMUs, runs the Rust tests,
-# then validates and simulates every FMU from Python (fmpy, fmutool, libcosimpy) in a venv made here.
+# Every test of the project, from a fresh clone: installs the cross-build tools, builds and
+# packages the FMUs for every platform, runs the Rust tests, proves each platform's binaries on
+# their platform (wine, qemu), then validates and simulates every FMU from Python (fmpy,
+# fmutool, libcosimpy) in a venv made here.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-echo "== packaging the FMUs (target/fmus) and the test FMUs (target/test-fmus)"
-cargo run --release -q -p harness -- package
-cargo run --release -q -p harness -- package --fixtures
+venv="${ELASTIC_FMU_VENV:-$root/.venv}"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+echo "== cross-build tools (Debian's Rust and MinGW, wine, qemu, zig)"
+./tests/install-cross.sh "$venv"
+# cargo-zigbuild and zig from the venv; the rustup toolchain stays first for cargo and rustc.
+export PATH="$PATH:$venv/bin"
+export PYTHON="$venv/bin/python"
+
+echo "== packaging the FMUs for every platform (target/fmus) and the test FMUs (target/test-fmus)"
+cargo run --release -q -p harness -- package --all-platforms
+cargo run --release -q -p harness -- package --fixtures --all-platforms
 
 echo "== verification against the closed forms (the main job)"
 cargo run --release -q -p harness -- verify --no-package
 
 echo "== Rust tests"
-cargo test --workspace --release
+ELASTIC_FMU_ALL_PLATFORMS=1 cargo test --workspace --release
+
+echo "== every platform's binaries on their platform (native, wine, qemu)"
+cargo run --release -q -p harness -- check-platforms
 
 echo "== Python tests (fmpy, fmutool, libcosimpy)"
-venv="${ELASTIC_FMU_VENV:-$root/.venv}"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check -r tests/requirements.txt
 PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider

@@ -15,6 +15,7 @@ pub mod layout;
 pub mod log;
 pub mod model;
 pub mod package;
+pub mod platform;
 pub mod snapshot;
 pub mod solve;
 pub mod testing;

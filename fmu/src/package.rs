@@ -1,69 +1,77 @@
-//! Packaging an FMU: a zip with modelDescription.xml, the binary under the modelIdentifier's
-//! name, and the generated documentation.
+//! Packaging an FMU: a zip with modelDescription.xml, one binary per platform under the
+//! modelIdentifier's name, and the generated documentation.
 //!
-//! Cargo writes the model's cdylib as `lib<crate>.so`; FMI requires
-//! `binaries/linux64/<modelIdentifier>.so`, and no validator opens the binary, so the name is
-//! fixed here, once, from `M::INFO.name`. Entries are stamped with the generation time
-//! (`SOURCE_DATE_EPOCH` if set), so a reproducible build gives a byte-identical FMU.
+//! Cargo writes a model's cdylib as `lib<crate>.so` (or `<crate>.dll`); FMI requires
+//! `binaries/<platform>/<modelIdentifier>.<ext>`, and no validator opens the binary, so the name
+//! is fixed here, once, from `M::INFO.name` and [`Platform`]. Entries are stamped with the
+//! generation time (`SOURCE_DATE_EPOCH` if set), so a reproducible build gives a byte-identical
+//! FMU.
 
 use crate::description::{self, date};
 use crate::documentation;
 use crate::model::Model;
+use crate::platform::Platform;
 use std::fs;
 use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-/// What differs between the FMI 2.0 and the FMI 3.0 archive of a model.
-struct Flavour {
-    /// The modelDescription.xml at a generation time.
-    xml: fn(i64) -> Result<String, String>,
-    /// The directory below `binaries/` (`linux64`, or FMI 3.0's platform tuple).
-    platform: &'static str,
-    /// The generated `documentation/index.html`.
-    index_html: fn() -> String,
+/// One platform's build of a model's shared library.
+#[derive(Debug, Clone, Copy)]
+pub struct Binary<'a> {
+    pub platform: Platform,
+    /// The built cdylib (`lib<crate>.so`, `<crate>.dll`).
+    pub path: &'a Path,
 }
 
-/// Writes the FMU of model `M` to `out`: the declarations are checked first, `shared_object`
-/// (the model's cdylib) becomes `binaries/linux64/<INFO.name>.so`, and each `(name, bytes)` of
-/// `extra_docs` becomes `documentation/<name>` next to the generated `index.html`.
+/// What differs between the FMI 2.0 and the FMI 3.0 archive of a model.
+struct Flavour {
+    /// FMI 3.0 (its platform folder names) rather than 2.0.
+    fmi3: bool,
+    /// The modelDescription.xml at a generation time.
+    xml: fn(i64) -> Result<String, String>,
+    /// The generated `documentation/index.html`, listing the platforms.
+    index_html: fn(&[Platform]) -> String,
+}
+
+/// Writes the FMI 2.0 FMU of model `M` to `out`: the declarations are checked first, each of
+/// `binaries` becomes `binaries/<platform>/<INFO.name>.<ext>` (`linux64`, `win64`,
+/// `aarch64-linux`), and each `(name, bytes)` of `extra_docs` becomes `documentation/<name>`
+/// next to the generated `index.html`.
 ///
 /// The file is written next to `out` and renamed into place, so `out` is never half-written.
 pub fn write_fmu<M: Model>(
-    shared_object: &Path,
+    binaries: &[Binary],
     out: &Path,
     extra_docs: &[(&str, Vec<u8>)],
 ) -> Result<(), String> {
-    write_flavour::<M>(&fmi2::<M>(), shared_object, out, extra_docs)
+    write_flavour::<M>(&fmi2::<M>(), binaries, out, extra_docs)
 }
 
 /// Writes the FMI 3.0 FMU of model `M` to `out`, like [`write_fmu`]: the FMI 3.0
-/// modelDescription.xml (Model Exchange and Co-Simulation), `shared_object` as
-/// `binaries/x86_64-linux/<INFO.name>.so` (the FMI 3.0 platform tuple) and the documentation.
+/// modelDescription.xml (Model Exchange and Co-Simulation), the binaries under the FMI 3.0
+/// platform tuples (`x86_64-linux`, `x86_64-windows`, `aarch64-linux`) and the documentation.
 ///
-/// The same shared object serves both FMUs when the model exports both ABIs
+/// The same shared objects serve both FMUs when the model exports both ABIs
 /// ([`crate::export_fmi!`]).
 pub fn write_fmu3<M: Model>(
-    shared_object: &Path,
+    binaries: &[Binary],
     out: &Path,
     extra_docs: &[(&str, Vec<u8>)],
 ) -> Result<(), String> {
     let fmi3 = Flavour {
+        fmi3: true,
         xml: description::fmi3_xml_at::<M>,
-        platform: FMI3_PLATFORM,
         index_html: documentation::html3::<M>,
     };
-    write_flavour::<M>(&fmi3, shared_object, out, extra_docs)
+    write_flavour::<M>(&fmi3, binaries, out, extra_docs)
 }
-
-/// The FMI 3.0 platform directory of the binary (`<arch>-<os>`, FMI 3.0 section 2.5.1.1).
-pub const FMI3_PLATFORM: &str = "x86_64-linux";
 
 fn fmi2<M: Model>() -> Flavour {
     Flavour {
+        fmi3: false,
         xml: description::fmi2_xml_at::<M>,
-        platform: "linux64",
         index_html: documentation::html::<M>,
     }
 }
@@ -71,7 +79,7 @@ fn fmi2<M: Model>() -> Flavour {
 /// The checks and the writing both versions share.
 fn write_flavour<M: Model>(
     flavour: &Flavour,
-    shared_object: &Path,
+    binaries: &[Binary],
     out: &Path,
     extra_docs: &[(&str, Vec<u8>)],
 ) -> Result<(), String> {
@@ -79,11 +87,23 @@ fn write_flavour<M: Model>(
     for (name, _) in extra_docs {
         doc_name_ok(name)?;
     }
+    if binaries.is_empty() {
+        return Err("an FMU needs at least one binary".into());
+    }
+    for (i, b) in binaries.iter().enumerate() {
+        if binaries[..i].iter().any(|a| a.platform == b.platform) {
+            return Err(format!("two binaries for {}", b.platform.triple));
+        }
+    }
     let secs = date::generation_time()?;
     let xml = (flavour.xml)(secs)?;
-    let binary = fs::read(shared_object)
-        .map_err(|e| format!("cannot read the binary {}: {e}", shared_object.display()))?;
-    let bytes = zip_flavour::<M>(flavour, secs, &xml, &binary, extra_docs)
+    let mut files = Vec::with_capacity(binaries.len());
+    for b in binaries {
+        let bytes = fs::read(b.path)
+            .map_err(|e| format!("cannot read the binary {}: {e}", b.path.display()))?;
+        files.push((b.platform, bytes));
+    }
+    let bytes = zip_flavour::<M>(flavour, secs, &xml, &files, extra_docs)
         .map_err(|e| format!("cannot write the FMU {}: {e}", out.display()))?;
     write_atomically(out, &bytes)
 }
@@ -156,14 +176,15 @@ fn zip_bytes<M: Model>(
     binary: &[u8],
     extra_docs: &[(&str, Vec<u8>)],
 ) -> zip::result::ZipResult<Vec<u8>> {
-    zip_flavour::<M>(&fmi2::<M>(), secs, xml, binary, extra_docs)
+    let files = [(crate::platform::X86_64_LINUX, binary.to_vec())];
+    zip_flavour::<M>(&fmi2::<M>(), secs, xml, &files, extra_docs)
 }
 
 fn zip_flavour<M: Model>(
     flavour: &Flavour,
     secs: i64,
     xml: &str,
-    binary: &[u8],
+    binaries: &[(Platform, Vec<u8>)],
     extra_docs: &[(&str, Vec<u8>)],
 ) -> zip::result::ZipResult<Vec<u8>> {
     let file = SimpleFileOptions::default()
@@ -172,21 +193,22 @@ fn zip_flavour<M: Model>(
         .unix_permissions(0o644);
     let dir = file.unix_permissions(0o755);
     let executable = file.unix_permissions(0o755);
-    let platform = flavour.platform;
-
     let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     zip.start_file("modelDescription.xml", file)?;
     zip.write_all(xml.as_bytes())?;
     zip.add_directory("binaries/", dir)?;
-    zip.add_directory(format!("binaries/{platform}/"), dir)?;
-    zip.start_file(
-        format!("binaries/{platform}/{}.so", M::INFO.name),
-        executable,
-    )?;
-    zip.write_all(binary)?;
+    for (platform, bytes) in binaries {
+        zip.add_directory(format!("binaries/{}/", platform.dir(flavour.fmi3)), dir)?;
+        zip.start_file(
+            platform.binary_entry(flavour.fmi3, M::INFO.name),
+            executable,
+        )?;
+        zip.write_all(bytes)?;
+    }
+    let platforms: Vec<Platform> = binaries.iter().map(|(p, _)| *p).collect();
     zip.add_directory("documentation/", dir)?;
     zip.start_file("documentation/index.html", file)?;
-    zip.write_all((flavour.index_html)().as_bytes())?;
+    zip.write_all((flavour.index_html)(&platforms).as_bytes())?;
     for (name, bytes) in extra_docs {
         zip.start_file(format!("documentation/{name}"), file)?;
         zip.write_all(bytes)?;
@@ -198,6 +220,7 @@ fn zip_flavour<M: Model>(
 mod tests {
     use super::*;
     use crate::description::test_model::Demo;
+    use crate::platform::{AARCH64_LINUX, X86_64_LINUX, X86_64_WINDOWS};
     use std::io::Read;
     use std::path::PathBuf;
     use std::process::Command;
@@ -210,13 +233,20 @@ mod tests {
         dir
     }
 
+    fn native(path: &Path) -> Binary<'_> {
+        Binary {
+            platform: X86_64_LINUX,
+            path,
+        }
+    }
+
     /// Writes Demo.fmu with a stand-in binary; returns the FMU's path.
     fn demo_fmu(dir: &Path, binary: &[u8]) -> PathBuf {
         let so = dir.join("libdemo.so");
         fs::write(&so, binary).unwrap();
         let out = dir.join("fmus").join("Demo.fmu");
         write_fmu::<Demo>(
-            &so,
+            &[native(&so)],
             &out,
             &[
                 ("notes.txt", b"hello".to_vec()),
@@ -277,7 +307,7 @@ mod tests {
             Some(description::token::<Demo>().as_str())
         );
         let html = String::from_utf8(read(&mut zip, "documentation/index.html")).unwrap();
-        assert_eq!(html, documentation::html::<Demo>());
+        assert_eq!(html, documentation::html::<Demo>(&[X86_64_LINUX]));
         // No temporary file is left behind.
         assert_eq!(fs::read_dir(out.parent().unwrap()).unwrap().count(), 1);
         let _ = fs::remove_dir_all(&dir);
@@ -289,7 +319,7 @@ mod tests {
         let so = dir.join("libdemo.so");
         fs::write(&so, b"\x7fELF both ABIs").unwrap();
         let out = dir.join("fmi3").join("Demo.fmu");
-        write_fmu3::<Demo>(&so, &out, &[("notes.txt", b"hi".to_vec())]).unwrap();
+        write_fmu3::<Demo>(&[native(&so)], &out, &[("notes.txt", b"hi".to_vec())]).unwrap();
         let mut zip = zip::ZipArchive::new(fs::File::open(&out).unwrap()).unwrap();
         let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
         names.sort();
@@ -327,16 +357,74 @@ mod tests {
         let _ = fs::remove_dir_all(&dir);
     }
 
+    /// One archive carries every platform's binary under both versions' folder names, with
+    /// the same description.
+    #[test]
+    fn every_platform_has_its_folder() {
+        let dir = scratch("platforms");
+        let (so, dll, arm) = (dir.join("a.so"), dir.join("a.dll"), dir.join("arm.so"));
+        fs::write(&so, b"x86_64 elf").unwrap();
+        fs::write(&dll, b"MZ pe").unwrap();
+        fs::write(&arm, b"aarch64 elf").unwrap();
+        let all = [
+            native(&so),
+            Binary {
+                platform: X86_64_WINDOWS,
+                path: &dll,
+            },
+            Binary {
+                platform: AARCH64_LINUX,
+                path: &arm,
+            },
+        ];
+        let (out2, out3) = (
+            dir.join("2").join("Demo.fmu"),
+            dir.join("3").join("Demo.fmu"),
+        );
+        write_fmu::<Demo>(&all, &out2, &[]).unwrap();
+        write_fmu3::<Demo>(&all, &out3, &[]).unwrap();
+        let mut z2 = zip::ZipArchive::new(fs::File::open(&out2).unwrap()).unwrap();
+        let mut z3 = zip::ZipArchive::new(fs::File::open(&out3).unwrap()).unwrap();
+        for (entry, bytes) in [
+            ("binaries/linux64/Demo.so", &b"x86_64 elf"[..]),
+            ("binaries/win64/Demo.dll", b"MZ pe"),
+            ("binaries/aarch64-linux/Demo.so", b"aarch64 elf"),
+        ] {
+            assert_eq!(read(&mut z2, entry), bytes, "{entry}");
+        }
+        for (entry, bytes) in [
+            ("binaries/x86_64-linux/Demo.so", &b"x86_64 elf"[..]),
+            ("binaries/x86_64-windows/Demo.dll", b"MZ pe"),
+            ("binaries/aarch64-linux/Demo.so", b"aarch64 elf"),
+        ] {
+            assert_eq!(read(&mut z3, entry), bytes, "{entry}");
+        }
+        let html = String::from_utf8(read(&mut z2, "documentation/index.html")).unwrap();
+        assert!(html.contains("binaries/win64/Demo.dll"), "{html}");
+        let xml = String::from_utf8(read(&mut z2, "modelDescription.xml")).unwrap();
+        assert!(xml.contains(&description::token::<Demo>()));
+        let _ = fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn errors_name_the_problem() {
         let dir = scratch("errors");
         let missing = dir.join("nothing.so");
-        let err = write_fmu::<Demo>(&missing, &dir.join("x.fmu"), &[]).unwrap_err();
+        let err = write_fmu::<Demo>(&[native(&missing)], &dir.join("x.fmu"), &[]).unwrap_err();
         assert!(err.contains("nothing.so"), "{err}");
         let so = dir.join("lib.so");
         fs::write(&so, b"").unwrap();
+        let err = write_fmu::<Demo>(&[], &dir.join("x.fmu"), &[]).unwrap_err();
+        assert!(err.contains("at least one binary"), "{err}");
+        let err =
+            write_fmu::<Demo>(&[native(&so), native(&so)], &dir.join("x.fmu"), &[]).unwrap_err();
+        assert!(
+            err.contains("two binaries for x86_64-unknown-linux-gnu"),
+            "{err}"
+        );
         for bad in ["../x", "/etc/passwd", "a\\b", "index.html", "a//b", ""] {
-            let err = write_fmu::<Demo>(&so, &dir.join("x.fmu"), &[(bad, vec![])]).unwrap_err();
+            let err = write_fmu::<Demo>(&[native(&so)], &dir.join("x.fmu"), &[(bad, vec![])])
+                .unwrap_err();
             assert!(
                 err.contains("invalid documentation file name"),
                 "{bad}: {err}"

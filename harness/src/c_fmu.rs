@@ -1,6 +1,10 @@
 //! Tiny Co-Simulation FMUs written in C, built on demand with the system C compiler: an FMI 2.0
 //! one (tests/c_fmu/) and an FMI 3.0 one (tests/c_fmu3/). They exercise the importer
 //! independently of the project's own exporter, in the test suite and in `harness verify`.
+//!
+//! A harness cross-built for another platform (run under wine or qemu) has no C compiler
+//! there: with `HARNESS_PREBUILT_C_FMUS=<dir>` the binaries are taken from
+//! `<dir>/<name>.<so|dll>`, compiled beforehand by [`cross_compile`] on the build machine.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -40,12 +44,41 @@ pub fn write_zip(out: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
     Ok(())
 }
 
+/// The platform the harness runs on, whose binaries the C FMUs carry.
+const HOST: fmu::platform::Platform = match fmu::platform::host() {
+    Some(p) => p,
+    None => fmu::platform::X86_64_LINUX,
+};
+
+/// The environment variable naming a folder of prebuilt C FMU binaries.
+pub const PREBUILT_ENV: &str = "HARNESS_PREBUILT_C_FMUS";
+
 /// Compiles the FMI 2.0 C model into `dir/<name>.so` with `cc` (or `$CC`).
 pub fn compile(dir: &Path, name: &str, defines: &[&str]) -> Result<PathBuf, String> {
     compile_source(dir, "dahlquist.c", DAHLQUIST_C, name, defines)
 }
 
-/// Writes `source` to `dir/<file>` and compiles it into `dir/<name>.so`.
+/// Compiles the C FMU binaries `harness verify` needs for `platform` with `compiler` into
+/// `dir` (for [`PREBUILT_ENV`]); returns the written files.
+pub fn cross_compile(
+    dir: &Path,
+    compiler: &[String],
+    platform: &fmu::platform::Platform,
+) -> Result<Vec<PathBuf>, String> {
+    let so = build_with(
+        dir,
+        "dahlquist.c",
+        DAHLQUIST_C,
+        "dahlquist",
+        &[],
+        compiler,
+        platform.extension,
+    )?;
+    Ok(vec![so])
+}
+
+/// Writes `source` to `dir/<file>` and compiles it into `dir/<name>.so` (or takes the prebuilt
+/// binary of [`PREBUILT_ENV`]).
 fn compile_source(
     dir: &Path,
     file: &str,
@@ -54,12 +87,50 @@ fn compile_source(
     defines: &[&str],
 ) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    if let Some(prebuilt) = std::env::var_os(PREBUILT_ENV) {
+        let path = Path::new(&prebuilt).join(format!("{name}.{}", HOST.extension));
+        return if path.is_file() {
+            Ok(path)
+        } else {
+            Err(format!(
+                "{PREBUILT_ENV} is set but {} is missing (variants other than the default \
+                 need the C compiler)",
+                path.display()
+            ))
+        };
+    }
+    let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    build_with(
+        dir,
+        file,
+        source,
+        name,
+        defines,
+        &[compiler],
+        HOST.extension,
+    )
+}
+
+/// Compiles `source` with `compiler` (a command and its leading arguments) into
+/// `dir/<name>.<extension>`.
+fn build_with(
+    dir: &Path,
+    file: &str,
+    source: &str,
+    name: &str,
+    defines: &[&str],
+    compiler: &[String],
+    extension: &str,
+) -> Result<PathBuf, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let src = dir.join(file);
     std::fs::write(&src, source).map_err(|e| format!("cannot write {}: {e}", src.display()))?;
-    let so = dir.join(format!("{name}.so"));
-    let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
-    let mut cmd = Command::new(&compiler);
-    cmd.args(["-shared", "-fPIC", "-O2", "-o"])
+    let so = dir.join(format!("{name}.{extension}"));
+    let (program, leading) = compiler.split_first().ok_or("no C compiler given")?;
+    let compiler = compiler.join(" ");
+    let mut cmd = Command::new(program);
+    cmd.args(leading)
+        .args(["-shared", "-fPIC", "-O2", "-o"])
         .arg(&so)
         .arg(&src)
         .arg("-lm");
@@ -95,8 +166,9 @@ pub fn build_dahlquist(dir: &Path, file_name: &str, variant: &Variant) -> Result
     let binary = std::fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
     let xml = variant.xml.as_deref().unwrap_or(DAHLQUIST_XML);
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", xml.as_bytes())];
+    let at = HOST.binary_entry(false, "dahlquist");
     if !variant.omit_binary {
-        entries.push(("binaries/linux64/dahlquist.so", &binary));
+        entries.push((&at, &binary));
     }
     let out = dir.join(file_name);
     write_zip(&out, &entries)?;
@@ -115,7 +187,8 @@ pub struct Variant3 {
     pub omit_evaluate_discrete_states: bool,
     /// Do not put the binary into the archive.
     pub omit_binary: bool,
-    /// Put the binary where FMI 2.0 has it (binaries/linux64) instead of binaries/x86_64-linux.
+    /// Put the binary where FMI 2.0 has it (e.g. binaries/linux64) instead of FMI 3.0's
+    /// folder (binaries/x86_64-linux).
     pub fmi2_platform_dir: bool,
     /// Replace the model description.
     pub xml: Option<String>,
@@ -132,13 +205,9 @@ pub fn build_decay3(dir: &Path, file_name: &str, variant: &Variant3) -> Result<P
     let binary = std::fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
     let xml = variant.xml.as_deref().unwrap_or(DECAY3_XML);
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", xml.as_bytes())];
+    let at = HOST.binary_entry(!variant.fmi2_platform_dir, "decay3");
     if !variant.omit_binary {
-        let at = if variant.fmi2_platform_dir {
-            "binaries/linux64/decay3.so"
-        } else {
-            "binaries/x86_64-linux/decay3.so"
-        };
-        entries.push((at, &binary));
+        entries.push((&at, &binary));
     }
     let out = dir.join(file_name);
     write_zip(&out, &entries)?;

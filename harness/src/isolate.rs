@@ -3,9 +3,22 @@
 //! catch that.
 
 use std::ffi::OsString;
-use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, ExitStatus};
+
+/// The signal that ended the process, on Unix.
+#[cfg(unix)]
+fn signal_of(status: &ExitStatus) -> Option<i32> {
+    use std::os::unix::process::ExitStatusExt;
+    status.signal()
+}
+
+/// Windows has no signals: a crash is an exception code in the exit status (e.g.
+/// 0xC0000005 for an access violation), reported with the other failures.
+#[cfg(not(unix))]
+fn signal_of(_status: &ExitStatus) -> Option<i32> {
+    None
+}
 
 /// Conventional names of the signals an FMU crash usually raises.
 fn signal_name(signal: i32) -> &'static str {
@@ -31,7 +44,7 @@ pub fn run(exe: &Path, args: &[OsString], what: &str) -> Result<String, String> 
     if out.status.success() {
         return Ok(String::from_utf8_lossy(&out.stdout).into_owned());
     }
-    if let Some(sig) = out.status.signal() {
+    if let Some(sig) = signal_of(&out.status) {
         let tail: Vec<&str> = stderr.lines().rev().take(5).collect();
         let tail: Vec<&str> = tail.into_iter().rev().collect();
         return Err(format!(

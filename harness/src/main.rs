@@ -15,7 +15,7 @@ use harness::{bench, info, package, registry, verify};
 #[command(
     name = "harness",
     version,
-    about = "Package, inspect, simulate and verify FMI 2.0 FMUs"
+    about = "Package, inspect, simulate and verify FMI 2.0 and 3.0 FMUs"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +29,10 @@ enum Command {
     Package {
         #[arg(long)]
         fixtures: bool,
+        /// Binaries for every platform (x86_64 Linux with glibc >= 2.17, Windows x86_64,
+        /// aarch64 Linux) instead of this machine's only.
+        #[arg(long)]
+        all_platforms: bool,
     },
     /// Show an FMU's variables, units, defaults and capabilities.
     Info { fmu: PathBuf },
@@ -77,6 +81,56 @@ enum Command {
         /// Use the FMUs already in target/ instead of packaging first.
         #[arg(long)]
         no_package: bool,
+        /// Do not rewrite docs/verification.md.
+        #[arg(long)]
+        no_report: bool,
+        /// Also write every row with round-trip precision to this CSV file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+    /// Compare two runs: `harness verify --csv` files, or result CSVs at their common times;
+    /// values must agree to 1e-12 relative (1e-14 absolute below 1e-2).
+    Compare {
+        a: PathBuf,
+        b: PathBuf,
+        /// The inputs are result tables (`time` first), not verify rows.
+        #[arg(long)]
+        results: bool,
+        /// Write every compared value to this CSV file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Prove every platform's binaries on their platform: glibc floor and DLL imports, then
+    /// `verify`, Model Exchange runs and state exchange natively, under wine and under qemu,
+    /// compared with the native run (needs `package --all-platforms`, models and fixtures).
+    CheckPlatforms {
+        /// Check only the binaries' dependencies (no cross-built harness, no wine, no qemu).
+        #[arg(long)]
+        binaries_only: bool,
+    },
+    /// Run an FMU's Model Exchange interface with a fixed-step RK4 host loop (events handled at
+    /// the end of the step that crosses them, or located by bisection with --locate-events).
+    MeRun {
+        fmu: PathBuf,
+        #[arg(long)]
+        stop: f64,
+        #[arg(long)]
+        step: f64,
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[arg(long, value_delimiter = ',')]
+        record: Option<Vec<String>>,
+        #[arg(long)]
+        locate_events: bool,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Save an FMU state to a file after some steps, or resume one from a file.
+    State {
+        #[command(subcommand)]
+        action: StateAction,
     },
     /// Regenerate a model's paper figures and tables.
     Reproduce { model: String },
@@ -95,6 +149,53 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum StateAction {
+    /// Initialize, take --steps steps of --step and write the serialized FMU state to --out.
+    Save {
+        fmu: PathBuf,
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        #[arg(long)]
+        step: f64,
+        #[arg(long)]
+        steps: usize,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Restore the state in STATE, saved after --from-step steps of --step from --start, and
+    /// take --steps more, writing the outputs at each communication point to --out.
+    Resume {
+        fmu: PathBuf,
+        state: PathBuf,
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        #[arg(long)]
+        from_step: usize,
+        #[arg(long)]
+        step: f64,
+        #[arg(long)]
+        steps: usize,
+        #[arg(long, value_delimiter = ',')]
+        record: Option<Vec<String>>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// `NAME=VALUE` texts of `--set`.
+fn parse_set(set: &[String]) -> Result<Vec<(String, String)>, String> {
+    set.iter()
+        .map(|s| {
+            s.split_once('=')
+                .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
+                .ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))
+        })
+        .collect()
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse().command) {
         Ok(code) => code,
@@ -107,7 +208,10 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<ExitCode, String> {
     match command {
-        Command::Package { fixtures } => {
+        Command::Package {
+            fixtures,
+            all_platforms,
+        } => {
             let root = package::workspace_root();
             let (entries, exclusive) = if fixtures {
                 (registry::FIXTURES, false)
@@ -115,7 +219,12 @@ fn run(command: Command) -> Result<ExitCode, String> {
                 (registry::MODELS, true)
             };
             let out = package::output_dir(&root, fixtures);
-            let written = package::package(&root, entries, &out, exclusive)?;
+            let platforms = if all_platforms {
+                package::Platforms::All
+            } else {
+                package::Platforms::Native
+            };
+            let written = package::package_for(&root, entries, &out, exclusive, platforms)?;
             if written.is_empty() {
                 println!("no FMUs registered; {} holds no FMUs", out.display());
             }
@@ -161,14 +270,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
             let step = step
                 .or(e.step_size)
                 .ok_or("--step is required: the FMU has no default step size")?;
-            let set = set
-                .iter()
-                .map(|s| {
-                    s.split_once('=')
-                        .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
-                        .ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))
-                })
-                .collect::<Result<Vec<_>, _>>()?;
+            let set = parse_set(&set)?;
             let input = input.as_deref().map(InputTable::read).transpose()?;
             let table = simulate(
                 &fmu,
@@ -187,7 +289,99 @@ fn run(command: Command) -> Result<ExitCode, String> {
             println!("wrote {} ({} rows)", out.display(), table.time.len());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Verify { no_package } => verify_all(no_package),
+        Command::Verify {
+            no_package,
+            no_report,
+            csv,
+        } => verify_all(no_package, !no_report, csv.as_deref()),
+        Command::Compare { a, b, results, out } => {
+            let c = if results {
+                harness::compare::result_files(&a, &b)?
+            } else {
+                harness::compare::verify_files(&a, &b)?
+            };
+            if let Some(out) = out {
+                std::fs::write(&out, c.to_csv("a", "b"))
+                    .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+            }
+            println!("{}", c.summary());
+            Ok(if c.passed() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::CheckPlatforms { binaries_only } => check_platforms(binaries_only),
+        Command::MeRun {
+            fmu,
+            stop,
+            step,
+            start,
+            set,
+            record,
+            locate_events,
+            out,
+        } => {
+            let fmu = Fmu::open(&fmu).map_err(|e| e.to_string())?;
+            let options = harness::me_loop::MeOptions {
+                start,
+                stop,
+                step,
+                set: parse_set(&set)?,
+                record,
+                locate_events,
+                echo_log: false,
+            };
+            let table = harness::me_loop::run_model_exchange(&fmu, &options)?;
+            table.write_csv(&out)?;
+            println!("wrote {} ({} rows)", out.display(), table.time.len());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::State { action } => {
+            use harness::state_file::{Steps, resume, save};
+            match action {
+                StateAction::Save {
+                    fmu,
+                    set,
+                    start,
+                    step,
+                    steps,
+                    out,
+                } => {
+                    let fmu = Fmu::open(&fmu).map_err(|e| e.to_string())?;
+                    let steps = Steps {
+                        start,
+                        step,
+                        first: 0,
+                        n: steps,
+                    };
+                    let t = save(&fmu, &parse_set(&set)?, &steps, &out)?;
+                    println!("wrote {} (state at t = {t:?})", out.display());
+                }
+                StateAction::Resume {
+                    fmu,
+                    state,
+                    start,
+                    from_step,
+                    step,
+                    steps,
+                    record,
+                    out,
+                } => {
+                    let fmu = Fmu::open(&fmu).map_err(|e| e.to_string())?;
+                    let steps = Steps {
+                        start,
+                        step,
+                        first: from_step,
+                        n: steps,
+                    };
+                    let table = resume(&fmu, &state, &steps, record.as_deref())?;
+                    table.write_csv(&out)?;
+                    println!("wrote {} ({} rows)", out.display(), table.time.len());
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Cosim { system, out } => {
             let system = SystemFile::read(&system)?;
             let table = cosimulate(&system)?;
@@ -265,24 +459,77 @@ fn run(command: Command) -> Result<ExitCode, String> {
     }
 }
 
-/// Every `.fmu` in target/fmus and target/test-fmus, sorted.
-fn packaged_fmus(root: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for fixtures in [false, true] {
-        if let Ok(entries) = std::fs::read_dir(package::output_dir(root, fixtures)) {
-            let mut v: Vec<PathBuf> = entries
-                .flatten()
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "fmu"))
-                .collect();
-            v.sort();
-            out.extend(v);
+fn check_platforms(binaries_only: bool) -> Result<ExitCode, String> {
+    use harness::platforms;
+    let root = package::workspace_root();
+    let dir = platforms::out_dir(&root);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let fmus = platforms::packaged_fmus(&root);
+    if fmus.is_empty() {
+        return Err(
+            "no FMUs: run `harness package --all-platforms` and `harness package \
+                    --fixtures --all-platforms` first"
+                .into(),
+        );
+    }
+    println!("== dependencies of {} FMUs' binaries", fmus.len());
+    let mut findings = platforms::check_binaries(&fmus);
+    if !binaries_only {
+        let mut others = Vec::new();
+        for p in [fmu::platform::X86_64_WINDOWS, fmu::platform::AARCH64_LINUX] {
+            println!("== building the harness for {}", p.triple);
+            match platforms::prepare(&root, p) {
+                Ok(r) => others.push(r),
+                Err(e) => findings.push(platforms::Finding {
+                    check: "cross-built harness".into(),
+                    platform: p.triple.into(),
+                    pass: false,
+                    detail: e,
+                }),
+            }
+        }
+        println!("== verify, Model Exchange and state exchange on every platform");
+        findings.extend(platforms::check_runs(&root, &platforms::native()?, &others));
+    }
+    let report = platforms::report(&findings);
+    let path = dir.join("report.md");
+    std::fs::write(&path, &report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    for f in &findings {
+        println!(
+            "{:<4} {:<28} {}: {}",
+            if f.pass { "ok" } else { "FAIL" },
+            f.platform,
+            f.check,
+            f.detail.lines().next().unwrap_or("")
+        );
+        if !f.pass {
+            for line in f.detail.lines().skip(1) {
+                println!("       {line}");
+            }
         }
     }
-    out
+    let failed = findings.iter().filter(|f| !f.pass).count();
+    println!(
+        "\n{} checks, {failed} failed; report: {}",
+        findings.len(),
+        path.display()
+    );
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
-fn verify_all(no_package: bool) -> Result<ExitCode, String> {
+/// Every `.fmu` in target/fmus and target/test-fmus, sorted.
+fn packaged_fmus(root: &Path) -> Vec<PathBuf> {
+    [false, true]
+        .into_iter()
+        .flat_map(|fixtures| harness::platforms::fmus_in(&package::output_dir(root, fixtures)))
+        .collect()
+}
+
+fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<ExitCode, String> {
     let root = package::workspace_root();
     if !no_package {
         package::package(
@@ -309,13 +556,23 @@ fn verify_all(no_package: bool) -> Result<ExitCode, String> {
     rows.extend(verify::fmi3::run(&ctx));
     let _ = std::fs::remove_dir_all(&scratch);
     print!("{}", verify::table(&rows));
-    let path = verify::write_report(&root, &rows)?;
+    if let Some(csv) = csv {
+        std::fs::write(csv, verify::csv(&rows))
+            .map_err(|e| format!("cannot write {}: {e}", csv.display()))?;
+    }
+    let report = if report {
+        format!(
+            "; report: {}",
+            verify::write_report(&root, &rows)?.display()
+        )
+    } else {
+        String::new()
+    };
     let failed = rows.iter().filter(|r| !r.pass).count();
     println!(
-        "\n{} rows, {} passed, {failed} failed; report: {}",
+        "\n{} rows, {} passed, {failed} failed{report}",
         rows.len(),
         rows.len() - failed,
-        path.display()
     );
     Ok(if failed == 0 {
         ExitCode::SUCCESS

@@ -1,12 +1,17 @@
 //! `harness package`: build every registered model's cdylib in one cargo invocation and write
 //! its FMU.
 //!
-//! The build uses its own target directory (`target/fmu-build`) so that the `export` feature,
-//! which emits the C ABI, never leaks into the rlibs the harness itself links.
+//! The build uses its own target directories (`target/fmu-build`, `target/cross/...`) so that
+//! the `export` feature, which emits the C ABI, never leaks into the rlibs the harness itself
+//! links. `--all-platforms` builds every platform of [`fmu::platform::ALL`] ([`crate::cross`]).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use fmu::package::Binary;
+use fmu::platform::Platform;
+
+use crate::cross::{self, Route};
 use crate::registry::Entry;
 
 /// The workspace root, found from this crate's manifest directory at compile time.
@@ -28,17 +33,34 @@ pub fn fmi3_dir(out_dir: &Path) -> PathBuf {
     out_dir.join("fmi3")
 }
 
-/// Builds the cdylibs of `entries` (release, `export` feature) in one cargo call.
-pub fn build(root: &Path, entries: &[Entry]) -> Result<PathBuf, String> {
-    let target_dir = root.join("target").join("fmu-build");
-    if entries.is_empty() {
-        return Ok(target_dir);
+/// Which platforms `harness package` builds binaries for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Platforms {
+    /// x86_64 Linux only, built natively (fast; the binary needs this machine's glibc).
+    #[default]
+    Native,
+    /// Every platform of [`fmu::platform::ALL`], each built portably ([`crate::cross`]).
+    All,
+}
+
+impl Platforms {
+    fn routes(self) -> Vec<Route> {
+        match self {
+            Platforms::Native => vec![Route::Native],
+            Platforms::All => fmu::platform::ALL.map(Route::Portable).to_vec(),
+        }
     }
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    let mut cmd = Command::new(&cargo);
-    cmd.current_dir(root)
-        .args(["build", "--release", "--lib", "--target-dir"])
-        .arg(&target_dir);
+}
+
+/// Builds the cdylibs of `entries` (release, `export` feature) for `route` in one cargo call;
+/// returns the folder holding them.
+pub fn build(root: &Path, entries: &[Entry], route: Route) -> Result<PathBuf, String> {
+    let artifacts = route.artifact_dir(&root.join("target"));
+    if entries.is_empty() {
+        return Ok(artifacts);
+    }
+    let mut cmd = route.cargo(root, None)?;
+    cmd.arg("--lib");
     for e in entries {
         cmd.args(["-p", e.package]);
     }
@@ -47,25 +69,50 @@ pub fn build(root: &Path, entries: &[Entry]) -> Result<PathBuf, String> {
         .map(|e| format!("{}/export", e.package))
         .collect();
     cmd.args(["--features", &features.join(",")]);
+    run_build(
+        &mut cmd,
+        &format!("the FMU binaries for {}", route.platform().triple),
+    )?;
+    Ok(artifacts)
+}
+
+/// Runs a cargo build, naming `what` if it fails.
+pub fn run_build(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let program = cmd.get_program().to_string_lossy().into_owned();
     let status = cmd
         .status()
-        .map_err(|e| format!("cannot run {cargo}: {e}"))?;
+        .map_err(|e| format!("cannot run {program} to build {what}: {e}"))?;
     if !status.success() {
-        return Err(format!("cargo build of the FMU binaries failed ({status})"));
+        return Err(format!("building {what} failed ({status})"));
     }
-    Ok(target_dir)
+    Ok(())
 }
 
 /// Builds and packages `entries` into `out_dir` (FMI 2.0) and [`fmi3_dir`]`(out_dir)` (FMI 3.0,
-/// from the same shared objects); with `exclusive`, other `.fmu` files there are removed so the
-/// directories hold exactly these FMUs. Returns the written paths (FMI 2.0 first).
+/// from the same shared objects), with binaries for `platforms`; with `exclusive`, other `.fmu`
+/// files there are removed so the directories hold exactly these FMUs. Returns the written
+/// paths (FMI 2.0 first).
 pub fn package(
     root: &Path,
     entries: &[Entry],
     out_dir: &Path,
     exclusive: bool,
 ) -> Result<Vec<PathBuf>, String> {
-    let target_dir = build(root, entries)?;
+    package_for(root, entries, out_dir, exclusive, Platforms::Native)
+}
+
+/// [`package`] for the chosen platforms.
+pub fn package_for(
+    root: &Path,
+    entries: &[Entry],
+    out_dir: &Path,
+    exclusive: bool,
+    platforms: Platforms,
+) -> Result<Vec<PathBuf>, String> {
+    let mut built = Vec::new();
+    for route in platforms.routes() {
+        built.push((route.platform(), build(root, entries, route)?));
+    }
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let dir3 = fmi3_dir(out_dir);
@@ -73,14 +120,23 @@ pub fn package(
     let mut written = Vec::new();
     let mut written3 = Vec::new();
     for e in entries {
-        let so = target_dir
-            .join("release")
-            .join(format!("lib{}.so", e.package));
+        let files: Vec<(Platform, PathBuf)> = built
+            .iter()
+            .map(|(p, dir)| (*p, dir.join(cross::cdylib_name(e.package, *p))))
+            .collect();
+        let binaries: Vec<Binary> = files
+            .iter()
+            .map(|(platform, path)| Binary {
+                platform: *platform,
+                path,
+            })
+            .collect();
         let out = out_dir.join(format!("{}.fmu", e.model));
-        (e.write)(&so, &out).map_err(|m| format!("packaging {}: {m}", e.model))?;
+        (e.write)(&binaries, &out).map_err(|m| format!("packaging {}: {m}", e.model))?;
         written.push(out);
         let out3 = dir3.join(format!("{}.fmu", e.model));
-        (e.write3)(&so, &out3).map_err(|m| format!("packaging {} (FMI 3.0): {m}", e.model))?;
+        (e.write3)(&binaries, &out3)
+            .map_err(|m| format!("packaging {} (FMI 3.0): {m}", e.model))?;
         written3.push(out3);
     }
     if exclusive {

@@ -4,14 +4,16 @@
 
 use std::path::Path;
 
-/// Writes the FMU of one model from its built shared object.
-pub type WriteFmu = fn(shared_object: &Path, out: &Path) -> Result<(), String>;
+use fmu::package::Binary;
+
+/// Writes the FMU of one model from its built shared objects, one per platform.
+pub type WriteFmu = fn(binaries: &[Binary], out: &Path) -> Result<(), String>;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Entry {
     /// modelName = modelIdentifier = the FMU's file stem.
     pub model: &'static str,
-    /// Cargo package name; its cdylib is `lib<package>.so`.
+    /// Cargo package name; its cdylib is `lib<package>.so` (`<package>.dll` on Windows).
     pub package: &'static str,
     pub write: WriteFmu,
     /// Writes the FMI 3.0 FMU (`target/fmus/fmi3/<model>.fmu`).
@@ -19,13 +21,13 @@ pub struct Entry {
 }
 
 /// Packages model `M` with the exporter's packaging and no extra documentation.
-pub fn write<M: fmu::Model>(shared_object: &Path, out: &Path) -> Result<(), String> {
-    fmu::package::write_fmu::<M>(shared_object, out, &[])
+pub fn write<M: fmu::Model>(binaries: &[Binary], out: &Path) -> Result<(), String> {
+    fmu::package::write_fmu::<M>(binaries, out, &[])
 }
 
 /// Packages model `M` as an FMI 3.0 FMU with the exporter's packaging.
-pub fn write3<M: fmu::Model>(shared_object: &Path, out: &Path) -> Result<(), String> {
-    fmu::package::write_fmu3::<M>(shared_object, out, &[])
+pub fn write3<M: fmu::Model>(binaries: &[Binary], out: &Path) -> Result<(), String> {
+    fmu::package::write_fmu3::<M>(binaries, out, &[])
 }
 
 /// The project's models, packaged into `target/fmus/` and `target/fmus/fmi3/`.

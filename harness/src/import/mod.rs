@@ -13,6 +13,7 @@ mod instance;
 mod instance2;
 mod instance_core;
 mod logger;
+pub mod model_exchange;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -112,12 +113,10 @@ impl Fmu {
         self.description.fmi
     }
 
-    /// The binaries/ folder for this platform: `linux64` in FMI 2.0, `x86_64-linux` in 3.0.
+    /// The binaries/ folder for the platform the harness runs on, e.g. `linux64` in FMI 2.0
+    /// and `x86_64-linux` in 3.0 ([`fmu::platform`]).
     pub fn platform_dir(&self) -> &'static str {
-        match self.description.fmi {
-            FmiVersion::Fmi2 => "linux64",
-            FmiVersion::Fmi3 => "x86_64-linux",
-        }
+        HOST.dir(self.description.fmi == FmiVersion::Fmi3)
     }
 
     /// Where the binary for this platform sits inside the unpacked FMU.
@@ -126,7 +125,7 @@ impl Fmu {
             .path()
             .join("binaries")
             .join(self.platform_dir())
-            .join(format!("{}.so", self.model_identifier()))
+            .join(format!("{}.{}", self.model_identifier(), HOST.extension))
     }
 
     /// `file://` URI of the unpacked `resources/` directory, for fmi2Instantiate.
@@ -143,7 +142,7 @@ impl Fmu {
             .join("resources")
             .to_string_lossy()
             .into_owned();
-        p.push('/');
+        p.push(std::path::MAIN_SEPARATOR);
         p
     }
 
@@ -243,35 +242,27 @@ impl Binary {
         let path = fmu.binary_path();
         let source = fmu.source.clone();
         let platform = fmu.platform_dir();
+        let ext = HOST.extension;
         if !path.is_file() {
             let present = list_binaries(fmu.dir.path(), platform);
             return Err(ImportError::Binary {
                 path: source,
                 message: format!(
-                    "binaries/{platform}/{}.so (from modelIdentifier=\"{}\") is not in the archive; it contains {}",
+                    "binaries/{platform}/{}.{ext} (from modelIdentifier=\"{}\") is not in the archive; it contains {}",
                     fmu.model_identifier(),
                     fmu.model_identifier(),
                     if present.is_empty() {
-                        format!("no binaries/{platform}/*.so")
+                        format!("no binaries/{platform}/*.{ext}")
                     } else {
                         present.join(", ")
                     }
                 ),
             });
         }
-        // SAFETY: loading a shared library runs its initialisers; running the FMU's code is what
-        // an importer is for. RTLD_NOW reports unresolved symbols here rather than mid-run.
-        let library = unsafe {
-            libloading::os::unix::Library::open(
-                Some(&path),
-                libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
-            )
-        }
-        .map_err(|e| ImportError::Binary {
+        let library = open_library(&path).map_err(|e| ImportError::Binary {
             path: source.clone(),
             message: format!("cannot load {}: {e}", path.display()),
         })?;
-        let library: Library = library.into();
         let (api, version_ptr, expected, other) = match fmu.description.fmi {
             FmiVersion::Fmi2 => {
                 // SAFETY: the library is an FMI 2.0 binary by the FMU's contract; the symbols
@@ -373,11 +364,65 @@ fn list_binaries(dir: &Path, platform: &str) -> Vec<String> {
     names
 }
 
-/// `file:///...` with the characters a URI cannot hold percent-encoded.
+/// Loads a shared library the way FMI importers do on its platform.
+#[cfg(unix)]
+fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
+    // SAFETY: loading a shared library runs its initialisers; running the FMU's code is what
+    // an importer is for. RTLD_NOW reports unresolved symbols here rather than mid-run.
+    let library = unsafe {
+        libloading::os::unix::Library::open(
+            Some(path),
+            libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
+        )
+    }?;
+    Ok(library.into())
+}
+
+/// Loads a shared library the way FMI importers do on its platform.
+#[cfg(windows)]
+fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
+    // SAFETY: as on Unix, loading runs the DLL's initialisers. LOAD_WITH_ALTERED_SEARCH_PATH
+    // resolves the DLL's own dependencies from its folder first, as the FMI standard advises.
+    let library = unsafe {
+        libloading::os::windows::Library::load_with_flags(
+            path,
+            libloading::os::windows::LOAD_WITH_ALTERED_SEARCH_PATH,
+        )
+    }?;
+    Ok(library.into())
+}
+
+/// The platform the harness was compiled for: its FMUs' binaries are the ones it loads.
+const HOST: fmu::platform::Platform = match fmu::platform::host() {
+    Some(p) => p,
+    None => fmu::platform::X86_64_LINUX,
+};
+
+/// `file:///...` with the characters a URI cannot hold percent-encoded (on Windows,
+/// `file:///C:/dir/...`).
 fn file_uri(path: &Path) -> String {
+    uri_of(&path.to_string_lossy(), cfg!(windows))
+}
+
+/// [`file_uri`] of a path's text; `windows`: `\\` separates, a drive letter starts it, and a
+/// `\\?\` verbatim prefix is dropped.
+fn uri_of(text: &str, windows: bool) -> String {
     let mut out = String::from("file://");
-    for b in path.to_string_lossy().bytes() {
-        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+    let text = if windows {
+        let t = text
+            .strip_prefix(r"\\?\")
+            .unwrap_or(text)
+            .replace('\\', "/");
+        if t.starts_with('/') {
+            t
+        } else {
+            format!("/{t}")
+        }
+    } else {
+        text.to_string()
+    };
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~:".contains(&b) {
             out.push(char::from(b));
         } else {
             out.push_str(&format!("%{b:02X}"));
@@ -396,6 +441,12 @@ mod tests {
             file_uri(Path::new("/tmp/a b/ü")),
             "file:///tmp/a%20b/%C3%BC"
         );
+        assert_eq!(
+            uri_of(r"C:\Users\a b\resources", true),
+            "file:///C:/Users/a%20b/resources"
+        );
+        assert_eq!(uri_of(r"\\?\C:\x", true), "file:///C:/x");
+        assert_eq!(uri_of(r"/tmp/a\b", false), "file:///tmp/a%5Cb");
     }
 
     #[test]

@@ -231,6 +231,26 @@ pub fn markdown(rows: &[Row]) -> String {
     out
 }
 
+/// The rows as CSV with every number in round-trip precision, for comparing runs (e.g. one
+/// platform's binaries against another's with `harness compare`).
+pub fn csv(rows: &[Row]) -> String {
+    let mut out = String::from("scenario,quantity,fmu,reference,error,tolerance,pass\n");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{:?},{:?},{:?},{:?},{}",
+            crate::compare::quote(&r.scenario),
+            crate::compare::quote(&r.quantity),
+            r.fmu,
+            r.reference,
+            r.error,
+            r.tolerance,
+            u8::from(r.pass)
+        );
+    }
+    out
+}
+
 /// Writes `markdown(rows)` to `root/docs/verification.md`.
 pub fn write_report(root: &Path, rows: &[Row]) -> Result<PathBuf, String> {
     let path = root.join("docs").join("verification.md");
@@ -270,6 +290,9 @@ mod tests {
         let col = lines[0].find("quantity").unwrap();
         assert_eq!(lines[2].find("x(1)"), Some(col));
         assert!(lines[3].ends_with("NO"));
+        let csv = csv(&rows);
+        assert!(csv.starts_with("scenario,quantity,fmu,reference,"));
+        assert!(csv.contains("a,x(1),0.5,0.5,0.0,1e-12,1\n"), "{csv}");
         let md = markdown(&rows);
         assert!(md.contains("2 rows, 1 passed, 1 failed."));
         assert!(md.contains("| a | x(1) | 0.5 | 0.5 | 0 |"));

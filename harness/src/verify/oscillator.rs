@@ -2,7 +2,7 @@
 //! of an underdamped oscillator.
 
 use super::{Context, Row};
-use crate::import::Fmu;
+use crate::import::{Fmu, ImportError, InstanceOptions, Status, Value};
 use crate::simulate::{SimulationOptions, simulate};
 
 pub const NAME: &str = "fixture: Oscillator free response";
@@ -51,7 +51,15 @@ pub fn run(ctx: &Context) -> Result<Vec<Row>, String> {
         .map(|(&t, &xf)| (xf - free_response(m, c, k, x0, v0, t)).abs())
         .fold(0.0, f64::max);
     let x_end = result.last("x").ok_or("no column x")?;
+    let caught = panic_is_caught(&fmu)?;
     Ok(vec![
+        Row::absolute(
+            NAME,
+            "a panic in the model is caught: doStep fails with Error, logs it, no crash (1 = yes)",
+            f64::from(u8::from(caught)),
+            1.0,
+            0.0,
+        ),
         Row::absolute(
             NAME,
             "x(3 s)",
@@ -67,6 +75,32 @@ pub fn run(ctx: &Context) -> Result<Vec<Row>, String> {
             1e-9,
         ),
     ])
+}
+
+/// Whether a panic raised inside the model's step (the fixture's `panicAt` hook) comes back as
+/// an Error status with a logged message, and the instance can still be freed. The fixture is
+/// built with the same toolchain and linker as the models, so this shows that the binary's
+/// unwinder works on its platform (a panic crossing the C ABI would abort the process).
+fn panic_is_caught(fmu: &Fmu) -> Result<bool, String> {
+    let mut inst = fmu
+        .instantiate("panic", InstanceOptions::default())
+        .map_err(|e| e.to_string())?;
+    inst.set("panicAt", &Value::Real(0.5))
+        .map_err(|e| e.to_string())?;
+    inst.enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    inst.exit_initialization_mode().map_err(|e| e.to_string())?;
+    inst.do_step(0.0, 0.5, true).map_err(|e| e.to_string())?;
+    let outcome = inst.do_step(0.5, 0.5, true);
+    inst.free();
+    // The error carries the messages the FMU logged during the failed call.
+    Ok(match outcome {
+        Err(e @ ImportError::Call { .. }) => {
+            matches!(e.status(), Some(Status::Error | Status::Fatal))
+                && e.to_string().contains("panic")
+        }
+        _ => false,
+    })
 }
 
 #[cfg(test)]

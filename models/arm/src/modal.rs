@@ -44,7 +44,7 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
     let half = T::c(0.5);
     let (p, b, c) = (a[(0, 0)], half * (a[(0, 1)] + a[(1, 0)]), a[(1, 1)]);
     let mean = half * (p + c);
-    let radius = (half * (p - c)).hypot(b);
+    let radius = (half * (p - c)).hypot_p(b);
     let lambda = Vector2::new(mean - radius, mean + radius);
     if radius.value().is_nan() || radius.value() <= MIN_RELATIVE_GAP * lambda[1].value().abs() {
         return Err(format!(
@@ -54,8 +54,8 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
         ));
     }
     // Rotation angle of the eigenvector of the larger eigenvalue.
-    let theta = half * (T::c(2.0) * b).atan2(p - c);
-    let (s, co) = theta.sin_cos();
+    let theta = half * (T::c(2.0) * b).atan2_p(p - c);
+    let (s, co) = (theta.sin_p(), theta.cos_p());
     let v = Matrix2::new(-s, co, co, s);
     let mut w = l_inv.transpose() * v;
     if w[(0, 0)].value() < 0.0 {

@@ -68,7 +68,7 @@ impl ArmParams {
     /// Inertia matrix `M(q)`.
     pub fn mass_matrix<T: Real>(&self, q: &Vector2<T>) -> Matrix2<T> {
         let (a, b, d) = self.coefficients();
-        let c = q[1].cos();
+        let c = q[1].cos_p();
         let m12 = T::c(d) + T::c(b) * c;
         Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d))
     }
@@ -76,7 +76,7 @@ impl ArmParams {
     /// Partial derivatives `dM/dq_i` (`M` depends on `q2` only).
     pub fn mass_matrix_partials<T: Real>(&self, q: &Vector2<T>) -> [Matrix2<T>; 2] {
         let (_, b, _) = self.coefficients();
-        let s = q[1].sin();
+        let s = q[1].sin_p();
         let m12 = T::c(-b) * s;
         [
             Matrix2::zeros(),
@@ -87,7 +87,7 @@ impl ArmParams {
     /// Second partial derivatives `d^2 M/(dq_i dq_j)`.
     pub fn mass_matrix_second_partials<T: Real>(&self, q: &Vector2<T>) -> [[Matrix2<T>; 2]; 2] {
         let (_, b, _) = self.coefficients();
-        let c = q[1].cos();
+        let c = q[1].cos_p();
         let z = Matrix2::zeros();
         let m12 = T::c(-b) * c;
         [
@@ -99,7 +99,7 @@ impl ArmParams {
     /// Coriolis/centrifugal torques `C(q, q') q'`.
     pub fn coriolis<T: Real>(&self, q: &Vector2<T>, dq: &Vector2<T>) -> Vector2<T> {
         let (_, b, _) = self.coefficients();
-        let s = q[1].sin();
+        let s = q[1].sin_p();
         Vector2::new(
             T::c(-b) * s * (T::c(2.0) * dq[0] * dq[1] + dq[1] * dq[1]),
             T::c(b) * s * dq[0] * dq[0],
@@ -108,8 +108,8 @@ impl ArmParams {
 
     /// Gravity torques `g(q) = dU/dq`.
     pub fn gravity<T: Real>(&self, q: &Vector2<T>) -> Vector2<T> {
-        let c1 = q[0].cos();
-        let c12 = (q[0] + q[1]).cos();
+        let c1 = q[0].cos_p();
+        let c12 = (q[0] + q[1]).cos_p();
         let t2 = T::c(self.m2 * self.g * 0.5 * self.l2) * c12;
         Vector2::new(
             T::c(self.m1 * self.g * 0.5 * self.l1) * c1
@@ -121,8 +121,8 @@ impl ArmParams {
 
     /// Potential energy of gravity, zero with both links horizontal at height 0.
     pub fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
-        let y1 = 0.5 * self.l1 * q[0].sin();
-        let y2 = self.l1 * q[0].sin() + 0.5 * self.l2 * (q[0] + q[1]).sin();
+        let y1 = 0.5 * self.l1 * libm::sin(q[0]);
+        let y2 = self.l1 * libm::sin(q[0]) + 0.5 * self.l2 * libm::sin(q[0] + q[1]);
         self.g * (self.m1 * y1 + self.m2 * y2)
     }
 

@@ -4,6 +4,11 @@
 //! Written once for both, the two cannot drift apart; instantiated with `f64` the generic code
 //! is the plain floating-point code (constants enter through [`Real::c`], the identity for
 //! `f64`), so simulation results do not depend on the Jacobian's existence.
+//!
+//! The trigonometric functions come from the `libm` crate (a Rust port of musl's), not from
+//! the platform's C library: glibc on x86_64, glibc on aarch64 and MinGW's C runtime differ in
+//! the last bit of `sin`/`cos`, and a limit cycle simulated for 20 s amplifies that past 1e-11.
+//! With one implementation the FMUs give the same bits on every platform.
 
 use nalgebra::{DMatrix, RealField};
 pub use num_dual::Dual64;
@@ -14,6 +19,14 @@ pub trait Real: RealField + Copy {
     fn value(self) -> f64;
     /// A constant (zero derivative).
     fn c(v: f64) -> Self;
+    /// `sin`, the same on every platform.
+    fn sin_p(self) -> Self;
+    /// `cos`, the same on every platform.
+    fn cos_p(self) -> Self;
+    /// `atan2(self, x)`, the same on every platform.
+    fn atan2_p(self, x: Self) -> Self;
+    /// `hypot(self, y)`, the same on every platform.
+    fn hypot_p(self, y: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -25,6 +38,22 @@ impl Real for f64 {
     fn c(v: f64) -> Self {
         v
     }
+    #[inline]
+    fn sin_p(self) -> Self {
+        libm::sin(self)
+    }
+    #[inline]
+    fn cos_p(self) -> Self {
+        libm::cos(self)
+    }
+    #[inline]
+    fn atan2_p(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
+    #[inline]
+    fn hypot_p(self, y: Self) -> Self {
+        libm::hypot(self, y)
+    }
 }
 
 impl Real for Dual64 {
@@ -35,6 +64,25 @@ impl Real for Dual64 {
     #[inline]
     fn c(v: f64) -> Self {
         Dual64::from_re(v)
+    }
+    #[inline]
+    fn sin_p(self) -> Self {
+        Dual64::new(libm::sin(self.re), self.eps * libm::cos(self.re))
+    }
+    #[inline]
+    fn cos_p(self) -> Self {
+        Dual64::new(libm::cos(self.re), -self.eps * libm::sin(self.re))
+    }
+    #[inline]
+    fn atan2_p(self, x: Self) -> Self {
+        let (y, x) = (self, x);
+        let r2 = x.re * x.re + y.re * y.re;
+        Dual64::new(libm::atan2(y.re, x.re), (x.re * y.eps - y.re * x.eps) / r2)
+    }
+    #[inline]
+    fn hypot_p(self, y: Self) -> Self {
+        let h = libm::hypot(self.re, y.re);
+        Dual64::new(h, (self.re * self.eps + y.re * y.eps) / h)
     }
 }
 
@@ -68,13 +116,30 @@ pub fn jacobian<const N: usize, const M: usize>(
 mod tests {
     use super::*;
 
+    /// The portable functions agree with the platform's to the last bits, and the dual
+    /// numbers carry their exact derivatives.
+    #[test]
+    fn portable_functions_match_the_platform_ones() {
+        for &x in &[0.0, 1e-8, 0.3, -1.2, 2.9, 10.0, -50.5] {
+            let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1e-300);
+            assert!(close(x.sin_p(), x.sin()), "{x}");
+            assert!(close(x.cos_p(), x.cos()), "{x}");
+            assert!(close(x.atan2_p(0.7), x.atan2(0.7)), "{x}");
+            assert!(close(x.hypot_p(0.7), x.hypot(0.7)), "{x}");
+            let d = Dual64::new(x, 1.0);
+            assert_eq!(d.sin_p().eps, libm::cos(x));
+            assert_eq!(d.cos_p().eps, -libm::sin(x));
+            assert_eq!(d.sin_p().re, x.sin_p());
+        }
+    }
+
     /// A function with every kind of operation the physics uses, against its hand derivative.
     #[test]
     fn jacobian_of_a_known_function() {
         fn g<T: Real>(x: &[T; 2], u: &[T; 1]) -> [T; 2] {
             [
-                x[0].sin() * x[1] + u[0] * T::c(3.0),
-                x[1].atan2(x[0]).hypot(u[0]) / x[0].sqrt(),
+                x[0].sin_p() * x[1] + u[0] * T::c(3.0),
+                x[1].atan2_p(x[0]).hypot_p(u[0]) / x[0].sqrt(),
             ]
         }
         let f = |x: &[Dual64; 2], u: &[Dual64; 1]| Some(g(x, u));
@@ -82,12 +147,12 @@ mod tests {
         let mut jx = DMatrix::zeros(2, 2);
         let mut ju = DMatrix::zeros(2, 1);
         jacobian(f, &x, &u, &mut jx, &mut ju);
-        assert_eq!(jx[(0, 0)], x[0].cos() * x[1]);
-        assert_eq!(jx[(0, 1)], x[0].sin());
+        assert_eq!(jx[(0, 0)], libm::cos(x[0]) * x[1]);
+        assert_eq!(jx[(0, 1)], libm::sin(x[0]));
         assert_eq!(ju[(0, 0)], 3.0);
         // Second row: g = hypot(a, u) / sqrt(x0), a = atan2(x1, x0).
-        let a = x[1].atan2(x[0]);
-        let h = a.hypot(u[0]);
+        let a = libm::atan2(x[1], x[0]);
+        let h = libm::hypot(a, u[0]);
         let r2 = x[0] * x[0] + x[1] * x[1];
         let (da0, da1) = (-x[1] / r2, x[0] / r2);
         let s = x[0].sqrt();

@@ -17,6 +17,7 @@
 pub mod discretize;
 pub mod enums;
 pub mod joint;
+#[cfg(feature = "lp")]
 pub mod lp;
 pub mod oscillator;
 pub mod response;

@@ -1,0 +1,591 @@
+//! `harness check-platforms`: every binary of the packaged FMUs proved on its own platform.
+//!
+//! After `harness package --all-platforms` (models and fixtures), this
+//! 1. reads every binary of every FMU: the Linux ones must need at most `GLIBC_2.17`, the
+//!    Windows ones must import system DLLs only;
+//! 2. cross-builds the harness itself for Windows and aarch64 Linux (same toolchains as the
+//!    FMUs, [`crate::cross`]) and the C test FMU it verifies the importer with;
+//! 3. runs `harness verify` natively, under wine (Windows) and under qemu-user (aarch64), each
+//!    loading the FMUs' binaries for its platform, and compares every row with the native run;
+//! 4. runs the Model Exchange host loop ([`crate::me_loop`]) on every FMU on every platform and
+//!    compares the trajectories;
+//! 5. saves an FMU state on each platform (the bytes must equal the native binary's) and
+//!    resumes it on every platform, compared with the native resume of the same state.
+//!
+//! Every comparison's values go to `target/platforms/*.csv`, the summary to stdout and
+//! `target/platforms/report.md`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use fmu::platform::{AARCH64_LINUX, ALL, Platform, X86_64_LINUX, X86_64_WINDOWS};
+
+use crate::binary_deps;
+use crate::compare::{self, Comparison};
+use crate::cross::{self, MINGW_GCC, Route};
+use crate::package;
+
+/// Where the checks write their files.
+pub fn out_dir(root: &Path) -> PathBuf {
+    root.join("target").join("platforms")
+}
+
+/// How a harness for one platform is started on this machine.
+#[derive(Debug, Clone)]
+pub struct Runner {
+    pub platform: Platform,
+    /// The harness executable for the platform.
+    pub exe: PathBuf,
+    /// The prebuilt C test FMU binaries for the platform (`HARNESS_PREBUILT_C_FMUS`).
+    pub c_fmus: Option<PathBuf>,
+    /// The wine prefix, for Windows.
+    pub wine_prefix: Option<PathBuf>,
+}
+
+impl Runner {
+    /// A command running the harness with `args` on its platform.
+    pub fn command<S: AsRef<std::ffi::OsStr>>(&self, args: &[S]) -> Command {
+        let mut cmd = if self.platform == X86_64_WINDOWS {
+            let mut c = Command::new(std::env::var("WINE").unwrap_or_else(|_| "wine".into()));
+            c.arg(&self.exe)
+                .env("WINEDEBUG", "-all")
+                // The ProcessPrng stand-in beside harness.exe, not wine's own copy.
+                .env("WINEDLLOVERRIDES", "bcryptprimitives=n,b;mscoree=;mshtml=");
+            if let Some(p) = &self.wine_prefix {
+                c.env("WINEPREFIX", p);
+            }
+            c
+        } else if self.platform == AARCH64_LINUX && !cfg!(target_arch = "aarch64") {
+            let mut c = Command::new(
+                std::env::var("QEMU_AARCH64").unwrap_or_else(|_| "qemu-aarch64-static".into()),
+            );
+            c.args(["-L", "/usr/aarch64-linux-gnu"]).arg(&self.exe);
+            c
+        } else {
+            Command::new(&self.exe)
+        };
+        cmd.args(args);
+        if let Some(dir) = &self.c_fmus {
+            cmd.env(crate::c_fmu::PREBUILT_ENV, dir);
+        }
+        cmd
+    }
+
+    /// Runs the harness with `args`; its output on failure.
+    pub fn run<S: AsRef<std::ffi::OsStr>>(&self, args: &[S]) -> Result<String, String> {
+        let out = self
+            .command(args)
+            .output()
+            .map_err(|e| format!("cannot start the {} harness: {e}", self.platform.triple))?;
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        if out.status.success() {
+            Ok(text)
+        } else {
+            let err = String::from_utf8_lossy(&out.stderr);
+            let tail: Vec<&str> = text.lines().rev().take(15).collect();
+            Err(format!(
+                "the {} harness failed ({}): {}\n{}",
+                self.platform.triple,
+                out.status,
+                err.trim(),
+                tail.into_iter().rev().collect::<Vec<_>>().join("\n")
+            ))
+        }
+    }
+}
+
+/// One line of the report.
+#[derive(Debug, Clone)]
+pub struct Finding {
+    pub check: String,
+    pub platform: String,
+    pub pass: bool,
+    pub detail: String,
+}
+
+fn finding(check: &str, platform: &str, pass: bool, detail: String) -> Finding {
+    Finding {
+        check: check.into(),
+        platform: platform.into(),
+        pass,
+        detail,
+    }
+}
+
+/// The FMUs `harness package --all-platforms` writes (models and fixtures, both versions).
+pub fn packaged_fmus(root: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for fixtures in [false, true] {
+        let dir = package::output_dir(root, fixtures);
+        out.extend(fmus_in(&dir));
+        out.extend(fmus_in(&package::fmi3_dir(&dir)));
+    }
+    out
+}
+
+/// The `.fmu` files in `dir`, sorted (none if it does not exist).
+pub fn fmus_in(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut v: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "fmu"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Each platform's binary of the FMU at `path`, read from the archive: `(platform, bytes)`,
+/// or what is missing.
+pub fn binaries_of(path: &Path) -> Result<Vec<(Platform, Vec<u8>)>, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", path.display()))?;
+    let xml = {
+        let mut f = zip
+            .by_name("modelDescription.xml")
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut s = String::new();
+        f.read_to_string(&mut s)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        s
+    };
+    let fmi3 = xml.contains("fmiVersion=\"3.0\"");
+    let id = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut out = Vec::new();
+    for p in ALL {
+        let entry = p.binary_entry(fmi3, &id);
+        let mut f = zip
+            .by_name(&entry)
+            .map_err(|_| format!("{} has no {entry}", path.display()))?;
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes)
+            .map_err(|e| format!("{}: {entry}: {e}", path.display()))?;
+        out.push((p, bytes));
+    }
+    Ok(out)
+}
+
+/// Step 1: the glibc floor of the Linux binaries and the imports of the Windows ones.
+pub fn check_binaries(fmus: &[PathBuf]) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let floor = binary_deps::glibc_version(&format!("GLIBC_{}", cross::GLIBC_FLOOR));
+    for path in fmus {
+        let name = path
+            .strip_prefix(path.ancestors().nth(2).unwrap_or(Path::new("")))
+            .unwrap_or(path)
+            .display()
+            .to_string();
+        let binaries = match binaries_of(path) {
+            Ok(b) => b,
+            Err(e) => {
+                out.push(finding("binaries present", "all", false, e));
+                continue;
+            }
+        };
+        for (p, bytes) in binaries {
+            let check = format!("{name}: dependencies");
+            if p.is_linux() {
+                match binary_deps::highest_glibc(&bytes) {
+                    Ok(v) => {
+                        let pass = v.is_some() && v <= floor;
+                        let text = v
+                            .map(|v| {
+                                format!(
+                                    "needs GLIBC_{}",
+                                    v.iter().map(u32::to_string).collect::<Vec<_>>().join(".")
+                                )
+                            })
+                            .unwrap_or_else(|| "no glibc version found".into());
+                        out.push(finding(&check, p.triple, pass, text));
+                    }
+                    Err(e) => out.push(finding(&check, p.triple, false, e)),
+                }
+            } else {
+                match binary_deps::pe_imports(&bytes) {
+                    Ok(dlls) => {
+                        let foreign: Vec<&String> = dlls
+                            .iter()
+                            .filter(|d| !binary_deps::is_system_dll(d))
+                            .collect();
+                        let detail = if foreign.is_empty() {
+                            format!("imports {}", dlls.join(", "))
+                        } else {
+                            format!("imports non-system DLLs: {foreign:?}")
+                        };
+                        out.push(finding(&check, p.triple, foreign.is_empty(), detail));
+                    }
+                    Err(e) => out.push(finding(&check, p.triple, false, e)),
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Step 2: the harness and the C test FMU for `platform`, and the wine stand-in DLL.
+pub fn prepare(root: &Path, platform: Platform) -> Result<Runner, String> {
+    let route = Route::Portable(platform);
+    let mut cmd = route.cargo(root, None)?;
+    cmd.args(["-p", "harness", "--bin", "harness"]);
+    package::run_build(&mut cmd, &format!("the harness for {}", platform.triple))?;
+    let exe = route
+        .artifact_dir(&root.join("target"))
+        .join(cross::executable_name("harness", platform));
+    let c_dir = out_dir(root).join(platform.triple).join("c-fmus");
+    let compiler: Vec<String> = if platform == X86_64_WINDOWS {
+        vec![MINGW_GCC.into()]
+    } else {
+        vec!["aarch64-linux-gnu-gcc".into()]
+    };
+    crate::c_fmu::cross_compile(&c_dir, &compiler, &platform)?;
+    let mut wine_prefix = None;
+    if platform == X86_64_WINDOWS {
+        let dir = exe.parent().unwrap_or(Path::new("."));
+        let src = root.join("harness").join("tests").join("wine");
+        let out = Command::new(MINGW_GCC)
+            .args(["-shared", "-O2", "-o"])
+            .arg(dir.join("bcryptprimitives.dll"))
+            .arg(src.join("bcryptprimitives.c"))
+            .arg(src.join("bcryptprimitives.def"))
+            .output()
+            .map_err(|e| format!("cannot run {MINGW_GCC}: {e}"))?;
+        if !out.status.success() {
+            return Err(format!(
+                "building the wine stand-in bcryptprimitives.dll failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        }
+        wine_prefix = Some(root.join("target").join("cross").join("wine"));
+    }
+    Ok(Runner {
+        platform,
+        exe,
+        c_fmus: Some(c_dir),
+        wine_prefix,
+    })
+}
+
+/// The native harness (this executable).
+pub fn native() -> Result<Runner, String> {
+    Ok(Runner {
+        platform: X86_64_LINUX,
+        exe: std::env::current_exe().map_err(|e| format!("cannot find the harness: {e}"))?,
+        c_fmus: None,
+        wine_prefix: None,
+    })
+}
+
+/// The Model Exchange runs: model, stop time and step of the fixed-step host loop.
+pub const ME_RUNS: &[(&str, f64, f64)] = &[
+    ("Thrower", 0.3, 1e-4),
+    ("ViscoElasticJoint", 0.5, 1e-4),
+    ("OptimalExcitation", 0.5, 1e-3),
+    ("ModalArm", 1.0, 1e-3),
+    ("VsaArm", 0.5, 1e-4),
+    ("ModalLimitCycleController", 0.05, 1e-3),
+];
+
+/// The state exchange runs: model, step, steps before saving, steps after.
+pub const STATE_RUNS: &[(&str, f64, usize, usize)] = &[
+    ("Thrower", 1e-3, 100, 200),
+    ("ViscoElasticJoint", 1e-3, 100, 200),
+    ("VsaArm", 1e-3, 100, 100),
+];
+
+/// A comparison as a finding, its values written to `csv`.
+fn compared(
+    check: &str,
+    platform: &str,
+    result: Result<Comparison, String>,
+    csv: &Path,
+) -> Finding {
+    match result {
+        Ok(c) => {
+            let _ = std::fs::write(csv, c.to_csv("native", platform));
+            finding(check, platform, c.passed(), c.summary())
+        }
+        Err(e) => finding(check, platform, false, e),
+    }
+}
+
+fn fmu_paths(root: &Path, model: &str) -> [(String, PathBuf); 2] {
+    let dir = package::output_dir(root, false);
+    [
+        ("FMI 2.0".into(), dir.join(format!("{model}.fmu"))),
+        (
+            "FMI 3.0".into(),
+            package::fmi3_dir(&dir).join(format!("{model}.fmu")),
+        ),
+    ]
+}
+
+/// Steps 3 to 5 for `others` against `native`.
+pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Finding> {
+    let dir = out_dir(root);
+    let mut out = Vec::new();
+    let mut all = vec![native.clone()];
+    all.extend(others.iter().cloned());
+    let file = |name: String| dir.join(name);
+
+    // 3. harness verify.
+    let verify_csv = |r: &Runner| file(format!("verify-{}.csv", r.platform.triple));
+    for r in &all {
+        let csv = verify_csv(r);
+        let args = ["verify", "--no-package", "--no-report", "--csv"];
+        let mut args: Vec<std::ffi::OsString> = args.iter().map(Into::into).collect();
+        args.push(csv.clone().into());
+        match r.run(&args) {
+            Ok(text) => {
+                let last = text.lines().last().unwrap_or("").trim().to_string();
+                out.push(finding("harness verify", r.platform.triple, true, last));
+            }
+            Err(e) => out.push(finding("harness verify", r.platform.triple, false, e)),
+        }
+    }
+    for r in others {
+        out.push(compared(
+            "verify rows equal to native",
+            r.platform.triple,
+            compare::verify_files(&verify_csv(native), &verify_csv(r)),
+            &file(format!("compare-verify-{}.csv", r.platform.triple)),
+        ));
+    }
+
+    // 4. Model Exchange host loop.
+    for &(model, stop, step) in ME_RUNS {
+        for (version, fmu) in fmu_paths(root, model) {
+            let tag = format!("{model}-{}", if version == "FMI 3.0" { 3 } else { 2 });
+            let csv = |r: &Runner| file(format!("me-{tag}-{}.csv", r.platform.triple));
+            let mut ok = Vec::new();
+            for r in &all {
+                let args: Vec<std::ffi::OsString> = vec![
+                    "me-run".into(),
+                    fmu.clone().into(),
+                    "--stop".into(),
+                    stop.to_string().into(),
+                    "--step".into(),
+                    step.to_string().into(),
+                    "--out".into(),
+                    csv(r).into(),
+                ];
+                match r.run(&args) {
+                    Ok(_) => ok.push(r.platform),
+                    Err(e) => out.push(finding(
+                        &format!("Model Exchange {model} ({version})"),
+                        r.platform.triple,
+                        false,
+                        e,
+                    )),
+                }
+            }
+            if !ok.contains(&native.platform) {
+                continue;
+            }
+            for r in others.iter().filter(|r| ok.contains(&r.platform)) {
+                out.push(compared(
+                    &format!("Model Exchange {model} ({version}) equal to native"),
+                    r.platform.triple,
+                    compare::result_files(&csv(native), &csv(r)),
+                    &file(format!("compare-me-{tag}-{}.csv", r.platform.triple)),
+                ));
+            }
+        }
+    }
+
+    // 5. A state saved on one platform, resumed on another.
+    for &(model, step, before, after) in STATE_RUNS {
+        for (version, fmu) in fmu_paths(root, model) {
+            let tag = format!("{model}-{}", if version == "FMI 3.0" { 3 } else { 2 });
+            let reference = file(format!("state-{tag}-uninterrupted.csv"));
+            let stop = step * (before + after) as f64;
+            let full = native.run(&[
+                "simulate".as_ref(),
+                fmu.as_os_str(),
+                "--stop".as_ref(),
+                stop.to_string().as_ref(),
+                "--step".as_ref(),
+                step.to_string().as_ref(),
+                "--out".as_ref(),
+                reference.as_os_str(),
+            ]);
+            if let Err(e) = full {
+                out.push(finding(
+                    &format!("state {model} ({version})"),
+                    "native",
+                    false,
+                    e,
+                ));
+                continue;
+            }
+            let resume = |resumer: &Runner, state: &Path, csv: &Path| {
+                resumer.run(&[
+                    "state".as_ref(),
+                    "resume".as_ref(),
+                    fmu.as_os_str(),
+                    state.as_os_str(),
+                    "--from-step".as_ref(),
+                    before.to_string().as_ref(),
+                    "--step".as_ref(),
+                    step.to_string().as_ref(),
+                    "--steps".as_ref(),
+                    after.to_string().as_ref(),
+                    "--out".as_ref(),
+                    csv.as_os_str(),
+                ])
+            };
+            let native_state = file(format!("state-{tag}-{}.bin", native.platform.triple));
+            for saver in &all {
+                let state = file(format!("state-{tag}-{}.bin", saver.platform.triple));
+                let saved = saver.run(&[
+                    "state".as_ref(),
+                    "save".as_ref(),
+                    fmu.as_os_str(),
+                    "--step".as_ref(),
+                    step.to_string().as_ref(),
+                    "--steps".as_ref(),
+                    before.to_string().as_ref(),
+                    "--out".as_ref(),
+                    state.as_os_str(),
+                ]);
+                if let Err(e) = saved {
+                    let check = format!("state {model} ({version}) saved");
+                    out.push(finding(&check, saver.platform.triple, false, e));
+                    continue;
+                }
+                if saver.platform != native.platform {
+                    let same = std::fs::read(&state).ok() == std::fs::read(&native_state).ok();
+                    out.push(finding(
+                        &format!("state {model} ({version}) serialized: same bytes as native"),
+                        saver.platform.triple,
+                        same,
+                        if same {
+                            "identical"
+                        } else {
+                            "the bytes differ"
+                        }
+                        .to_string(),
+                    ));
+                }
+                // The native continuation of this state is what every platform must repeat.
+                let native_csv = file(format!(
+                    "state-{tag}-{}-to-{}.csv",
+                    saver.platform.triple, native.platform.triple
+                ));
+                if let Err(e) = resume(native, &state, &native_csv) {
+                    let pair = format!("{}-to-native", saver.platform.triple);
+                    out.push(finding(
+                        &format!("state {model} ({version}) resumed"),
+                        &pair,
+                        false,
+                        e,
+                    ));
+                    continue;
+                }
+                if saver.platform == native.platform {
+                    // Continuation in a fresh instance against the uninterrupted run: equal to
+                    // the last bits is issue 13's goal; here it must agree to 1e-10.
+                    let c = compare::result_files(&reference, &native_csv);
+                    let check = format!(
+                        "state {model} ({version}) restored in a fresh instance vs uninterrupted (1e-10)"
+                    );
+                    out.push(match c {
+                        Ok(c) => {
+                            finding(&check, "native", c.passed_within(1e-10, 1e-12), c.summary())
+                        }
+                        Err(e) => finding(&check, "native", false, e),
+                    });
+                }
+                for resumer in others {
+                    let pair = format!("{}-to-{}", saver.platform.triple, resumer.platform.triple);
+                    let csv = file(format!("state-{tag}-{pair}.csv"));
+                    let check = format!(
+                        "state {model} ({version}) saved, resumed: equal to the native resume"
+                    );
+                    match resume(resumer, &state, &csv) {
+                        Ok(_) => out.push(compared(
+                            &check,
+                            &pair,
+                            compare::result_files(&native_csv, &csv),
+                            &file(format!("compare-state-{tag}-{pair}.csv")),
+                        )),
+                        Err(e) => out.push(finding(&check, &pair, false, e)),
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The findings as a Markdown table.
+pub fn report(findings: &[Finding]) -> String {
+    let failed = findings.iter().filter(|f| !f.pass).count();
+    let mut s = format!(
+        "# Platform checks\n\nGenerated by `harness check-platforms`. {} checks, {failed} failed.\n\n\
+         | check | platform | pass | detail |\n|---|---|---|---|\n",
+        findings.len()
+    );
+    for f in findings {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            f.check.replace('|', "\\|"),
+            f.platform,
+            if f.pass { "yes" } else { "NO" },
+            f.detail.replace('|', "\\|").replace('\n', " ")
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_runners_start_the_platforms_harness() {
+        let wine = Runner {
+            platform: X86_64_WINDOWS,
+            exe: "h.exe".into(),
+            c_fmus: Some("c".into()),
+            wine_prefix: Some("p".into()),
+        };
+        let cmd = wine.command(&["verify"]);
+        let args: Vec<_> = cmd.get_args().collect();
+        assert_eq!(args, ["h.exe", "verify"]);
+        assert!(
+            cmd.get_envs()
+                .any(|(k, v)| k == "WINEPREFIX" && v == Some("p".as_ref()))
+        );
+        assert!(cmd.get_envs().any(|(k, _)| k == crate::c_fmu::PREBUILT_ENV));
+        let arm = Runner {
+            platform: AARCH64_LINUX,
+            exe: "h".into(),
+            c_fmus: None,
+            wine_prefix: None,
+        };
+        let args: Vec<_> = arm
+            .command(&["verify"])
+            .get_args()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(args, ["-L", "/usr/aarch64-linux-gnu", "h", "verify"]);
+    }
+
+    #[test]
+    fn the_report_counts_failures() {
+        let r = report(&[
+            finding("a", "x", true, "fine".into()),
+            finding("b|c", "y", false, "bad\nline".into()),
+        ]);
+        assert!(r.contains("2 checks, 1 failed."));
+        assert!(r.contains("| b\\|c | y | NO | bad line |"));
+    }
+}
