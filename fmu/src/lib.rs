@@ -6,6 +6,7 @@
 //! event location and packaging — lives here, once, for all models.
 
 pub mod description;
+#[cfg(any(feature = "package", test))]
 pub mod documentation;
 pub mod ffi;
 pub mod fmi2;
@@ -13,7 +14,9 @@ pub mod fmi3;
 pub mod instance;
 pub mod layout;
 pub mod log;
+pub mod math;
 pub mod model;
+#[cfg(any(feature = "package", test))]
 pub mod package;
 pub mod platform;
 pub mod snapshot;

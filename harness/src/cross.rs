@@ -186,6 +186,25 @@ fn link_to(_tool: &Path, _link: &Path) -> Result<(), String> {
     Err("cross builds run on Linux".into())
 }
 
+/// Whether the glibc 2.17 build of x86_64 Linux can run here: `cargo-zigbuild` starts and
+/// zig is found (checked once per process).
+pub fn zig_available() -> bool {
+    static AVAILABLE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVAILABLE.get_or_init(|| {
+        let zigbuild = Command::new("cargo-zigbuild")
+            .arg("--version")
+            .env("PATH", path_with(&zig_dirs()))
+            .output()
+            .is_ok_and(|o| o.status.success());
+        let zig = Command::new("zig")
+            .arg("version")
+            .env("PATH", path_with(&zig_dirs()))
+            .output()
+            .is_ok_and(|o| o.status.success());
+        zigbuild && zig
+    })
+}
+
 /// Folders that hold `zig`: `$ZIG_DIR`, or the `ziglang` Python package's.
 fn zig_dirs() -> Vec<PathBuf> {
     if let Some(dir) = std::env::var_os("ZIG_DIR") {

@@ -552,8 +552,20 @@ fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<Exit
         root: root.clone(),
         scratch: scratch.clone(),
     };
-    let mut rows = verify::run(&ctx, verify::SCENARIOS);
-    rows.extend(verify::fmi3::run(&ctx));
+    // The FMI 2.0 and FMI 3.0 halves side by side (separate FMUs, scratch folders and
+    // instances); the rows in the same order as run one after the other.
+    let (mut rows, rows3) = std::thread::scope(|scope| {
+        let fmi3 = scope.spawn(|| verify::fmi3::run(&ctx));
+        let rows = verify::run(&ctx, verify::SCENARIOS);
+        let rows3 = fmi3.join().unwrap_or_else(|_| {
+            vec![verify::Row::failure(
+                verify::fmi3::PREFIX.trim(),
+                "the FMI 3.0 scenarios panicked",
+            )]
+        });
+        (rows, rows3)
+    });
+    rows.extend(rows3);
     let _ = std::fs::remove_dir_all(&scratch);
     print!("{}", verify::table(&rows));
     if let Some(csv) = csv {

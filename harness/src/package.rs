@@ -36,7 +36,9 @@ pub fn fmi3_dir(out_dir: &Path) -> PathBuf {
 /// Which platforms `harness package` builds binaries for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Platforms {
-    /// x86_64 Linux only, built natively (fast; the binary needs this machine's glibc).
+    /// x86_64 Linux only: linked against glibc 2.17 by zig when `cargo-zigbuild` and zig are
+    /// installed (the same build as `All`'s, so the two share their artifacts), else a plain
+    /// native build (whose binary needs this machine's glibc).
     #[default]
     Native,
     /// Every platform of [`fmu::platform::ALL`], each built portably ([`crate::cross`]).
@@ -46,34 +48,49 @@ pub enum Platforms {
 impl Platforms {
     fn routes(self) -> Vec<Route> {
         match self {
+            Platforms::Native if cross::zig_available() => {
+                vec![Route::Portable(fmu::platform::X86_64_LINUX)]
+            }
             Platforms::Native => vec![Route::Native],
             Platforms::All => fmu::platform::ALL.map(Route::Portable).to_vec(),
         }
     }
 }
 
-/// Builds the cdylibs of `entries` (release, `export` feature) for `route` in one cargo call;
-/// returns the folder holding them.
-pub fn build(root: &Path, entries: &[Entry], route: Route) -> Result<PathBuf, String> {
-    let artifacts = route.artifact_dir(&root.join("target"));
-    if entries.is_empty() {
-        return Ok(artifacts);
-    }
+/// Builds the FMU binaries of every registered package (models and fixtures, release) for
+/// `route` in one cargo call, and on the emulated platforms the harness that
+/// `harness check-platforms` runs there; returns the folder holding them.
+///
+/// Always the same package set, so that cargo unifies the dependencies' features the same way
+/// on every call: a subset (a test's two models, the fixtures alone) would otherwise rebuild
+/// nalgebra and the rest with other features, once per subset and target. The harness joins
+/// the same call for the same reason: built apart, it would rebuild the whole dependency tree
+/// of the target a second time.
+pub fn build(root: &Path, route: Route) -> Result<PathBuf, String> {
     let mut cmd = route.cargo(root, None)?;
     cmd.arg("--lib");
-    for e in entries {
+    for e in crate::registry::MODELS
+        .iter()
+        .chain(crate::registry::FIXTURES)
+    {
         cmd.args(["-p", e.package]);
     }
-    let features: Vec<String> = entries
-        .iter()
-        .map(|e| format!("{}/export", e.package))
-        .collect();
-    cmd.args(["--features", &features.join(",")]);
+    if builds_harness(route) {
+        // Without the `figures` feature (plotters): the emulated harness verifies, it does not
+        // draw.
+        cmd.args(["-p", "harness", "--bin", "harness", "--no-default-features"]);
+    }
     run_build(
         &mut cmd,
         &format!("the FMU binaries for {}", route.platform().triple),
     )?;
-    Ok(artifacts)
+    Ok(route.artifact_dir(&root.join("target")))
+}
+
+/// Whether [`build`] for `route` also builds the harness: for the platforms this machine runs
+/// only under emulation (wine, qemu).
+pub fn builds_harness(route: Route) -> bool {
+    matches!(route, Route::Portable(p) if p != fmu::platform::X86_64_LINUX)
 }
 
 /// Runs a cargo build, naming `what` if it fails.
@@ -111,7 +128,7 @@ pub fn package_for(
 ) -> Result<Vec<PathBuf>, String> {
     let mut built = Vec::new();
     for route in platforms.routes() {
-        built.push((route.platform(), build(root, entries, route)?));
+        built.push((route.platform(), build(root, route)?));
     }
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;

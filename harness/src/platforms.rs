@@ -231,13 +231,9 @@ pub fn check_binaries(fmus: &[PathBuf]) -> Vec<Finding> {
 
 /// Step 2: the harness and the C test FMU for `platform`, and the wine stand-in DLL.
 pub fn prepare(root: &Path, platform: Platform) -> Result<Runner, String> {
+    // The same cargo call as `harness package --all-platforms`: after it, nothing is rebuilt.
     let route = Route::Portable(platform);
-    let mut cmd = route.cargo(root, None)?;
-    cmd.args(["-p", "harness", "--bin", "harness"]);
-    package::run_build(&mut cmd, &format!("the harness for {}", platform.triple))?;
-    let exe = route
-        .artifact_dir(&root.join("target"))
-        .join(cross::executable_name("harness", platform));
+    let exe = package::build(root, route)?.join(cross::executable_name("harness", platform));
     let c_dir = out_dir(root).join(platform.triple).join("c-fmus");
     let compiler: Vec<String> = if platform == X86_64_WINDOWS {
         vec![MINGW_GCC.into()]
@@ -326,6 +322,49 @@ fn fmu_paths(root: &Path, model: &str) -> [(String, PathBuf); 2] {
     ]
 }
 
+/// Command-line arguments from displayable parts (numbers, paths, words).
+fn args(parts: &[&dyn std::fmt::Display]) -> Vec<String> {
+    parts.iter().map(|p| p.to_string()).collect()
+}
+
+/// Runs every `(runner, args)`, as many at a time as the machine has cores (the emulated
+/// harnesses are one process each, mostly on one core); the results in the same order.
+fn run_all(runs: &[(&Runner, Vec<String>)]) -> Vec<Result<String, String>> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<String, String>>>> =
+        Mutex::new(runs.iter().map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..workers.min(runs.len()) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((runner, args)) = runs.get(i) else {
+                        break;
+                    };
+                    let result = runner.run(args);
+                    if let Ok(mut all) = results.lock() {
+                        all[i] = Some(result);
+                    }
+                }
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err("the run did not finish".into())))
+        .collect()
+}
+
+/// File-name tag of a model's FMU of `version` (`<model>-<2|3>`).
+fn tag(model: &str, version: &str) -> String {
+    format!("{model}-{}", if version == "FMI 3.0" { 3 } else { 2 })
+}
+
 /// Steps 3 to 5 for `others` against `native`.
 pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Finding> {
     let dir = out_dir(root);
@@ -333,15 +372,43 @@ pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Findin
     let mut all = vec![native.clone()];
     all.extend(others.iter().cloned());
     let file = |name: String| dir.join(name);
+    let path = |p: &Path| p.display().to_string();
 
-    // 3. harness verify.
+    // 3. and 4. harness verify and the Model Exchange host loop, in one batch, the emulated
+    // verify runs (the longest) first.
     let verify_csv = |r: &Runner| file(format!("verify-{}.csv", r.platform.triple));
-    for r in &all {
-        let csv = verify_csv(r);
-        let args = ["verify", "--no-package", "--no-report", "--csv"];
-        let mut args: Vec<std::ffi::OsString> = args.iter().map(Into::into).collect();
-        args.push(csv.clone().into());
-        match r.run(&args) {
+    let me_csv = |t: &str, r: &Runner| file(format!("me-{t}-{}.csv", r.platform.triple));
+    let mut runs: Vec<(&Runner, Vec<String>)> = Vec::new();
+    for r in all.iter().rev() {
+        let csv = path(&verify_csv(r));
+        runs.push((
+            r,
+            args(&[&"verify", &"--no-package", &"--no-report", &"--csv", &csv]),
+        ));
+    }
+    let mut me = Vec::new();
+    for &(model, stop, step) in ME_RUNS {
+        for (version, fmu) in fmu_paths(root, model) {
+            let t = tag(model, &version);
+            for r in &all {
+                let out = path(&me_csv(&t, r));
+                let fmu = path(&fmu);
+                me.push((model, version.clone(), t.clone(), r));
+                runs.push((
+                    r,
+                    args(&[
+                        &"me-run", &fmu, &"--stop", &stop, &"--step", &step, &"--out", &out,
+                    ]),
+                ));
+            }
+        }
+    }
+    let mut results = run_all(&runs).into_iter();
+    let mut verified: Vec<(&Runner, Result<String, String>)> =
+        all.iter().rev().zip(results.by_ref()).collect();
+    verified.reverse();
+    for (r, result) in verified {
+        match result {
             Ok(text) => {
                 let last = text.lines().last().unwrap_or("").trim().to_string();
                 out.push(finding("harness verify", r.platform.triple, true, last));
@@ -357,167 +424,207 @@ pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Findin
             &file(format!("compare-verify-{}.csv", r.platform.triple)),
         ));
     }
-
-    // 4. Model Exchange host loop.
-    for &(model, stop, step) in ME_RUNS {
-        for (version, fmu) in fmu_paths(root, model) {
-            let tag = format!("{model}-{}", if version == "FMI 3.0" { 3 } else { 2 });
-            let csv = |r: &Runner| file(format!("me-{tag}-{}.csv", r.platform.triple));
-            let mut ok = Vec::new();
-            for r in &all {
-                let args: Vec<std::ffi::OsString> = vec![
-                    "me-run".into(),
-                    fmu.clone().into(),
-                    "--stop".into(),
-                    stop.to_string().into(),
-                    "--step".into(),
-                    step.to_string().into(),
-                    "--out".into(),
-                    csv(r).into(),
-                ];
-                match r.run(&args) {
-                    Ok(_) => ok.push(r.platform),
-                    Err(e) => out.push(finding(
-                        &format!("Model Exchange {model} ({version})"),
-                        r.platform.triple,
-                        false,
-                        e,
-                    )),
-                }
-            }
-            if !ok.contains(&native.platform) {
-                continue;
-            }
-            for r in others.iter().filter(|r| ok.contains(&r.platform)) {
-                out.push(compared(
-                    &format!("Model Exchange {model} ({version}) equal to native"),
+    let me_results: Vec<_> = me.into_iter().zip(results).collect();
+    for group in me_results.chunks(all.len()) {
+        let mut ok = Vec::new();
+        for ((model, version, _, r), result) in group {
+            match result {
+                Ok(_) => ok.push(r.platform),
+                Err(e) => out.push(finding(
+                    &format!("Model Exchange {model} ({version})"),
                     r.platform.triple,
-                    compare::result_files(&csv(native), &csv(r)),
-                    &file(format!("compare-me-{tag}-{}.csv", r.platform.triple)),
-                ));
+                    false,
+                    e.clone(),
+                )),
             }
+        }
+        let Some(((model, version, t, _), _)) = group.first() else {
+            continue;
+        };
+        if !ok.contains(&native.platform) {
+            continue;
+        }
+        for r in others.iter().filter(|r| ok.contains(&r.platform)) {
+            out.push(compared(
+                &format!("Model Exchange {model} ({version}) equal to native"),
+                r.platform.triple,
+                compare::result_files(&me_csv(t, native), &me_csv(t, r)),
+                &file(format!("compare-me-{t}-{}.csv", r.platform.triple)),
+            ));
         }
     }
 
     // 5. A state saved on one platform, resumed on another.
     for &(model, step, before, after) in STATE_RUNS {
         for (version, fmu) in fmu_paths(root, model) {
-            let tag = format!("{model}-{}", if version == "FMI 3.0" { 3 } else { 2 });
-            let reference = file(format!("state-{tag}-uninterrupted.csv"));
-            let stop = step * (before + after) as f64;
-            let full = native.run(&[
-                "simulate".as_ref(),
-                fmu.as_os_str(),
-                "--stop".as_ref(),
-                stop.to_string().as_ref(),
-                "--step".as_ref(),
-                step.to_string().as_ref(),
-                "--out".as_ref(),
-                reference.as_os_str(),
+            out.extend(check_state(
+                native,
+                &all,
+                &StateRun {
+                    model,
+                    version: &version,
+                    fmu: &fmu,
+                    step,
+                    before,
+                    after,
+                    tag: tag(model, &version),
+                    dir: &dir,
+                },
+            ));
+        }
+    }
+    out
+}
+
+/// One state exchange of step 5: an FMU stepped `before` steps of `step`, saved, resumed for
+/// `after` steps.
+struct StateRun<'a> {
+    model: &'a str,
+    version: &'a str,
+    fmu: &'a Path,
+    step: f64,
+    before: usize,
+    after: usize,
+    /// File-name tag (`<model>-<2|3>`).
+    tag: String,
+    dir: &'a Path,
+}
+
+/// Step 5 for one FMU: every platform saves the state (the bytes must equal the native ones);
+/// each state is resumed natively and on every other platform, compared with the native resume.
+fn check_state(native: &Runner, all: &[Runner], run: &StateRun) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let (model, version, tag) = (run.model, run.version, &run.tag);
+    let file = |name: String| run.dir.join(name);
+    let path = |p: &Path| p.display().to_string();
+    let fmu = path(run.fmu);
+    let reference = file(format!("state-{tag}-uninterrupted.csv"));
+    let stop = run.step * (run.before + run.after) as f64;
+    let full = native.run(&args(&[
+        &"simulate",
+        &fmu,
+        &"--stop",
+        &stop,
+        &"--step",
+        &run.step,
+        &"--out",
+        &path(&reference),
+    ]));
+    if let Err(e) = full {
+        out.push(finding(
+            &format!("state {model} ({version})"),
+            "native",
+            false,
+            e,
+        ));
+        return out;
+    }
+    let resume_args = |state: &Path, csv: &Path| {
+        args(&[
+            &"state",
+            &"resume",
+            &fmu,
+            &path(state),
+            &"--from-step",
+            &run.before,
+            &"--step",
+            &run.step,
+            &"--steps",
+            &run.after,
+            &"--out",
+            &path(csv),
+        ])
+    };
+    let state_of = |r: &Runner| file(format!("state-{tag}-{}.bin", r.platform.triple));
+    let saves: Vec<_> = all
+        .iter()
+        .map(|r| {
+            let out = path(&state_of(r));
+            let a = args(&[
+                &"state",
+                &"save",
+                &fmu,
+                &"--step",
+                &run.step,
+                &"--steps",
+                &run.before,
+                &"--out",
+                &out,
             ]);
-            if let Err(e) = full {
-                out.push(finding(
-                    &format!("state {model} ({version})"),
-                    "native",
-                    false,
-                    e,
-                ));
-                continue;
-            }
-            let resume = |resumer: &Runner, state: &Path, csv: &Path| {
-                resumer.run(&[
-                    "state".as_ref(),
-                    "resume".as_ref(),
-                    fmu.as_os_str(),
-                    state.as_os_str(),
-                    "--from-step".as_ref(),
-                    before.to_string().as_ref(),
-                    "--step".as_ref(),
-                    step.to_string().as_ref(),
-                    "--steps".as_ref(),
-                    after.to_string().as_ref(),
-                    "--out".as_ref(),
-                    csv.as_os_str(),
-                ])
-            };
-            let native_state = file(format!("state-{tag}-{}.bin", native.platform.triple));
-            for saver in &all {
-                let state = file(format!("state-{tag}-{}.bin", saver.platform.triple));
-                let saved = saver.run(&[
-                    "state".as_ref(),
-                    "save".as_ref(),
-                    fmu.as_os_str(),
-                    "--step".as_ref(),
-                    step.to_string().as_ref(),
-                    "--steps".as_ref(),
-                    before.to_string().as_ref(),
-                    "--out".as_ref(),
-                    state.as_os_str(),
-                ]);
-                if let Err(e) = saved {
-                    let check = format!("state {model} ({version}) saved");
-                    out.push(finding(&check, saver.platform.triple, false, e));
-                    continue;
+            (r, a)
+        })
+        .collect();
+    let saved = run_all(&saves);
+    let native_state = std::fs::read(state_of(native)).ok();
+    for (saver, result) in all.iter().zip(saved) {
+        let state = state_of(saver);
+        if let Err(e) = result {
+            let check = format!("state {model} ({version}) saved");
+            out.push(finding(&check, saver.platform.triple, false, e));
+            continue;
+        }
+        if saver.platform != native.platform {
+            let same = std::fs::read(&state).ok() == native_state;
+            out.push(finding(
+                &format!("state {model} ({version}) serialized: same bytes as native"),
+                saver.platform.triple,
+                same,
+                if same {
+                    "identical"
+                } else {
+                    "the bytes differ"
                 }
-                if saver.platform != native.platform {
-                    let same = std::fs::read(&state).ok() == std::fs::read(&native_state).ok();
-                    out.push(finding(
-                        &format!("state {model} ({version}) serialized: same bytes as native"),
-                        saver.platform.triple,
-                        same,
-                        if same {
-                            "identical"
-                        } else {
-                            "the bytes differ"
-                        }
-                        .to_string(),
-                    ));
-                }
-                // The native continuation of this state is what every platform must repeat.
-                let native_csv = file(format!(
-                    "state-{tag}-{}-to-{}.csv",
-                    saver.platform.triple, native.platform.triple
-                ));
-                if let Err(e) = resume(native, &state, &native_csv) {
-                    let pair = format!("{}-to-native", saver.platform.triple);
-                    out.push(finding(
-                        &format!("state {model} ({version}) resumed"),
-                        &pair,
-                        false,
-                        e,
-                    ));
-                    continue;
-                }
-                if saver.platform == native.platform {
-                    // Continuation in a fresh instance against the uninterrupted run: equal to
-                    // the last bits is issue 13's goal; here it must agree to 1e-10.
-                    let c = compare::result_files(&reference, &native_csv);
-                    let check = format!(
-                        "state {model} ({version}) restored in a fresh instance vs uninterrupted (1e-10)"
-                    );
-                    out.push(match c {
-                        Ok(c) => {
-                            finding(&check, "native", c.passed_within(1e-10, 1e-12), c.summary())
-                        }
-                        Err(e) => finding(&check, "native", false, e),
-                    });
-                }
-                for resumer in others {
-                    let pair = format!("{}-to-{}", saver.platform.triple, resumer.platform.triple);
-                    let csv = file(format!("state-{tag}-{pair}.csv"));
-                    let check = format!(
-                        "state {model} ({version}) saved, resumed: equal to the native resume"
-                    );
-                    match resume(resumer, &state, &csv) {
-                        Ok(_) => out.push(compared(
-                            &check,
-                            &pair,
-                            compare::result_files(&native_csv, &csv),
-                            &file(format!("compare-state-{tag}-{pair}.csv")),
-                        )),
-                        Err(e) => out.push(finding(&check, &pair, false, e)),
-                    }
-                }
+                .to_string(),
+            ));
+        }
+        // The native continuation of this state is what every platform must repeat.
+        let native_csv = file(format!(
+            "state-{tag}-{}-to-{}.csv",
+            saver.platform.triple, native.platform.triple
+        ));
+        if let Err(e) = native.run(&resume_args(&state, &native_csv)) {
+            let pair = format!("{}-to-native", saver.platform.triple);
+            out.push(finding(
+                &format!("state {model} ({version}) resumed"),
+                &pair,
+                false,
+                e,
+            ));
+            continue;
+        }
+        if saver.platform == native.platform {
+            // Continuation in a fresh instance against the uninterrupted run: equal to the
+            // last bits is issue 13's goal; here it must agree to 1e-10.
+            let c = compare::result_files(&reference, &native_csv);
+            let check = format!(
+                "state {model} ({version}) restored in a fresh instance vs uninterrupted (1e-10)"
+            );
+            out.push(match c {
+                Ok(c) => finding(&check, "native", c.passed_within(1e-10, 1e-12), c.summary()),
+                Err(e) => finding(&check, "native", false, e),
+            });
+        }
+        let resumers: Vec<&Runner> = all
+            .iter()
+            .filter(|r| r.platform != native.platform)
+            .collect();
+        let pair = |r: &Runner| format!("{}-to-{}", saver.platform.triple, r.platform.triple);
+        let csv = |r: &Runner| file(format!("state-{tag}-{}.csv", pair(r)));
+        let runs: Vec<_> = resumers
+            .iter()
+            .map(|r| (*r, resume_args(&state, &csv(r))))
+            .collect();
+        let check = format!("state {model} ({version}) saved, resumed: equal to the native resume");
+        for (resumer, result) in resumers.iter().zip(run_all(&runs)) {
+            let pair = pair(resumer);
+            match result {
+                Ok(_) => out.push(compared(
+                    &check,
+                    &pair,
+                    compare::result_files(&native_csv, &csv(resumer)),
+                    &file(format!("compare-state-{tag}-{pair}.csv")),
+                )),
+                Err(e) => out.push(finding(&check, &pair, false, e)),
             }
         }
     }

@@ -6,6 +6,7 @@
 //! `sc_i = tol · (1 + max(|y_i|, |y_new_i|))`, i.e. relative and absolute tolerance both equal to
 //! the FMU's tolerance; a step is accepted when `err <= 1`.
 
+use crate::math::PortableMath as _;
 use serde::{Deserialize, Serialize};
 
 const C2: f64 = 1.0 / 5.0;
@@ -189,14 +190,14 @@ impl Controller {
     /// step is accepted. `clipped` tells the step was shortened to hit a stop time: then an
     /// accepted step does not shrink the proposal it was cut from.
     pub fn update(&mut self, h: f64, err: f64, clipped: bool) -> bool {
-        let fac11 = err.powf(EXPO1);
+        let fac11 = err.powf_p(EXPO1);
         if err <= 1.0 {
             let err_old = if self.err_old > 0.0 {
                 self.err_old
             } else {
                 1e-4
             };
-            let fac = (fac11 / err_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = (fac11 / err_old.powf_p(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_new = h / fac;
             if self.rejected {
                 h_new = h_new.min(h);
@@ -281,7 +282,7 @@ fn initial_step(
     let h1 = if der12 <= 1e-15 {
         (h * 1e-3).max(1e-6)
     } else {
-        (0.01 / der12).powf(0.2)
+        (0.01 / der12).powf_p(0.2)
     };
     let h = (100.0 * h).min(h1).min(h_max);
     if h.is_finite() && h > 0.0 { h } else { h_max }
@@ -331,7 +332,7 @@ mod tests {
         let mut last = f64::INFINITY;
         for &tol in &[1e-4, 1e-6, 1e-8, 1e-10, 1e-12] {
             let (y, steps) = integrate(|_, y, d| d[0] = -y[0], &[1.0], 0.0, 5.0, tol);
-            let err = (y[0] - (-5.0f64).exp()).abs();
+            let err = (y[0] - (-5.0f64).exp_p()).abs();
             println!("y' = -y, tol {tol:e}: global error {err:e}, {steps} steps");
             assert!(err < 10.0 * tol, "tol {tol}: err {err}");
             assert!(err < last, "tol {tol}: err {err} not below {last}");
@@ -377,7 +378,7 @@ mod tests {
                 let th = f64::from(i) / 10.0;
                 let mut out = [0.0];
                 st.dense(&[1.0], h, th, &mut out);
-                worst = worst.max((out[0] - (th * h).exp()).abs());
+                worst = worst.max((out[0] - (th * h).exp_p()).abs());
             }
             println!("dense output, one step h = {h}: max interior error {worst:e}");
             errs.push(worst);

@@ -5,6 +5,7 @@
 //! `[[A, I], [0, 0]]·h`, whose top row is `[Φ, Ψ]`; this stays exact for singular `A`
 //! (integrators, free masses), where `A⁻¹(Φ - I)` would not exist.
 
+use crate::math::PortableMath as _;
 use crate::model::ModelResult;
 use nalgebra::{DMatrix, DVector};
 
@@ -128,12 +129,12 @@ pub fn spectral_radius_bound(a: &DMatrix<f64>) -> f64 {
         if !norm.is_finite() {
             return f64::INFINITY;
         }
-        best = best.min(((log_scale + norm.ln()) / k).exp());
+        best = best.min(((log_scale + norm.ln_p()) / k).exp_p());
         if step == 6 {
             break;
         }
         m /= norm;
-        log_scale += norm.ln();
+        log_scale += norm.ln_p();
         m = &m * &m;
         log_scale *= 2.0;
         k *= 2.0;
@@ -242,7 +243,7 @@ mod tests {
         for &(w, h) in &[(1.0, 0.3), (2.0 * std::f64::consts::PI, 1.0), (50.0, 0.7)] {
             let a = DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]);
             let tr = transition(&a, h).unwrap();
-            let (s, c) = (w * h).sin_cos();
+            let (s, c) = (w * h).sin_cos_p();
             let phi = DMatrix::from_row_slice(2, 2, &[c, s, -s, c]);
             // ∫₀ʰ e^{As} ds = [[sin, 1-cos], [cos-1, sin]] / w
             let psi = DMatrix::from_row_slice(2, 2, &[s, 1.0 - c, c - 1.0, s]) / w;
@@ -259,7 +260,7 @@ mod tests {
         let h = 1.3;
         let a = DMatrix::from_row_slice(3, 3, &[l, 1.0, 0.0, 0.0, l, 1.0, 0.0, 0.0, l]);
         let tr = transition(&a, h).unwrap();
-        let e = (l * h).exp();
+        let e = (l * h).exp_p();
         let phi = DMatrix::from_row_slice(
             3,
             3,

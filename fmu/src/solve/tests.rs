@@ -1,6 +1,7 @@
 //! Engine tests on small models with closed-form solutions.
 
 use super::{Advance, Engine};
+use crate::math::PortableMath as _;
 use crate::model::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -55,8 +56,8 @@ impl Osc {
         let wd = (self.k - s * s).sqrt();
         let (y0, v0) = (x0[0] - xe, x0[1]);
         let bb = (v0 + s * y0) / wd;
-        let (sn, cs) = (wd * t).sin_cos();
-        let e = (-s * t).exp();
+        let (sn, cs) = (wd * t).sin_cos_p();
+        let e = (-s * t).exp_p();
         [
             xe + e * (y0 * cs + bb * sn),
             e * (v0 * cs + (-s * bb - wd * y0) * sn),
@@ -250,7 +251,7 @@ fn damped_oscillator_exact_in_one_step_and_in_many() {
 
 /// Crossing times of `cos(w t) = level` in `(0, t1]`.
 fn cos_crossings(w: f64, level: f64, t1: f64) -> Vec<f64> {
-    let a = level.acos();
+    let a = level.acos_p();
     let mut out = Vec::new();
     for j in 0..1000 {
         let base = 2.0 * PI * f64::from(j);
@@ -476,7 +477,7 @@ impl Model for Pendulum {
     }
     fn derivatives(&self, _: f64, x: &[f64], dx: &mut [f64]) {
         dx[0] = x[1];
-        dx[1] = -x[0].sin();
+        dx[1] = -x[0].sin_p();
     }
     fn event_indicators(&self, _: f64, x: &[f64], z: &mut [f64]) {
         z[0] = x[0];
@@ -781,7 +782,7 @@ fn new_input_reuses_the_cached_transition() {
     let dt = 0.01;
     for i in 0..100 {
         let t = f64::from(i) * dt;
-        m.u = (3.0 * t).sin(); // a new input every step
+        m.u = (3.0 * t).sin_p(); // a new input every step
         e.advance(&mut m, t, t + dt, 1e-6, false, &mut ctx).unwrap();
     }
     // A few rounding variants of `(t + dt) - t`, each computed once.

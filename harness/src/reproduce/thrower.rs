@@ -6,6 +6,7 @@
 //! The driver ([`ThrowerRun`], [`throw_until_released`], [`sweep_fmu`]) is public: the
 //! verification scenario, the integration tests and the benchmark use the same code path.
 
+use fmu::math::PortableMath as _;
 use std::fmt::Write as _;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -524,7 +525,7 @@ pub fn run(ctx: &Context) -> Result<String, String> {
         "  {:<40} {:<10} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9}",
         "case", "velocity", "k grid", "v grid", "v_m there", "k refined", "v closed", "v FMU"
     );
-    let step = (K_HI / K_LO).ln() / (ks.len() - 1) as f64;
+    let step = (K_HI / K_LO).ln_p() / (ks.len() - 1) as f64;
     for (i, metric, fig) in OPTIMA {
         let c = &cases[i];
         let values: Vec<f64> = by_case[i].iter().map(|s| metric.of_sample(s)).collect();
@@ -554,7 +555,7 @@ pub fn run(ctx: &Context) -> Result<String, String> {
             v_fc
         );
         let same_grid_point = j == j_c && (v_f - closed[j]).abs() <= POINTWISE_TOLERANCE * v_f;
-        let refined_nearby = (k_f / k_c).ln().abs() <= step * (1.0 + 1e-9) && v_c >= v_f;
+        let refined_nearby = (k_f / k_c).ln_p().abs() <= step * (1.0 + 1e-9) && v_c >= v_f;
         let fmu_at_refined = (v_fc - v_c).abs() <= POINTWISE_TOLERANCE * v_c;
         if !(same_grid_point && refined_nearby && fmu_at_refined) {
             problems.push(format!(

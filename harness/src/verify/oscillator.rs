@@ -4,6 +4,7 @@
 use super::{Context, Row};
 use crate::import::{Fmu, ImportError, InstanceOptions, Status, Value};
 use crate::simulate::{SimulationOptions, simulate};
+use fmu::math::PortableMath as _;
 
 pub const NAME: &str = "fixture: Oscillator free response";
 
@@ -12,8 +13,8 @@ pub fn free_response(m: f64, c: f64, k: f64, x0: f64, v0: f64, t: f64) -> f64 {
     let w0 = (k / m).sqrt();
     let zeta = c / (2.0 * (k * m).sqrt());
     let wd = w0 * (1.0 - zeta * zeta).sqrt();
-    let decay = (-zeta * w0 * t).exp();
-    decay * (x0 * (wd * t).cos() + (v0 + zeta * w0 * x0) / wd * (wd * t).sin())
+    let decay = (-zeta * w0 * t).exp_p();
+    decay * (x0 * (wd * t).cos_p() + (v0 + zeta * w0 * x0) / wd * (wd * t).sin_p())
 }
 
 pub fn run(ctx: &Context) -> Result<Vec<Row>, String> {

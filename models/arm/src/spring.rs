@@ -55,7 +55,7 @@ impl Spring {
         let p = self.phi0 * self.phi0;
         let q = -tau * p / self.k_psi;
         let s = (0.25 * q * q + p * p * p / 27.0).sqrt();
-        let mut phi = (-0.5 * q + s).cbrt() + (-0.5 * q - s).cbrt();
+        let mut phi = libm::cbrt(-0.5 * q + s) + libm::cbrt(-0.5 * q - s);
         for _ in 0..3 {
             phi -= (self.torque(phi) - tau) / self.stiffness(phi);
         }

@@ -10,9 +10,6 @@ mod model;
 
 pub use model::ModalArm;
 
-#[cfg(feature = "export")]
-fmu::export_fmi!(ModalArm);
-
 #[cfg(test)]
 mod jacobian_tests;
 #[cfg(test)]

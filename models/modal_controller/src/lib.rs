@@ -8,8 +8,5 @@ mod model;
 
 pub use model::ModalLimitCycleController;
 
-#[cfg(feature = "export")]
-fmu::export_fmi!(ModalLimitCycleController);
-
 #[cfg(test)]
 mod tests;

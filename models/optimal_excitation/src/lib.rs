@@ -8,6 +8,3 @@ pub use model::OptimalExcitation;
 
 #[cfg(test)]
 mod model_tests;
-
-#[cfg(feature = "export")]
-fmu::export_fmi!(OptimalExcitation);

@@ -27,6 +27,7 @@
 
 use crate::oscillator::Oscillator;
 use crate::roots::{Refine, first_up_crossing};
+use fmu::math::PortableMath as _;
 
 /// Physical parameters of one throw. `force` is the motor force applied while pushing
 /// (`F_max` times the throttle).
@@ -132,7 +133,7 @@ impl Params {
     pub fn peak_compression(&self) -> f64 {
         let zeta = self.modal().zeta;
         let overshoot = if zeta < 1.0 {
-            (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp()
+            (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp_p()
         } else {
             0.0
         };
@@ -144,7 +145,7 @@ impl Params {
     pub fn peak_compression_as_printed(&self) -> f64 {
         let m = self.modal();
         m.mu * self.force / ((1.0 + m.mu).powi(2) * self.k)
-            * (1.0 + (-m.zeta * std::f64::consts::PI).exp())
+            * (1.0 + (-m.zeta * std::f64::consts::PI).exp_p())
     }
 }
 

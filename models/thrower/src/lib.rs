@@ -21,6 +21,3 @@ mod jacobian_tests;
 mod testkit;
 #[cfg(test)]
 mod thrower_tests;
-
-#[cfg(feature = "export")]
-fmu::export_fmi!(Thrower);

@@ -9,6 +9,8 @@
 //! power series in `q t^2` where the trigonometric or hyperbolic forms would cancel, so it is
 //! accurate to rounding for underdamped, critically damped and overdamped parameters alike.
 
+use fmu::math::PortableMath as _;
+
 /// `y'' + 2 a y' + w2 y = f` with `a >= 0` (decay rate `zeta w`) and `w2 > 0` (`w^2`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
@@ -66,7 +68,7 @@ impl Oscillator {
                 term_c *= -x / ((2.0 * n + 1.0) * (2.0 * n + 2.0));
                 term_s *= -x / ((2.0 * n + 2.0) * (2.0 * n + 3.0));
             }
-            let e = (-a * t).exp();
+            let e = (-a * t).exp_p();
             let s = s_over_t * t;
             Basis {
                 g: e * (c + a * s),
@@ -75,8 +77,8 @@ impl Oscillator {
             }
         } else if q > 0.0 {
             let wd = q.sqrt();
-            let e = (-a * t).exp();
-            let (sn, cs) = (wd * t).sin_cos();
+            let e = (-a * t).exp_p();
+            let (sn, cs) = (wd * t).sin_cos_p();
             let s = e * sn / wd;
             Basis {
                 g: e * cs + a * s,
@@ -90,8 +92,8 @@ impl Oscillator {
             let r = (-q).sqrt();
             let p2 = a + r;
             let p1 = self.w2 / p2;
-            let e1 = (-p1 * t).exp();
-            let e2 = (-p2 * t).exp();
+            let e1 = (-p1 * t).exp_p();
+            let e2 = (-p2 * t).exp_p();
             let two_r = 2.0 * r;
             Basis {
                 g: (p2 * e1 - p1 * e2) / two_r,
@@ -189,7 +191,7 @@ mod tests {
         // The critically damped basis is t e^{-a t} and (1 + a t) e^{-a t}.
         for t in [0.2, 1.3, 9.0] {
             let b = o1.basis(t);
-            let e = (-2.0 * t).exp();
+            let e = (-2.0 * t).exp_p();
             assert!((b.s - t * e).abs() < 1e-16);
             assert!((b.g - (1.0 + 2.0 * t) * e).abs() < 1e-15);
             assert!((b.ds - (1.0 - 2.0 * t) * e).abs() < 1e-15);
@@ -204,7 +206,7 @@ mod tests {
         let b = o.basis(t);
         assert!(b.g.is_finite() && b.s.is_finite() && b.ds.is_finite());
         let p1 = 1.0 / (1e4 + (1e8_f64 - 1.0).sqrt());
-        let expect_ds = -p1 * (-p1 * t).exp() / (2.0 * (1e8_f64 - 1.0).sqrt());
+        let expect_ds = -p1 * (-p1 * t).exp_p() / (2.0 * (1e8_f64 - 1.0).sqrt());
         assert!(
             (b.ds - expect_ds).abs() < 1e-12 * expect_ds.abs(),
             "{} {expect_ds}",

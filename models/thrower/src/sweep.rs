@@ -3,6 +3,7 @@
 
 use crate::analytic::Params;
 use crate::throw::{Throw, VelocityLimit};
+use fmu::math::PortableMath as _;
 
 /// One throw's figures of merit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,9 +48,9 @@ pub fn sweep_point(p: Params, limit: VelocityLimit) -> SweepPoint {
 /// `n >= 2` logarithmically spaced values from `lo` to `hi` inclusive.
 pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let n = n.max(2);
-    let (a, b) = (lo.ln(), hi.ln());
+    let (a, b) = (lo.ln_p(), hi.ln_p());
     (0..n)
-        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
+        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp_p())
         .collect()
 }
 
@@ -74,22 +75,22 @@ pub fn optimum(
     let f = |ln_k: f64| {
         metric(&sweep_point(
             Params {
-                k: ln_k.exp(),
+                k: ln_k.exp_p(),
                 ..base
             },
             limit,
         ))
     };
     let grid = log_grid(k_lo, k_hi, n);
-    let values: Vec<f64> = grid.iter().map(|k| f(k.ln())).collect();
+    let values: Vec<f64> = grid.iter().map(|k| f(k.ln_p())).collect();
     let mut best = 0;
     for (i, v) in values.iter().enumerate() {
         if *v > values[best] {
             best = i;
         }
     }
-    let mut a = grid[best.saturating_sub(1)].ln();
-    let mut b = grid[(best + 1).min(grid.len() - 1)].ln();
+    let mut a = grid[best.saturating_sub(1)].ln_p();
+    let mut b = grid[(best + 1).min(grid.len() - 1)].ln_p();
     let g = (5.0_f64.sqrt() - 1.0) / 2.0;
     let mut c = b - g * (b - a);
     let mut d = a + g * (b - a);
@@ -112,8 +113,8 @@ pub fn optimum(
             fd = f(d);
         }
     }
-    let k = (0.5 * (a + b)).exp();
-    let v = f(k.ln()).max(values[best]);
+    let k = (0.5 * (a + b)).exp_p();
+    let v = f(k.ln_p()).max(values[best]);
     if v > values[best] {
         (k, v)
     } else {

@@ -6,6 +6,8 @@
 //! covers all damping ratios; near `D = 1` it switches to series expansions so that it stays
 //! accurate where the under- and overdamped forms would divide by `sqrt(|1 - D^2|) -> 0`.
 
+use fmu::math::PortableMath as _;
+
 /// A damped oscillator with natural frequency `omega` [rad/s] and damping ratio `damping`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
@@ -24,10 +26,10 @@ fn cos_sinc(z: f64) -> (f64, f64) {
         (c, s)
     } else if z > 0.0 {
         let x = z.sqrt();
-        (x.cos(), x.sin() / x)
+        (x.cos_p(), x.sin_p() / x)
     } else {
         let x = (-z).sqrt();
-        (x.cosh(), x.sinh() / x)
+        (x.cosh_p(), x.sinh_p() / x)
     }
 }
 
@@ -45,13 +47,13 @@ impl Oscillator {
             // no cosh overflows for long horizons.
             let s = (d * d - 1.0).sqrt();
             let (slow, fast) = ((d - s) * w, (d + s) * w);
-            let (es, ef) = ((-slow * tau).exp(), (-fast * tau).exp());
+            let (es, ef) = ((-slow * tau).exp_p(), (-fast * tau).exp_p());
             let h = (es - ef) / (2.0 * s * w);
             let dh = (fast * ef - slow * es) / (2.0 * s * w);
             return (h, dh);
         }
         let (c, sinc) = cos_sinc(z);
-        let e = (-d * w * tau).exp();
+        let e = (-d * w * tau).exp_p();
         (e * tau * sinc, e * (c - d * w * tau * sinc))
     }
 
@@ -132,14 +134,14 @@ mod tests {
         let w: f64 = 10.0;
         let t: f64 = 0.37;
         let und = Oscillator::new(w, 0.0);
-        assert!((und.h(t) - (w * t).sin() / w).abs() < 1e-15);
+        assert!((und.h(t) - (w * t).sin_p() / w).abs() < 1e-15);
         let crit = Oscillator::new(w, 1.0);
-        assert!((crit.h(t) - t * (-w * t).exp()).abs() < 1e-15);
-        assert!((crit.dh(t) - (1.0 - w * t) * (-w * t).exp()).abs() < 1e-15);
+        assert!((crit.h(t) - t * (-w * t).exp_p()).abs() < 1e-15);
+        assert!((crit.dh(t) - (1.0 - w * t) * (-w * t).exp_p()).abs() < 1e-15);
         let d: f64 = 0.4;
         let wd = w * (1.0 - d * d).sqrt();
         let under = Oscillator::new(w, d);
-        assert!((under.h(t) - (-d * w * t).exp() * (wd * t).sin() / wd).abs() < 1e-15);
+        assert!((under.h(t) - (-d * w * t).exp_p() * (wd * t).sin_p() / wd).abs() < 1e-15);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use crate::oscillator::Oscillator;
 use crate::switching::zero_tau;
+use fmu::math::PortableMath as _;
 
 /// `epsilon(t_f) = integral_0^t_f |sigma*(t)| dt` (eq. 40).
 ///
@@ -41,19 +42,19 @@ pub enum Switches {
 /// `exp(-D/sqrt(1-D^2) (pi - arctan(2D sqrt(1-D^2)/(1-2D^2))))` with the arctan on its branch in
 /// `(0, pi)`.
 pub fn f1(d: f64) -> f64 {
-    (-2.0 * d * d.acos() / (1.0 - d * d).sqrt()).exp()
+    (-2.0 * d * d.acos_p() / (1.0 - d * d).sqrt()).exp_p()
 }
 
 /// `F2(D) = (2D^2 - 1 + 2D sqrt(D^2 - 1))^(-D/sqrt(D^2 - 1))` for `D > 1`.
 pub fn f2(d: f64) -> f64 {
     let s = (d * d - 1.0).sqrt();
-    (2.0 * d * d - 1.0 + 2.0 * d * s).powf(-d / s)
+    (2.0 * d * d - 1.0 + 2.0 * d * s).powf_p(-d / s)
 }
 
 /// `F3(D) = exp(-pi D / sqrt(1 - D^2))` for `0 < D < 1`: the decay of `|h'|` over half a damped
 /// period.
 pub fn f3(d: f64) -> f64 {
-    (-std::f64::consts::PI * d / (1.0 - d * d).sqrt()).exp()
+    (-std::f64::consts::PI * d / (1.0 - d * d).sqrt()).exp_p()
 }
 
 /// Table IV, corrected: the speed gain for switching number `n` with `sigma*(0) = 0`, i.e.
@@ -79,7 +80,7 @@ pub fn table4(d: f64, n: Switches) -> Option<f64> {
             Infinite => 1.0 + 2.0 * a / (1.0 - c),
         });
     }
-    let f = if d == 1.0 { (-2.0f64).exp() } else { f2(d) };
+    let f = if d == 1.0 { (-2.0f64).exp_p() } else { f2(d) };
     match n {
         Finite(0) => Some(1.0 + f),
         Finite(1) => Some(1.0 + 2.0 * f),
@@ -91,7 +92,8 @@ pub fn table4(d: f64, n: Switches) -> Option<f64> {
 /// out of the `n >= 2` entry). Kept to show where it is wrong.
 pub fn table4_printed_underdamped(d: f64, n: u32) -> f64 {
     let r = (1.0 - d * d).sqrt();
-    let f1 = (-d / r * (std::f64::consts::PI - (2.0 * d * r / (1.0 - 2.0 * d * d)).atan())).exp();
+    let f1 =
+        (-d / r * (std::f64::consts::PI - (2.0 * d * r / (1.0 - 2.0 * d * d)).atan_p())).exp_p();
     let c = f3(d);
     match n {
         0 => 1.0 + f1,

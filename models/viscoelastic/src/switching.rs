@@ -6,6 +6,7 @@
 //! `sigma* < 0` and `u_min` where `sigma* > 0` (eq. 11, 20).
 
 use crate::joint::{Normalized, Source};
+use fmu::math::PortableMath as _;
 use std::f64::consts::PI;
 
 /// The four damping regimes of the paper, each with its own closed form.
@@ -36,18 +37,18 @@ impl Regime {
 pub fn sigma_velocity(omega: f64, d: f64, tau: f64) -> f64 {
     let w = omega;
     match Regime::of(d) {
-        Regime::Undamped => -w * (w * tau).sin(),
+        Regime::Undamped => -w * (w * tau).sin_p(),
         Regime::Underdamped => {
             let r = (1.0 - d * d).sqrt();
             let wd = w * r;
-            let beta = ((2.0 * d * d - 1.0) / (2.0 * d * r)).atan();
-            -w / r * (-d * w * tau).exp() * (wd * tau + beta).cos()
+            let beta = ((2.0 * d * d - 1.0) / (2.0 * d * r)).atan_p();
+            -w / r * (-d * w * tau).exp_p() * (wd * tau + beta).cos_p()
         }
-        Regime::Critical => w * w * (-w * tau).exp() * (tau - 2.0 / w),
+        Regime::Critical => w * w * (-w * tau).exp_p() * (tau - 2.0 / w),
         Regime::Overdamped => {
             let s = (d * d - 1.0).sqrt();
             // e^{-D w tau} sinh and cosh as decaying exponentials (no overflow for long tau).
-            let (ep, em) = ((-(d - s) * w * tau).exp(), (-(d + s) * w * tau).exp());
+            let (ep, em) = ((-(d - s) * w * tau).exp_p(), (-(d + s) * w * tau).exp_p());
             let (sh, ch) = ((ep - em) / 2.0, (ep + em) / 2.0);
             2.0 * d * w * ((2.0 * d * d - 1.0) / (2.0 * d * s) * sh - ch)
         }
@@ -58,15 +59,15 @@ pub fn sigma_velocity(omega: f64, d: f64, tau: f64) -> f64 {
 pub fn sigma_acceleration(omega: f64, d: f64, tau: f64) -> f64 {
     let w = omega;
     match Regime::of(d) {
-        Regime::Undamped => -1.0 + (w * tau).cos(),
+        Regime::Undamped => -1.0 + (w * tau).cos_p(),
         Regime::Underdamped => {
             let r = (1.0 - d * d).sqrt();
-            -1.0 + (-d * w * tau).exp() / r * (w * r * tau + (d / r).atan()).cos()
+            -1.0 + (-d * w * tau).exp_p() / r * (w * r * tau + (d / r).atan_p()).cos_p()
         }
-        Regime::Critical => -1.0 + (-w * tau).exp() * (1.0 - w * tau),
+        Regime::Critical => -1.0 + (-w * tau).exp_p() * (1.0 - w * tau),
         Regime::Overdamped => {
             let s = (d * d - 1.0).sqrt();
-            let (ep, em) = ((-(d - s) * w * tau).exp(), (-(d + s) * w * tau).exp());
+            let (ep, em) = ((-(d - s) * w * tau).exp_p(), (-(d + s) * w * tau).exp_p());
             let (sh, ch) = ((ep - em) / 2.0, (ep + em) / 2.0);
             -1.0 + ch - d / s * sh
         }
@@ -98,13 +99,13 @@ pub fn zero_tau(omega: f64, d: f64, k: usize) -> Option<f64> {
             // omega_d tau + arctan((2D^2-1)/(2D sqrt(1-D^2))) = pi/2 + k pi, and
             // pi/2 - arcsin(2D^2-1) = arccos(2D^2-1) = 2 arccos D.
             let wd = omega * (1.0 - d * d).sqrt();
-            Some((2.0 * d.acos() + kf * PI) / wd)
+            Some((2.0 * d.acos_p() + kf * PI) / wd)
         }
         Regime::Critical => (k == 0).then_some(2.0 / omega),
         Regime::Overdamped => (k == 0).then(|| {
             let s = (d * d - 1.0).sqrt();
             let r = 2.0 * d * d - 1.0;
-            ((r + 2.0 * d * s) / (r - 2.0 * d * s)).ln() / (2.0 * omega * s)
+            ((r + 2.0 * d * s) / (r - 2.0 * d * s)).ln_p() / (2.0 * omega * s)
         }),
     }
 }

@@ -13,6 +13,3 @@ pub use model::ViscoElasticJoint;
 mod jacobian_tests;
 #[cfg(test)]
 mod model_tests;
-
-#[cfg(feature = "export")]
-fmu::export_fmi!(ViscoElasticJoint);

@@ -2,6 +2,7 @@
 //! by the framework's solver as a co-simulation master would drive it.
 
 use crate::ViscoElasticJoint;
+use fmu::math::PortableMath as _;
 use fmu::solve::Engine;
 use fmu::{Context, Model};
 use nalgebra::{DMatrix, DVector};
@@ -56,7 +57,7 @@ fn input(source: Source, k: usize) -> f64 {
     } else {
         20.0
     };
-    scale * (0.7 * k as f64 + 0.3).sin()
+    scale * (0.7 * k as f64 + 0.3).sin_p()
 }
 
 #[test]

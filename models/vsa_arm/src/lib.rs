@@ -6,9 +6,6 @@ mod model;
 
 pub use model::VsaArm;
 
-#[cfg(feature = "export")]
-fmu::export_fmi!(VsaArm);
-
 #[cfg(test)]
 mod jacobian_tests;
 #[cfg(test)]
