@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# Every test of the project, from a fresh clone: installs the cross-build tools, builds and
-# packages the FMUs for every platform, runs the Rust tests, proves each platform's binaries on
-# their platform (wine, qemu), then validates and simulates every FMU from Python (fmpy,
-# fmutool, libcosimpy) in a venv made here.
+# Every test of the project, from a fresh clone: installs the cross-build tools and the Python
+# packages (while the harness builds), builds and packages the FMUs for every platform, runs the
+# Rust tests, proves each platform's binaries on their platform (wine, qemu), then validates and
+# simulates every FMU from Python (fmpy, fmutool, libcosimpy) in a venv made here.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 venv="${ELASTIC_FMU_VENV:-$root/.venv}"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-fi
-echo "== cross-build tools (Debian's Rust and MinGW, wine, qemu, zig)"
-./tests/install-cross.sh "$venv"
+echo "== installing the cross-build tools and the Python packages (log: target/install.log)"
+./tests/install.sh --background "$venv"
+echo "== building the harness"
+cargo build --release -q -p harness
+# Waits for the background install, then checks that everything is there.
+./tests/install.sh "$venv"
 # cargo-zigbuild and zig from the venv; the rustup toolchain stays first for cargo and rustc.
 export PATH="$PATH:$venv/bin"
 export PYTHON="$venv/bin/python"
@@ -31,5 +32,4 @@ echo "== every platform's binaries on their platform (native, wine, qemu)"
 cargo run --release -q -p harness -- check-platforms
 
 echo "== Python tests (fmpy, fmutool, libcosimpy)"
-"$venv/bin/python" -m pip install -q --disable-pip-version-check -r tests/requirements.txt
-PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider
+PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2

@@ -98,7 +98,10 @@ impl Route {
                     c.arg("build").arg("--target").arg(p.triple);
                     c
                 };
+                // Without std's `backtrace` feature: its gimli, object and addr2line sit on
+                // the build's critical path, and no FMU prints a backtrace.
                 c.arg("-Zbuild-std=std,panic_unwind")
+                    .arg("-Zbuild-std-features=panic-unwind")
                     .env("PATH", path_with(&dirs))
                     .env("RUSTC", cross_tool(CROSS_RUSTC, "/usr/bin/rustc"))
                     .env("RUSTC_BOOTSTRAP", "1")
