@@ -7,13 +7,16 @@
 //! as it does for every message of [`Instance`].
 
 use crate::instance::{Core, Instance, Lifecycle};
-use crate::log::{Category, Status};
+use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
 use crate::snapshot;
 use std::any::Any;
+use std::cell::UnsafeCell;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::marker::PhantomData;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The C status code of `s`: `fmi2Status` and `fmi3Status` enumerate the same five codes in
 /// the same order.
@@ -59,11 +62,61 @@ pub trait Wrapper<M: Model> {
     fn instance(&mut self) -> &mut Instance<M>;
 }
 
+/// What an FMI instance handle points to: the wrapper, and beside it what a call may use while
+/// another call of the same instance is still running. That happens when the host calls into
+/// the instance from a callback the instance is running (FMI 3.0's intermediate update, either
+/// version's logger) or from a second thread at the same time; the standard allows neither
+/// (FMI 3.0 Intermediate Update Mode with neither getting nor setting allowed), and the
+/// instance must not be touched then: the outer call holds it.
+pub struct Handle<W> {
+    /// A call of this instance is running.
+    busy: AtomicBool,
+    /// Reports a refused overlapping call (the instance's own logger belongs to the outer call).
+    overlap_log: Mutex<Box<dyn LogSink>>,
+    inner: UnsafeCell<W>,
+}
+
+impl<W> Handle<W> {
+    /// The handle of a new instance, as the pointer the host receives.
+    pub fn into_raw(inner: W, overlap_log: Box<dyn LogSink>) -> *mut c_void {
+        let handle = Box::new(Handle {
+            busy: AtomicBool::new(false),
+            overlap_log: Mutex::new(overlap_log),
+            inner: UnsafeCell::new(inner),
+        });
+        Box::into_raw(handle).cast::<c_void>()
+    }
+
+    /// Marks the instance busy; false (and the refusal logged) if it already was.
+    fn enter(&self, call: &str) -> bool {
+        if !self.busy.swap(true, Ordering::Acquire) {
+            return true;
+        }
+        if let Ok(mut log) = self.overlap_log.lock() {
+            log.emit(
+                Status::Error,
+                Category::StatusError,
+                &format!(
+                    "{call} was called while another call of this instance is still running \
+                     (from inside a callback, such as the intermediate update or the logger, or \
+                     from another thread): not allowed, the call is refused"
+                ),
+            );
+        }
+        false
+    }
+
+    fn leave(&self) {
+        self.busy.store(false, Ordering::Release);
+    }
+}
+
 /// Runs `f` on the `W` behind `c`, turning a panic into the error state of the instance with
-/// the panic's message logged: a panic must not unwind into the host. `None` if `c` is NULL.
+/// the panic's message logged: a panic must not unwind into the host. `None` if `c` is NULL;
+/// `Error` without touching the instance if another call of it is running.
 ///
 /// # Safety
-/// `c` must be NULL or a pointer to a live `W` (from `Box::into_raw`) not used elsewhere now.
+/// `c` must be NULL or a pointer from [`Handle::into_raw`] of a `W`, not yet freed.
 pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     c: *mut c_void,
     call: &str,
@@ -72,11 +125,17 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     if c.is_null() {
         return None;
     }
-    let p = c.cast::<W>();
-    // SAFETY: per this function's contract `p` is a live instance, and FMI allows only one call
-    // at a time per instance, so this is the only reference.
+    // SAFETY: per this function's contract `c` is a live handle; only a shared reference to it
+    // is made here, which an overlapping call may hold too (the wrapper sits in an UnsafeCell).
+    let handle = unsafe { &*c.cast::<Handle<W>>() };
+    if !handle.enter(call) {
+        return Some(Status::Error);
+    }
+    let p = handle.inner.get();
+    // SAFETY: `busy` was set by this call, so no other reference to the wrapper exists until
+    // `leave`.
     let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *p })));
-    Some(match result {
+    let status = match result {
         Ok(s) => s,
         Err(payload) => {
             let what = panic_message(payload.as_ref());
@@ -85,21 +144,30 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
             let s = catch_unwind(AssertUnwindSafe(|| w.instance().poisoned(call, &what)));
             s.unwrap_or(Status::Error)
         }
-    })
+    };
+    handle.leave();
+    Some(status)
 }
 
-/// Frees the `W` behind `c` (and with it the FMU states it issued); a panic is swallowed.
+/// Frees the `W` behind `c` (and with it the FMU states it issued); a panic is swallowed. A
+/// free while another call of the instance runs (from its callback) is refused and logged.
 ///
 /// # Safety
-/// `c` NULL or a pointer from `Box::into_raw` of a `W`; it must not be used afterwards.
-pub unsafe fn free_boxed<W>(c: *mut c_void) {
+/// `c` NULL or a pointer from [`Handle::into_raw`] of a `W`; it must not be used afterwards.
+pub unsafe fn free_boxed<W>(c: *mut c_void, call: &str) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(|| {
-        // SAFETY: created by Box::into_raw at instantiation and freed only here (FMI contract).
-        drop(unsafe { Box::from_raw(c.cast::<W>()) });
-    });
+    // SAFETY: a live handle per this function's contract; shared reference as in `guarded`.
+    let handle = unsafe { &*c.cast::<Handle<W>>() };
+    if !handle.enter(call) {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: created by Handle::into_raw at instantiation, freed only here (FMI contract),
+        // and no call of it is running.
+        drop(unsafe { Box::from_raw(c.cast::<Handle<W>>()) });
+    }));
 }
 
 /// A slice from C's `(pointer, count)`; `(NULL, 0)` is legal and gives an empty slice.

@@ -27,6 +27,10 @@ pub enum Lifecycle {
     InitializationMode,
     /// Co-Simulation: "slaveInitialized" with the last step complete (FMI 3.0: Step Mode).
     StepComplete,
+    /// Co-Simulation after a step returned Discard (FMI 2.0 "stepFailed"): values and the
+    /// time reached can be read, the FMU state restored, the instance terminated or reset; no
+    /// further step.
+    StepFailed,
     /// Model Exchange (and FMI 3.0 Co-Simulation with event mode): discrete changes allowed.
     EventMode,
     /// Model Exchange: the host integrates the states.
@@ -42,6 +46,7 @@ impl Lifecycle {
             Lifecycle::Instantiated => "instantiated",
             Lifecycle::InitializationMode => "initialization mode",
             Lifecycle::StepComplete => "initialized (stepping)",
+            Lifecycle::StepFailed => "step failed (discarded)",
             Lifecycle::EventMode => "event mode",
             Lifecycle::ContinuousTimeMode => "continuous-time mode",
             Lifecycle::Terminated => "terminated",
@@ -162,17 +167,43 @@ const NOT_FATAL: &[Lifecycle] = &[
     Lifecycle::Instantiated,
     Lifecycle::InitializationMode,
     Lifecycle::StepComplete,
+    Lifecycle::StepFailed,
     Lifecycle::EventMode,
     Lifecycle::ContinuousTimeMode,
     Lifecycle::Terminated,
     Lifecycle::Error,
 ];
 
+/// Where values may be set (FMI 2.0 tables of sections 3.2.3 and 4.2.4: `fmi2SetXXX`).
+const SET_STATES: &[Lifecycle] = &[
+    Lifecycle::Instantiated,
+    Lifecycle::InitializationMode,
+    Lifecycle::StepComplete,
+    Lifecycle::EventMode,
+    Lifecycle::ContinuousTimeMode,
+];
+
+/// Where the Co-Simulation status queries may be made (FMI 2.0 table of section 4.2.4:
+/// `fmi2GetStatus` and `fmi2GetXXXStatus`; this FMU's steps are never in progress).
+const STATUS_STATES: &[Lifecycle] = &[
+    Lifecycle::StepComplete,
+    Lifecycle::StepFailed,
+    Lifecycle::Terminated,
+];
+
+/// Which side of a get/set pair a call is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    Get,
+    Set,
+}
+
 /// Where values computed from the model can be read: from Initialization Mode on, but not
 /// in the fatal state.
 const AFTER_INSTANTIATION: &[Lifecycle] = &[
     Lifecycle::InitializationMode,
     Lifecycle::StepComplete,
+    Lifecycle::StepFailed,
     Lifecycle::EventMode,
     Lifecycle::ContinuousTimeMode,
     Lifecycle::Terminated,
@@ -197,6 +228,9 @@ pub struct StepInfo {
     pub terminate_simulation: bool,
     /// The step ended before `t + h`, at `last_successful_time`.
     pub early_return: bool,
+    /// The early return is the end of the call's work budget, not an event: the host, not
+    /// this call, decides whether to go on.
+    pub work_exhausted: bool,
     pub last_successful_time: f64,
 }
 
@@ -255,6 +289,10 @@ pub trait Scalar: Copy + std::fmt::Debug {
         let _ = v;
         None
     }
+    /// Whether the value may be returned with OK (Reals must be finite).
+    fn finite(self) -> bool {
+        true
+    }
 }
 
 impl Scalar for f64 {
@@ -275,6 +313,9 @@ impl Scalar for f64 {
     }
     fn from_real(v: f64) -> Option<Self> {
         Some(v)
+    }
+    fn finite(self) -> bool {
+        self.is_finite()
     }
     fn check<M>(_: &Access<M>, name: &str, v: Self) -> Result<(), String> {
         if v.is_finite() {
@@ -357,6 +398,8 @@ pub struct Instance<M: Model> {
     logging_on_at_instantiate: bool,
     sink: Box<dyn LogSink>,
     outputs_dirty: bool,
+    /// The first Real output found not finite when the outputs were last computed.
+    bad_output: Option<(&'static str, f64)>,
     layout: Layout,
     api: Api,
     /// FMI 3.0 Co-Simulation: the host asked for event mode after located events.
@@ -400,6 +443,7 @@ impl<M: Model> Instance<M> {
             logging_on_at_instantiate: logging_on,
             sink,
             outputs_dirty: true,
+            bad_output: None,
             layout,
             api,
             event_mode_used: false,
@@ -487,7 +531,20 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// Runs a model method with a context that logs through this instance's filter and sink.
+    /// The state rule of a getter or setter of any type, checked before anything else (an
+    /// empty call in a wrong state is refused too).
+    pub fn require_values(&mut self, call: &str, direction: Direction) -> Result<(), Status> {
+        match direction {
+            Direction::Get => self.require(call, AFTER_INSTANTIATION),
+            Direction::Set => self.require(call, SET_STATES),
+        }
+    }
+
+    /// The state rule of the Co-Simulation status queries (`fmi2GetStatus`, ...).
+    pub fn require_status_query(&mut self, call: &str) -> Result<(), Status> {
+        self.require(call, STATUS_STATES)
+    }
+
     /// Runs `f` on the core with a context that logs through this instance's filter and sink.
     fn with_context<T>(
         &mut self,
@@ -681,6 +738,13 @@ impl<M: Model> Instance<M> {
             self.core.lifecycle = Lifecycle::StepComplete;
         }
         self.outputs_dirty = true;
+        if let Err(msg) = self.refresh().and_then(|()| self.check_outputs()) {
+            self.core.lifecycle = Lifecycle::Error;
+            return self.fail(
+                Status::Error,
+                format!("fmi2ExitInitializationMode: after initialization, {msg}"),
+            );
+        }
         Self::ok_or_warning(warned)
     }
 
@@ -689,6 +753,7 @@ impl<M: Model> Instance<M> {
             "fmi2Terminate",
             &[
                 Lifecycle::StepComplete,
+                Lifecycle::StepFailed,
                 Lifecycle::EventMode,
                 Lifecycle::ContinuousTimeMode,
             ],
@@ -716,7 +781,13 @@ impl<M: Model> Instance<M> {
     /// Brings outputs up to date before values are read.
     fn refresh(&mut self) -> Result<(), String> {
         if self.core.lifecycle == Lifecycle::InitializationMode && !self.core.initialized {
-            // Values read during initialization follow from the parameters set so far.
+            // Values read during initialization follow from the parameters set so far, checked
+            // first as at fmi2ExitInitializationMode: an initialization with parameters outside
+            // their ranges may need unbounded work or memory (the instance stays in
+            // Initialization Mode, so the host can correct them).
+            self.check_declared_ranges()
+                .and_then(|()| self.core.model.validate())
+                .map_err(|m| format!("invalid parameters: {m}"))?;
             let Logged { result, .. } = self.with_context(|c, ctx| c.model.initialize(ctx));
             result?;
             self.core.initialized = true;
@@ -726,8 +797,42 @@ impl<M: Model> Instance<M> {
             let t = self.core.time;
             self.core.model.outputs(t);
             self.outputs_dirty = false;
+            self.bad_output = None;
+            for v in &self.vars {
+                if let (Causality::Output, Access::Real(f)) = (v.causality, &v.access) {
+                    let x = *f(&mut self.core.model);
+                    if !x.is_finite() {
+                        self.bad_output = Some((v.name, x));
+                        break;
+                    }
+                }
+            }
         }
         Ok(())
+    }
+
+    /// Whether every Real output is finite (after [`Instance::refresh`]); else what to say.
+    fn check_outputs(&self) -> Result<(), String> {
+        match self.bad_output {
+            None => Ok(()),
+            Some((name, v)) => Err(format!(
+                "output {name} = {v} is not finite at t = {}: the parameters, inputs or states \
+                 are outside the range the model can compute with",
+                self.core.time
+            )),
+        }
+    }
+
+    /// The status of a result that is not finite: Discard where the host's integrator set the
+    /// states (Model Exchange in Continuous-Time Mode: retry with a smaller step), else Error.
+    fn non_finite_status(&self) -> Status {
+        if self.core.interface == Interface::ModelExchange
+            && self.core.lifecycle == Lifecycle::ContinuousTimeMode
+        {
+            Status::Discard
+        } else {
+            Status::Error
+        }
     }
 
     /// Finds the variable of `vr` with base type `T`, or says why not.
@@ -772,7 +877,7 @@ impl<M: Model> Instance<M> {
     /// [`Instance::get`] reported under the name `call` (FMI 3.0 reads enumerations, stored
     /// as `i32`, with `fmi3GetInt64`).
     pub fn get_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], out: &mut [T]) -> Status {
-        if let Err(s) = self.require(call, AFTER_INSTANTIATION) {
+        if let Err(s) = self.require_values(call, Direction::Get) {
             return s;
         }
         if vrs.len() != out.len() {
@@ -797,6 +902,10 @@ impl<M: Model> Instance<M> {
                 format!("{call}: cannot compute values: {msg}"),
             );
         }
+        if let Err(msg) = self.check_outputs() {
+            let status = self.non_finite_status();
+            return self.fail(status, format!("{call}: {msg}"));
+        }
         let mut dx: Vec<f64> = Vec::new();
         for (o, &vr) in out.iter_mut().zip(vrs) {
             if let Some(i) = self.layout.derivative_of(vr) {
@@ -809,6 +918,19 @@ impl<M: Model> Instance<M> {
             } else if let Some(v) = T::read(&self.vars[vr as usize].access, &mut self.core.model) {
                 *o = v;
             }
+        }
+        if let Some(k) = out.iter().position(|v| !v.finite()) {
+            let status = self.non_finite_status();
+            return self.fail(
+                status,
+                format!(
+                    "{call}: {} = {:?} is not finite at t = {}: the parameters, inputs or \
+                     states are outside the range the model can compute with",
+                    self.var_name(vrs[k]),
+                    out[k],
+                    self.core.time
+                ),
+            );
         }
         self.trace_values(call, vrs, out);
         Status::Ok
@@ -878,16 +1000,7 @@ impl<M: Model> Instance<M> {
 
     /// [`Instance::set`] reported under the name `call` (see [`Instance::get_as`]).
     pub fn set_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) -> Status {
-        if let Err(s) = self.require(
-            call,
-            &[
-                Lifecycle::Instantiated,
-                Lifecycle::InitializationMode,
-                Lifecycle::StepComplete,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-            ],
-        ) {
+        if let Err(s) = self.require_values(call, Direction::Set) {
             return s;
         }
         if vrs.len() != values.len() {
@@ -1000,6 +1113,26 @@ impl<M: Model> Instance<M> {
         });
         self.outputs_dirty = true;
         match result {
+            Ok(adv) if adv.exhausted => {
+                self.core.time = adv.time;
+                info.last_successful_time = adv.time;
+                let why = format!(
+                    "fmi2DoStep from t = {t} with h = {h} stopped at t = {} after the most work one \
+                     call may do ({} solver steps): the model needs very small steps here (stiff \
+                     dynamics or extreme parameters); take shorter communication steps or check \
+                     the parameters",
+                    adv.time,
+                    crate::solve::WORK_BUDGET
+                );
+                if early {
+                    // FMI 3.0 with early return: the host continues from the time reached.
+                    info.early_return = true;
+                    info.work_exhausted = true;
+                    return self.fail(Status::Warning, why);
+                }
+                self.core.lifecycle = Lifecycle::StepFailed;
+                self.fail(Status::Discard, why)
+            }
             Ok(adv) => {
                 // An event right at the end counts as reaching it.
                 let reached = adv.time >= t_end - TIME_MATCH_TOLERANCE * t_end.abs().max(1.0);
@@ -1007,6 +1140,14 @@ impl<M: Model> Instance<M> {
                 info.last_successful_time = self.core.time;
                 info.early_return = !reached;
                 info.event_handling_needed = adv.event && self.event_mode_used;
+                // OK only with finite outputs: computed now rather than at the next read.
+                if let Err(msg) = self.refresh().and_then(|()| self.check_outputs()) {
+                    self.core.lifecycle = Lifecycle::StepFailed;
+                    return self.fail(
+                        Status::Discard,
+                        format!("fmi2DoStep from t = {t} with h = {h}: {msg}"),
+                    );
+                }
                 Self::ok_or_warning(warned)
             }
             Err(msg) => {
@@ -1220,6 +1361,10 @@ impl<M: Model> Instance<M> {
                 Status::Error,
                 format!("{call}: cannot compute values: {msg}"),
             )
+        })?;
+        self.check_outputs().map_err(|msg| {
+            let status = self.non_finite_status();
+            self.fail(status, format!("{call}: {msg}"))
         })
     }
 
@@ -1247,8 +1392,9 @@ impl<M: Model> Instance<M> {
         }
         self.derivatives_into(out);
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            let status = self.non_finite_status();
             return self.fail(
-                Status::Error,
+                status,
                 format!(
                     "{call}: the derivative of state {i} is not finite ({}) at t = {}",
                     out[i], self.core.time
@@ -1277,7 +1423,10 @@ impl<M: Model> Instance<M> {
         }
         match self.evaluate_indicators(out) {
             Ok(()) => Status::Ok,
-            Err(msg) => self.fail(Status::Error, format!("{call}: {msg}")),
+            Err(msg) => {
+                let status = self.non_finite_status();
+                self.fail(status, format!("{call}: {msg}"))
+            }
         }
     }
 
@@ -1495,6 +1644,9 @@ impl<M: Model> Instance<M> {
                     .sum(),
             };
         }
+        if let Err(s) = self.check_finite_result(call, out) {
+            return s;
+        }
         self.trace(|| {
             format!(
                 "{call}: {} unknowns, {} knowns",
@@ -1503,6 +1655,25 @@ impl<M: Model> Instance<M> {
             )
         });
         Status::Ok
+    }
+
+    /// A derivative result with OK must be finite (extreme states, inputs or seeds can
+    /// overflow it).
+    fn check_finite_result(&mut self, call: &str, out: &[f64]) -> Result<(), Status> {
+        match out.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => {
+                let status = self.non_finite_status();
+                Err(self.fail(
+                    status,
+                    format!(
+                        "{call}: result {i} is not finite ({}) at t = {}: the states, inputs or \
+                         seed are outside the range the model can compute with",
+                        out[i], self.core.time
+                    ),
+                ))
+            }
+        }
     }
 
     /// The lifecycle and capability check of the derivative calls; `flag` names the
@@ -1623,6 +1794,9 @@ impl<M: Model> Instance<M> {
         };
         for (j, o) in out.iter_mut().enumerate() {
             *o = (0..unknowns.len()).map(|i| seed[i] * jac[(i, j)]).sum();
+        }
+        if let Err(s) = self.check_finite_result(call, out) {
+            return s;
         }
         self.trace(|| {
             format!(

@@ -57,6 +57,10 @@ struct Intermediate {
     log: Log,
     calls: Vec<(f64, bool, bool, bool, bool)>,
     request_early_return: bool,
+    /// An instance (address) the callback calls back into, as a hostile host would.
+    reenter: usize,
+    /// The statuses of those calls: doStep, terminate, reset, getFloat64, freeInstance.
+    reentry: Vec<Fmi3Status>,
 }
 
 unsafe extern "C" fn intermediate_update(
@@ -69,8 +73,31 @@ unsafe extern "C" fn intermediate_update(
     early_return_requested: *mut Fmi3Boolean,
     early_return_time: *mut f64,
 ) {
-    // SAFETY: the tests using this callback pass a live `Intermediate` as the environment.
-    let host = unsafe { &mut *(env as *mut Intermediate) };
+    let host_ptr = env as *mut Intermediate;
+    // SAFETY: the tests using this callback pass a live `Intermediate` as the environment; no
+    // reference to it is held while the FMU is called (its logger reads the same host).
+    let reenter = unsafe { (*host_ptr).reenter };
+    if reenter != 0 {
+        let c = reenter as Fmi3Instance;
+        let (mut ev, mut term, mut early, mut last_t) = (0, 0, 0, 0.0);
+        let mut x = [0.0];
+        // SAFETY: a live instance (its doStep is running); out-pointers to locals.
+        let statuses = unsafe {
+            [
+                f::fmi3DoStep(c, t, 0.1, 0, &mut ev, &mut term, &mut early, &mut last_t),
+                f::fmi3Terminate(c),
+                f::fmi3Reset(c),
+                f::fmi3GetFloat64(c, [vr("x")].as_ptr(), 1, x.as_mut_ptr(), 1),
+            ]
+        };
+        // A free from inside is refused as well (logged; the instance stays alive).
+        // SAFETY: as above.
+        unsafe { f::fmi3FreeInstance(c) };
+        // SAFETY: as above; the FMU calls are over.
+        unsafe { (*host_ptr).reentry.extend(statuses) };
+    }
+    // SAFETY: as above.
+    let host = unsafe { &mut *host_ptr };
     host.calls.push((
         t,
         set_requested != 0,
@@ -413,6 +440,37 @@ fn intermediate_update_is_offered_at_each_event() {
     assert!((t - (2.0 * t2 - t1)).abs() < 1e-10, "{t}");
     // SAFETY: no call into the FMU is running.
     assert_eq!(unsafe { (*host).calls.last().unwrap().0 }, t);
+    // SAFETY: created above, freed once; then the host's data.
+    unsafe {
+        f::fmi3FreeInstance(c);
+        drop(Box::from_raw(host));
+    }
+}
+
+#[test]
+fn calls_from_inside_the_intermediate_update_are_refused() {
+    let host = Box::into_raw(Box::<Intermediate>::default());
+    let c = with_callback(host);
+    // SAFETY: no call into the FMU is running.
+    unsafe { (*host).reenter = c as usize };
+    let (mut ev, mut term, mut early, mut t) = (0, 0, 0, 0.0);
+    // SAFETY: live instance, out-pointers to locals.
+    let s = unsafe { f::fmi3DoStep(c, 0.0, 1.5, 0, &mut ev, &mut term, &mut early, &mut t) };
+    // The outer step is not disturbed: it reaches its end through both crossings.
+    assert_eq!((s, early, t), (FMI3_OK, 0, 1.5));
+    // SAFETY: no call into the FMU is running.
+    let (reentry, log) = unsafe { ((*host).reentry.clone(), last(&(*host).log)) };
+    assert_eq!(reentry, vec![FMI3_ERROR; 8], "{log}");
+    assert!(
+        log.contains("while another call of this instance is still running"),
+        "{log}"
+    );
+    // SAFETY: no call into the FMU is running.
+    unsafe { (*host).reenter = 0 };
+    // The instance is intact and steps on.
+    // SAFETY: as above.
+    let s = unsafe { f::fmi3DoStep(c, 1.5, 0.5, 0, &mut ev, &mut term, &mut early, &mut t) };
+    assert_eq!((s, t), (FMI3_OK, 2.0));
     // SAFETY: created above, freed once; then the host's data.
     unsafe {
         f::fmi3FreeInstance(c);

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{Log, Shared, last, vr};
-use fmu::instance::{Instance, Lifecycle};
+use fmu::instance::{Direction, Instance, Interface, Lifecycle};
 use fmu::log::{Category, Status};
 use oscillator::Oscillator;
 use std::sync::Arc;
@@ -349,4 +349,114 @@ fn reset_keeps_the_solver_caches_and_the_results() {
     // The same bits, and no exponential computed again.
     assert_eq!(first.map(f64::to_bits), second.map(f64::to_bits));
     assert_eq!(i.transitions_computed(), computed);
+}
+
+/// Empty calls are judged by the state like any other (FMI 2.0 state tables).
+#[test]
+fn empty_calls_in_a_wrong_state_are_refused() {
+    let (mut i, log) = new(false);
+    let mut none: [f64; 0] = [];
+    assert_eq!(i.get(&[], &mut none), Status::Error);
+    assert!(
+        last(&log).contains("is not allowed in state instantiated"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(
+        i.require_values("fmi2GetString", Direction::Get),
+        Err(Status::Error)
+    );
+    assert_eq!(i.require_values("fmi2SetString", Direction::Set), Ok(()));
+    assert_eq!(
+        i.require_status_query("fmi2GetRealStatus"),
+        Err(Status::Error)
+    );
+    assert!(last(&log).contains("fmi2GetRealStatus is not allowed in state instantiated"));
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(
+        i.require_status_query("fmi2GetRealStatus"),
+        Err(Status::Error)
+    );
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.require_status_query("fmi2GetRealStatus"), Ok(()));
+    assert_eq!(i.terminate(), Status::Ok);
+    assert_eq!(i.require_values("fmi2GetString", Direction::Get), Ok(()));
+    assert_eq!(i.set::<f64>(&[], &[]), Status::Error);
+    assert_eq!(
+        i.require_values("fmi2SetString", Direction::Set),
+        Err(Status::Error)
+    );
+    assert!(last(&log).contains("fmi2SetString is not allowed in state terminated"));
+}
+
+/// Values read in Initialization Mode come from an initialization that checks the parameters
+/// first, as fmi2ExitInitializationMode does; the instance stays usable.
+#[test]
+fn reads_during_initialization_check_the_parameters_first() {
+    let (mut i, log) = new(false);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.set(&[vr("m")], &[0.0]), Status::Ok);
+    let mut x = [0.0];
+    assert_eq!(i.get(&[vr("x")], &mut x), Status::Error);
+    assert!(last(&log).contains("invalid parameters"), "{}", last(&log));
+    assert_eq!(i.lifecycle(), Lifecycle::InitializationMode);
+    assert_eq!(i.set(&[vr("m")], &[2.0]), Status::Ok);
+    assert_eq!(i.get(&[vr("x")], &mut x), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+}
+
+/// An OK status means finite results: an output that overflows makes the initialization fail
+/// with the output's name.
+#[test]
+fn a_non_finite_output_is_never_returned_with_ok() {
+    let (mut i, log) = new(false);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    // a = (F - c v - k x) / m overflows although every value set is finite.
+    assert_eq!(i.set(&[vr("x0"), vr("F")], &[-1e307, 1.7e308]), Status::Ok);
+    let mut a = [0.0];
+    assert_eq!(i.get(&[vr("a")], &mut a), Status::Error);
+    assert!(
+        last(&log).contains("output a = inf is not finite"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(i.exit_initialization_mode(), Status::Error);
+    assert!(
+        last(&log).contains("a = inf is not finite"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(i.lifecycle(), Lifecycle::Error);
+}
+
+/// Model Exchange: states a host's integrator sets that make results overflow give Discard
+/// (retry with a smaller step), naming what overflowed, never OK with inf.
+#[test]
+fn model_exchange_overflow_is_a_discard() {
+    let log: Log = Arc::default();
+    let mut i = Instance::<Oscillator>::create(
+        "osc",
+        Interface::ModelExchange,
+        fmu::instance::Api::Fmi2,
+        true,
+        Box::new(Shared(log.clone())),
+    )
+    .unwrap();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(i.set_continuous_states(&[1e308, 0.0]), Status::Ok);
+    let mut dx = [0.0; 2];
+    assert_eq!(i.get_derivatives(&mut dx), Status::Discard);
+    let mut a = [0.0];
+    assert_eq!(i.get(&[vr("a")], &mut a), Status::Discard);
+    assert!(
+        last(&log).contains("a = -inf is not finite"),
+        "{}",
+        last(&log)
+    );
+    // Back to sane states, everything is OK again.
+    assert_eq!(i.set_continuous_states(&[0.5, 0.0]), Status::Ok);
+    assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
+    assert_eq!(dx[1], -16.0 * 0.5);
 }

@@ -11,7 +11,7 @@ use crate::description;
 use crate::ffi::{
     self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
 };
-use crate::instance::{Api, Instance, Interface};
+use crate::instance::{Api, Direction, Instance, Interface};
 use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
 use std::ffi::{CString, c_char, c_void};
@@ -30,6 +30,7 @@ impl<M: Model> Wrapper<M> for Fmi2Instance<M> {
 }
 
 /// Forwards messages to the host's logger callback.
+#[derive(Clone)]
 struct HostLogger {
     logger: unsafe extern "C" fn(
         Fmi2ComponentEnvironment,
@@ -151,6 +152,7 @@ pub unsafe fn instantiate<M: Model>(
             }
             None => return refuse("fmi2Instantiate: fmuGUID is NULL".into()),
         }
+        let overlap_log = Box::new(sink.clone());
         let inst = match Instance::<M>::create(
             name,
             interface,
@@ -174,11 +176,11 @@ pub unsafe fn instantiate<M: Model>(
                 return std::ptr::null_mut();
             }
         };
-        let boxed = Box::new(Fmi2Instance {
+        let wrapper = Fmi2Instance {
             inst,
             states: FmuStates::default(),
-        });
-        Box::into_raw(boxed).cast::<c_void>()
+        };
+        ffi::Handle::into_raw(wrapper, overlap_log)
     });
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -186,8 +188,8 @@ pub unsafe fn instantiate<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
-    // SAFETY: per this function's contract; instances are boxed `Fmi2Instance<M>`.
-    unsafe { ffi::free_boxed::<Fmi2Instance<M>>(c) }
+    // SAFETY: per this function's contract; instances are handles of `Fmi2Instance<M>`.
+    unsafe { ffi::free_boxed::<Fmi2Instance<M>>(c, "fmi2FreeInstance") }
 }
 
 /// # Safety
@@ -361,10 +363,15 @@ pub unsafe fn set_boolean<M: Model>(
 pub unsafe fn string_values<M: Model>(
     c: Fmi2Component,
     call: &str,
+    direction: Direction,
     vr: *const Fmi2ValueReference,
     n: usize,
 ) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
+        // The state first: a call the state does not allow is refused even when empty.
+        if let Err(s) = w.inst.require_values(call, direction) {
+            return s;
+        }
         // SAFETY: vr holds n value references (FMI contract).
         match unsafe { slice(vr, n) } {
             None => null_arg(&mut w.inst, call, "vr", n),
@@ -503,6 +510,9 @@ pub unsafe fn get_real_status<M: Model>(
     value: *mut f64,
 ) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
+        if let Err(s) = w.inst.require_status_query("fmi2GetRealStatus") {
+            return s;
+        }
         if value.is_null() {
             return w
                 .inst
@@ -532,6 +542,9 @@ pub unsafe fn get_boolean_status<M: Model>(
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
+        if let Err(s) = w.inst.require_status_query("fmi2GetBooleanStatus") {
+            return s;
+        }
         if value.is_null() {
             return w
                 .inst
@@ -557,6 +570,9 @@ pub unsafe fn get_boolean_status<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn status_discard<M: Model>(c: Fmi2Component, call: &str) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
+        if let Err(s) = w.inst.require_status_query(call) {
+            return s;
+        }
         w.inst.fail(
             Status::Discard,
             format!("{call}: fmi2DoStep never returns fmi2Pending, so there is no such status"),

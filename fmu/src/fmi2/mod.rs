@@ -205,7 +205,15 @@ macro_rules! export_fmi2 {
                 _v: *mut Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::string_values::<M>(c, "fmi2GetString", vr, n) }
+                unsafe {
+                    abi::string_values::<M>(
+                        c,
+                        "fmi2GetString",
+                        $crate::instance::Direction::Get,
+                        vr,
+                        n,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetReal(
@@ -245,7 +253,15 @@ macro_rules! export_fmi2 {
                 _v: *const Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::string_values::<M>(c, "fmi2SetString", vr, n) }
+                unsafe {
+                    abi::string_values::<M>(
+                        c,
+                        "fmi2SetString",
+                        $crate::instance::Direction::Set,
+                        vr,
+                        n,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetFMUstate(

@@ -14,7 +14,7 @@ use crate::description::{self, Fmi3Vars, Phase, type_name3};
 use crate::ffi::{
     self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
 };
-use crate::instance::{Api, Instance, Interface, Lifecycle, StepInfo};
+use crate::instance::{Api, Direction, Instance, Interface, Lifecycle, StepInfo};
 use crate::log::{Category, LogSink, Status};
 use crate::model::{Access, Model};
 use std::ffi::{c_char, c_void};
@@ -182,14 +182,14 @@ unsafe fn instantiate<M: Model>(
             }
             None => None,
         };
-        let boxed = Box::new(InstanceData {
+        let wrapper = InstanceData {
             inst,
             states: FmuStates::default(),
             vars,
             intermediate_update,
             env: env as usize,
-        });
-        Box::into_raw(boxed).cast::<c_void>()
+        };
+        ffi::Handle::into_raw(wrapper, sink(log, env))
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -294,8 +294,8 @@ pub fn instantiate_scheduled_execution<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi3Instance) {
-    // SAFETY: per this function's contract; instances are boxed `InstanceData<M>`.
-    unsafe { ffi::free_boxed::<InstanceData<M>>(c) }
+    // SAFETY: per this function's contract; instances are handles of `InstanceData<M>`.
+    unsafe { ffi::free_boxed::<InstanceData<M>>(c, "fmi3FreeInstance") }
 }
 
 /// # Safety
@@ -820,11 +820,16 @@ pub unsafe fn set_boolean<M: Model>(
 pub unsafe fn no_variables<M: Model>(
     c: Fmi3Instance,
     call: &str,
+    direction: Direction,
     type_label: &str,
     vr: *const Fmi3ValueReference,
     n: usize,
 ) -> Fmi3Status {
     let body = |w: &mut InstanceData<M>| {
+        // The state first: a call the state does not allow is refused even when empty.
+        if let Err(s) = w.inst.require_values(call, direction) {
+            return s;
+        }
         // SAFETY: vr holds n value references (FMI contract).
         match unsafe { slice(vr, n) } {
             None => null_arg(&mut w.inst, call, "valueReferences", n),
@@ -1238,6 +1243,9 @@ pub struct DoStepOut {
     pub last_successful_time: *mut f64,
 }
 
+/// Events one `fmi3DoStep` continues past through the intermediate-update callback.
+const MAX_CONTINUATIONS: usize = 10_000;
+
 /// `fmi3DoStep`. With early return allowed the instance stops at the first located event; if
 /// the host gave an intermediate-update callback, it is called there (with `canReturnEarly`),
 /// and the step continues to its end unless the host asks for the early return.
@@ -1267,10 +1275,25 @@ pub unsafe fn do_step<M: Model>(
             .inst
             .do_step_info(current_communication_point, communication_step_size);
         let mut total = info;
-        while status <= Status::Warning && info.early_return {
+        // Each continuation is bounded by the engine's work budget; their number too, so that
+        // events without end inside one step cannot keep the call going.
+        let mut continuations = 0usize;
+        while status <= Status::Warning && info.early_return && !info.work_exhausted {
             let Some(callback) = w.intermediate_update else {
                 break;
             };
+            continuations += 1;
+            if continuations > MAX_CONTINUATIONS {
+                status = status.max(w.inst.fail(
+                    Status::Warning,
+                    format!(
+                        "{call}: returns early at t = {} after {MAX_CONTINUATIONS} events inside \
+                         one step; call fmi3DoStep again to go on",
+                        info.last_successful_time
+                    ),
+                ));
+                break;
+            }
             let mut requested = FMI3_FALSE;
             let mut requested_time = info.last_successful_time;
             // SAFETY: the callback was provided by the host at instantiation and must stay
@@ -1299,6 +1322,7 @@ pub unsafe fn do_step<M: Model>(
                 event_handling_needed: total.event_handling_needed || next.event_handling_needed,
                 terminate_simulation: total.terminate_simulation || next.terminate_simulation,
                 early_return: next.early_return,
+                work_exhausted: next.work_exhausted,
                 last_successful_time: next.last_successful_time,
             };
         }

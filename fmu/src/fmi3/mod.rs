@@ -108,7 +108,7 @@ macro_rules! export_fmi {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_no_variables {
-    ($name:ident, $label:literal, ($($arg:ident : $ty:ty),*)) => {
+    ($dir:ident $name:ident, $label:literal, ($($arg:ident : $ty:ty),*)) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(
             c: Fmi3Instance,
@@ -118,7 +118,16 @@ macro_rules! __fmi3_no_variables {
         ) -> Fmi3Status {
             $(let _ = $arg;)*
             // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::no_variables::<M>(c, stringify!($name), $label, vr, n) }
+            unsafe {
+                abi::no_variables::<M>(
+                    c,
+                    stringify!($name),
+                    $crate::instance::Direction::$dir,
+                    $label,
+                    vr,
+                    n,
+                )
+            }
         }
     };
 }
@@ -313,42 +322,42 @@ macro_rules! export_fmi3 {
                 unsafe { abi::lifecycle_call::<M>(c, "fmi3Reset", Instance::reset) }
             }
 
-            $crate::__fmi3_no_variables!(fmi3GetFloat32, "Float32", (_v: *mut f32, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetFloat32, "Float32", (_v: *mut f32, _nv: usize));
             $crate::__fmi3_values!(fmi3GetFloat64, get_float64, *mut f64);
-            $crate::__fmi3_no_variables!(fmi3GetInt8, "Int8", (_v: *mut i8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetUInt8, "UInt8", (_v: *mut u8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetInt16, "Int16", (_v: *mut i16, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetUInt16, "UInt16", (_v: *mut u16, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetInt8, "Int8", (_v: *mut i8, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetUInt8, "UInt8", (_v: *mut u8, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetInt16, "Int16", (_v: *mut i16, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetUInt16, "UInt16", (_v: *mut u16, _nv: usize));
             $crate::__fmi3_values!(fmi3GetInt32, get_int32, *mut i32);
-            $crate::__fmi3_no_variables!(fmi3GetUInt32, "UInt32", (_v: *mut u32, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetUInt32, "UInt32", (_v: *mut u32, _nv: usize));
             $crate::__fmi3_values!(fmi3GetInt64, get_int64, *mut i64);
-            $crate::__fmi3_no_variables!(fmi3GetUInt64, "UInt64", (_v: *mut u64, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetUInt64, "UInt64", (_v: *mut u64, _nv: usize));
             $crate::__fmi3_values!(fmi3GetBoolean, get_boolean, *mut Fmi3Boolean);
-            $crate::__fmi3_no_variables!(fmi3GetString, "String", (_v: *mut Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetString, "String", (_v: *mut Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
-                fmi3GetBinary,
+                Get fmi3GetBinary,
                 "Binary",
                 (_sizes: *mut usize, _v: *mut *const Fmi3Byte, _nv: usize)
             );
-            $crate::__fmi3_no_variables!(fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
-            $crate::__fmi3_no_variables!(fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
+            $crate::__fmi3_no_variables!(Get fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
+            $crate::__fmi3_no_variables!(Set fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetFloat64, set_float64, *const f64);
-            $crate::__fmi3_no_variables!(fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt32, set_int32, *const i32);
-            $crate::__fmi3_no_variables!(fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt64, set_int64, *const i64);
-            $crate::__fmi3_no_variables!(fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
             $crate::__fmi3_values!(fmi3SetBoolean, set_boolean, *const Fmi3Boolean);
-            $crate::__fmi3_no_variables!(fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(Set fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
-                fmi3SetBinary,
+                Set fmi3SetBinary,
                 "Binary",
                 (_sizes: *const usize, _v: *const *const Fmi3Byte, _nv: usize)
             );
-            $crate::__fmi3_no_variables!(fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
+            $crate::__fmi3_no_variables!(Set fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
 
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
@@ -483,12 +492,12 @@ macro_rules! export_fmi3 {
                 ()
             );
             $crate::__fmi3_no_variables!(
-                fmi3GetIntervalDecimal,
+                Get fmi3GetIntervalDecimal,
                 "Clock",
                 (_intervals: *mut f64, _qualifiers: *mut Fmi3IntervalQualifier)
             );
             $crate::__fmi3_no_variables!(
-                fmi3GetIntervalFraction,
+                Get fmi3GetIntervalFraction,
                 "Clock",
                 (
                     _counters: *mut u64,
@@ -496,21 +505,21 @@ macro_rules! export_fmi3 {
                     _qualifiers: *mut Fmi3IntervalQualifier
                 )
             );
-            $crate::__fmi3_no_variables!(fmi3GetShiftDecimal, "Clock", (_shifts: *mut f64));
+            $crate::__fmi3_no_variables!(Get fmi3GetShiftDecimal, "Clock", (_shifts: *mut f64));
             $crate::__fmi3_no_variables!(
-                fmi3GetShiftFraction,
+                Get fmi3GetShiftFraction,
                 "Clock",
                 (_counters: *mut u64, _resolutions: *mut u64)
             );
-            $crate::__fmi3_no_variables!(fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
+            $crate::__fmi3_no_variables!(Set fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
             $crate::__fmi3_no_variables!(
-                fmi3SetIntervalFraction,
+                Set fmi3SetIntervalFraction,
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );
-            $crate::__fmi3_no_variables!(fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
+            $crate::__fmi3_no_variables!(Set fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
             $crate::__fmi3_no_variables!(
-                fmi3SetShiftFraction,
+                Set fmi3SetShiftFraction,
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );

@@ -44,8 +44,11 @@ pub const MAX_SUB_INTERVALS: f64 = 1.0e6;
 const SAME_INSTANT_WIDTHS: f64 = 1000.0;
 /// More events than this at one instant is an error (chattering, Zeno behaviour).
 pub const MAX_EVENTS_PER_INSTANT: usize = 1000;
-/// DOPRI5 steps allowed in one `advance` call.
-pub const MAX_STEPS: usize = 50_000_000;
+/// Work allowed in one `advance` call, in units of one DOPRI5 step (accepted or rejected), one
+/// checked sub-interval of exact propagation, or one segment between events. Beyond it the call
+/// stops where it is (the states consistent there) and says so, so that no host call runs for
+/// long: about 0.1 to 1 s of the slowest model's steps.
+pub const WORK_BUDGET: usize = 500_000;
 
 /// Advances a model in time with exact propagation or adaptive Runge-Kutta and event location.
 ///
@@ -80,6 +83,8 @@ struct Work {
     b: DVector<f64>,
     cache: TransitionCache,
     stages: Stages,
+    /// Work left in the current `advance` call ([`WORK_BUDGET`]).
+    budget: usize,
 }
 
 /// How a segment ended.
@@ -88,6 +93,8 @@ enum Segment {
     Reached,
     /// A state event at this time; `x` and `z` hold states and indicators there.
     Event(f64),
+    /// The work budget ran out at this time (an accepted step); `x` holds the states there.
+    Exhausted(f64),
 }
 
 impl Work {
@@ -179,6 +186,7 @@ impl Work {
             b,
             cache,
             m,
+            budget,
             ..
         } = self;
         cache.select(a);
@@ -189,6 +197,7 @@ impl Work {
         } else {
             1
         };
+        *budget = budget.saturating_sub(n_sub);
         let hs = if n_sub == 1 { h } else { h / n_sub as f64 };
         let tr = cache.get(hs)?;
         if !checks {
@@ -295,6 +304,7 @@ impl Work {
             zs,
             stages: st,
             m,
+            budget,
             ..
         } = self;
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| model.derivatives(t, y, dy);
@@ -304,8 +314,11 @@ impl Work {
         if !(ctl.h > 0.0 && ctl.h.is_finite()) {
             ctl.h = st.initial_step(&mut f, t, x, tol, stop - t);
         }
-        let mut steps = 0usize;
         while t < stop {
+            if *budget == 0 {
+                return Ok(Segment::Exhausted(t));
+            }
+            *budget -= 1;
             let remaining = stop - t;
             let clipped = ctl.h * 1.01 >= remaining;
             let h = if clipped { remaining } else { ctl.h };
@@ -322,13 +335,6 @@ impl Work {
                 continue;
             }
             check_states(&st.y_new, t_new)?;
-            steps += 1;
-            if steps > MAX_STEPS {
-                return Err(format!(
-                    "more than {MAX_STEPS} steps in one call at t = {t}: the model is too stiff \
-                     for the explicit solver"
-                ));
-            }
             if *m > 0 {
                 model.event_indicators(t_new, &st.y_new, z1);
                 check_indicators(z1, t_new)?;
@@ -456,7 +462,17 @@ impl Engine {
         let mut now = t;
         let mut any_event = false;
         let mut instant = (f64::NAN, 0usize);
+        w.budget = WORK_BUDGET;
         while now < t_end {
+            if w.budget == 0 {
+                model.set_states(&w.x);
+                return Ok(Advance {
+                    time: now,
+                    event: false,
+                    exhausted: true,
+                });
+            }
+            w.budget -= 1;
             let time_event = model
                 .next_time_event(now)
                 .filter(|&te| te > now && te <= t_end);
@@ -479,6 +495,14 @@ impl Engine {
                 Segment::Event(te) => {
                     now = te;
                     true
+                }
+                Segment::Exhausted(te) => {
+                    model.set_states(&w.x);
+                    return Ok(Advance {
+                        time: te,
+                        event: false,
+                        exhausted: true,
+                    });
                 }
             };
             if state_event {
@@ -521,6 +545,7 @@ impl Engine {
                     return Ok(Advance {
                         time: now,
                         event: true,
+                        exhausted: false,
                     });
                 }
             }
@@ -529,6 +554,7 @@ impl Engine {
         Ok(Advance {
             time: t_end,
             event: any_event,
+            exhausted: false,
         })
     }
 }

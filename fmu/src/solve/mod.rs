@@ -22,7 +22,7 @@ pub mod extrema;
 pub mod linear;
 pub mod roots;
 
-pub use engine::{CHECK_FRACTION, Engine, MAX_EVENTS_PER_INSTANT, MAX_STEPS, MAX_SUB_INTERVALS};
+pub use engine::{CHECK_FRACTION, Engine, MAX_EVENTS_PER_INSTANT, MAX_SUB_INTERVALS, WORK_BUDGET};
 
 /// Result of [`Engine::advance`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +31,9 @@ pub struct Advance {
     pub time: f64,
     /// Whether an event was handled at `time` (only meaningful with early return).
     pub event: bool,
+    /// Whether the call stopped at `time`, before `t_end`, because its work budget
+    /// ([`WORK_BUDGET`]) ran out: the states are consistent there and a later call continues.
+    pub exhausted: bool,
 }
 
 #[cfg(test)]

@@ -416,7 +416,8 @@ fn early_return_stops_at_each_event() {
                     r,
                     Advance {
                         time: 5.0,
-                        event: false
+                        event: false,
+                        exhausted: false
                     }
                 );
             }
@@ -445,7 +446,8 @@ fn time_event_with_early_return() {
         r,
         Advance {
             time: 0.25,
-            event: true
+            event: true,
+            exhausted: false
         }
     );
     assert_eq!(m.x, 0.25);
@@ -509,6 +511,34 @@ fn restored_state_continues_bit_identically() {
     assert_eq!(m.x[1].to_bits(), m2.x[1].to_bits());
     assert_eq!(m.events, m2.events);
     assert!(m.events.len() >= 3);
+}
+
+/// A call asked to cover an endless horizon stops at its work budget with consistent states,
+/// and a following call goes on from there.
+#[test]
+fn work_budget_stops_an_endless_step_where_it_is() {
+    let mut m = Pendulum {
+        x: [1.0, 0.0],
+        events: Vec::new(),
+    };
+    let mut e = Engine::new::<Pendulum>();
+    let mut ctx = Context::discard();
+    let r = e
+        .advance(&mut m, 0.0, 1e300, 1e-8, false, &mut ctx)
+        .unwrap();
+    assert!(r.exhausted, "{r:?}");
+    assert!(r.time > 100.0 && r.time < 1e300, "{r:?}");
+    assert!(m.x.iter().all(|v| v.is_finite()));
+    // Energy 1 - cos(1) is kept by an accurate integration up to where it stopped.
+    let energy = 0.5 * m.x[1] * m.x[1] + 1.0 - m.x[0].cos();
+    assert!((energy - (1.0 - 1f64.cos())).abs() < 1e-3, "{energy}");
+    let events = m.events.len();
+    let r2 = e
+        .advance(&mut m, r.time, r.time + 10.0, 1e-8, false, &mut ctx)
+        .unwrap();
+    assert!(!r2.exhausted);
+    assert_eq!(r2.time, r.time + 10.0);
+    assert!(m.events.len() >= events + 2);
 }
 
 /// `x' = ±1`, switching direction at every crossing of `x = 0`: chatters.

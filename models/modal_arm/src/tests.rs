@@ -292,3 +292,30 @@ fn equilibrium_stays_at_rest() {
     let g = end.arm().gravity(&nalgebra::Vector2::new(0.4, -0.9));
     assert!((end.tau[0] - g[0]).abs() < 1e-10 && (end.tau[1] - g[1]).abs() < 1e-10);
 }
+
+/// Hostile-host regression: a step over an endless horizon with the arm moving ends at the
+/// solver's work budget with Discard (step failed) and the time reached, instead of running
+/// for minutes.
+#[test]
+fn an_endless_step_is_discarded_at_the_work_budget() {
+    use fmu::instance::{Instance, Lifecycle};
+    use fmu::log::{MemorySink, Status};
+    let vr = |name: &str| {
+        ModalArm::variables()
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+    };
+    let mut i = Instance::<ModalArm>::new("arm", false, Box::new(MemorySink::default())).unwrap();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.set(&[vr("uz1")], &[-0.0726]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 1e300), Status::Discard);
+    assert_eq!(i.lifecycle(), Lifecycle::StepFailed);
+    assert!(i.time() > 0.0 && i.time() < 1e300, "{}", i.time());
+    // Step failed: no further step, but values and the time reached can be read.
+    assert_eq!(i.do_step(i.time(), 1e-3), Status::Error);
+    let mut q = [0.0];
+    assert_eq!(i.get(&[vr("q1")], &mut q), Status::Ok);
+    assert!(q[0].is_finite());
+}

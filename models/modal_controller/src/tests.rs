@@ -58,3 +58,54 @@ fn equilibrium_gives_the_holding_torque() {
         assert!(c.out[4 + i].abs() < 1e-9);
     }
 }
+
+/// Hostile-host regressions: finite parameters that make the torques overflow are accepted
+/// as values, but an initialization or a step that would leave a non-finite output fails
+/// instead of returning OK with `inf`/`nan`, naming the output.
+#[test]
+fn overflowing_torques_are_never_returned_with_ok() {
+    use fmu::instance::{Instance, Lifecycle};
+    use fmu::log::{MemorySink, Status};
+    let vr = |name: &str| {
+        ModalLimitCycleController::variables()
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+    };
+    let new = || {
+        Instance::<ModalLimitCycleController>::new("c", false, Box::new(MemorySink::default()))
+            .unwrap()
+    };
+    let mut i = new();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.set(&[vr("xi_tau")], &[1.7e308]), Status::Ok);
+    let s = i.exit_initialization_mode();
+    if s == Status::Ok {
+        // Accepted only if every torque stayed finite.
+        let mut tau = [0.0; 2];
+        assert_eq!(i.get(&[vr("tau_m1"), vr("tau_m2")], &mut tau), Status::Ok);
+        assert!(tau.iter().all(|v| v.is_finite()), "{tau:?}");
+    } else {
+        assert_eq!(s, Status::Error);
+        assert_eq!(i.lifecycle(), Lifecycle::Error);
+    }
+    let mut i = new();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.set(&[vr("K_psi2")], &[5e-324]), Status::Ok);
+    let init = i.exit_initialization_mode();
+    let mut ok_steps = 0;
+    if init == Status::Ok {
+        for k in 0..20 {
+            let s = i.do_step(k as f64 * 1e-3, 1e-3);
+            if s != Status::Ok {
+                assert!(matches!(s, Status::Discard | Status::Error), "{s:?}");
+                break;
+            }
+            ok_steps += 1;
+            let mut tau = [0.0; 2];
+            assert_eq!(i.get(&[vr("tau_m1"), vr("tau_m2")], &mut tau), Status::Ok);
+            assert!(tau.iter().all(|v| v.is_finite()), "{tau:?}");
+        }
+    }
+    println!("K_psi2 = 5e-324: init {init:?}, {ok_steps} OK steps");
+}

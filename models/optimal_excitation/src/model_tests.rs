@@ -281,3 +281,30 @@ fn connected_acceleration_and_torque_sources_follow_eq39() {
         );
     }
 }
+
+/// Hostile-host regression: a frequency that would need ~3e8 switching instants, set in
+/// Initialization Mode and followed by a read, is refused by the parameter check before the
+/// initialization allocates anything (it used to abort the host process).
+#[test]
+fn reading_with_absurd_parameters_in_initialization_is_an_error() {
+    use fmu::instance::{Instance, Lifecycle};
+    use fmu::log::{MemorySink, Status};
+    let vr = |name: &str| {
+        OptimalExcitation::variables()
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+    };
+    let mut i =
+        Instance::<OptimalExcitation>::new("ex", false, Box::new(MemorySink::default())).unwrap();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    for omega in [1e9, 1e300] {
+        assert_eq!(i.set(&[vr("omega")], &[omega]), Status::Ok);
+        let mut u = [0.0];
+        assert_eq!(i.get(&[vr("u")], &mut u), Status::Error);
+        assert_eq!(i.lifecycle(), Lifecycle::InitializationMode);
+    }
+    assert_eq!(i.set(&[vr("omega")], &[10.0]), Status::Ok);
+    let mut u = [0.0];
+    assert_eq!(i.get(&[vr("u")], &mut u), Status::Ok);
+}

@@ -95,3 +95,28 @@ fn validation_names_the_parameter() {
     .unwrap_err();
     assert!(e.contains("K_psi1"), "{e}");
 }
+
+/// Hostile-host regression: parameters that make the dynamics extremely stiff (accepted at
+/// initialization) end a 1 ms step at the solver's work budget with Discard, in bounded time.
+#[test]
+fn a_stiff_step_is_discarded_at_the_work_budget() {
+    use fmu::instance::{Instance, Lifecycle};
+    use fmu::log::{MemorySink, Status};
+    let vr = |name: &str| {
+        VsaArm::variables()
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+    };
+    let mut i = Instance::<VsaArm>::new("arm", false, Box::new(MemorySink::default())).unwrap();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(
+        i.set(&[vr("l1"), vr("dq1_start")], &[1e20, -1.0]),
+        Status::Ok
+    );
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    let s = i.do_step(0.0, 1e-3);
+    assert_eq!(s, Status::Discard);
+    assert_eq!(i.lifecycle(), Lifecycle::StepFailed);
+    assert!(i.time() < 1e-3);
+}
