@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import fmu_path
+from conftest import fmu_path, model_fmus
 from fmi2_host import Host
 from fmpy.fmi2 import fmi2Error, fmi2OK
 from fmpy.fmi1 import FMICallException
@@ -283,3 +283,44 @@ def test_random_call_sequences_follow_the_state_machine(host, seed):
         elif op == "doStep" and st == fmi2Error:
             pass  # rejected arguments keep the state; a failed step would move to error
     s.freeInstance()
+
+
+@pytest.mark.parametrize("fmu", [str(p) for p in model_fmus()], ids=[p.stem for p in model_fmus()])
+def test_every_model_continues_bit_identically_in_a_fresh_instance(fmu):
+    """A state serialized mid-run, restored into a new instance, continues exactly as the
+    original does: everything that influences results is in the state."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(fmu)
+    unzipped = extract(fmu)
+    de = md.defaultExperiment
+    h = float(de.stepSize) if de is not None and de.stepSize else 1e-3
+    reals = [v.valueReference for v in md.modelVariables
+             if v.causality == "output" and v.type == "Real"]
+
+    def instance():
+        s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        return s
+
+    def steps(s, first, n):
+        out = []
+        for k in range(first, first + n):
+            s.doStep(k * h, h)
+            out.append([v.hex() for v in s.getReal(reals)])
+        return out
+
+    original = instance()
+    steps(original, 0, 50)
+    data = original.serializeFMUstate(original.getFMUstate())
+    expected = steps(original, 50, 50)
+    fresh = instance()
+    fresh.setFMUstate(fresh.deSerializeFMUstate(data))
+    assert steps(fresh, 50, 50) == expected
+    original.freeInstance()
+    fresh.freeInstance()
