@@ -8,9 +8,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 venv="${ELASTIC_FMU_VENV:-$root/.venv}"
-echo "== installing the cross-build tools and the Python packages (log: target/install.log)"
+# Each step with the time it starts, so that a slow one shows in the log.
+step() { echo "== $(date +%T) $*"; }
+step "installing the cross-build tools and the Python packages (log: target/install.log)"
 ./tests/install.sh --background "$venv"
-echo "== building the harness"
+step "building the harness"
 cargo build --release -q -p harness
 # Waits for the background install, then checks that everything is there.
 ./tests/install.sh "$venv"
@@ -18,18 +20,18 @@ cargo build --release -q -p harness
 export PATH="$PATH:$venv/bin"
 export PYTHON="$venv/bin/python"
 
-echo "== packaging the FMUs for every platform (target/fmus) and the test FMUs (target/test-fmus)"
+step "packaging the FMUs for every platform (target/fmus) and the test FMUs (target/test-fmus)"
 cargo run --release -q -p harness -- package --all-platforms
 cargo run --release -q -p harness -- package --fixtures --all-platforms
 
-echo "== verification against the closed forms (the main job)"
+step "verification against the closed forms (the main job)"
 cargo run --release -q -p harness -- verify --no-package
 
-echo "== Rust tests"
+step "Rust tests"
 ELASTIC_FMU_ALL_PLATFORMS=1 cargo test --workspace --release
 
-echo "== every platform's binaries on their platform (native, wine, qemu)"
+step "every platform's binaries on their platform (native, wine, qemu)"
 cargo run --release -q -p harness -- check-platforms
 
-echo "== Python tests (fmpy, fmutool, libcosimpy)"
+step "Python tests (fmpy, fmutool, libcosimpy)"
 PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2

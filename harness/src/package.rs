@@ -79,10 +79,6 @@ pub fn build(root: &Path, route: Route) -> Result<PathBuf, String> {
         // Without the `figures` feature (plotters): the emulated harness verifies, it does not
         // draw.
         cmd.args(["-p", "harness", "--bin", "harness", "--no-default-features"]);
-        for p in EMULATED_HARNESS_O1 {
-            cmd.arg("--config")
-                .arg(format!("profile.release.package.{p}.opt-level=1"));
-        }
     }
     run_build(
         &mut cmd,
@@ -90,23 +86,6 @@ pub fn build(root: &Path, route: Route) -> Result<PathBuf, String> {
     )?;
     Ok(route.artifact_dir(&root.join("target")))
 }
-
-/// The emulated harness and the crates only it uses, built with `opt-level = 1`: that halves
-/// their compile time (the harness crate alone takes two minutes per target at full
-/// optimization) and leaves the emulated `verify` as fast, since its time goes to the FMUs and
-/// the models, which stay fully optimized. The FMU binaries depend on none of these crates.
-const EMULATED_HARNESS_O1: &[&str] = &[
-    "harness",
-    "clap_builder",
-    "zip",
-    "zlib-rs",
-    "typed-path",
-    "toml",
-    "toml_parser",
-    "quick-xml",
-    "indicatif",
-    "serde_json",
-];
 
 /// Whether [`build`] for `route` also builds the harness: for the platforms this machine runs
 /// only under emulation (wine, qemu).
