@@ -154,7 +154,7 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
 ///
 /// # Safety
 /// `c` NULL or a pointer from [`Handle::into_raw`] of a `W`; it must not be used afterwards.
-pub unsafe fn free_boxed<W>(c: *mut c_void, call: &str) {
+pub unsafe fn free_handle<W>(c: *mut c_void, call: &str) {
     if c.is_null() {
         return;
     }

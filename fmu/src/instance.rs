@@ -660,6 +660,12 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks every parameter against its declared min/max and enumeration items.
+    /// The declared ranges, then the model's own domain checks.
+    fn check_parameters(&mut self) -> Result<(), String> {
+        self.check_declared_ranges()
+            .and_then(|()| self.core.model.validate())
+    }
+
     fn check_declared_ranges(&mut self) -> Result<(), String> {
         for v in self.vars.iter() {
             if v.causality != Causality::Parameter {
@@ -708,10 +714,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| "fmi2ExitInitializationMode".into());
-        let checked = self
-            .check_declared_ranges()
-            .and_then(|()| self.core.model.validate());
-        if let Err(msg) = checked {
+        if let Err(msg) = self.check_parameters() {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(
                 Status::Error,
@@ -785,8 +788,7 @@ impl<M: Model> Instance<M> {
             // first as at fmi2ExitInitializationMode: an initialization with parameters outside
             // their ranges may need unbounded work or memory (the instance stays in
             // Initialization Mode, so the host can correct them).
-            self.check_declared_ranges()
-                .and_then(|()| self.core.model.validate())
+            self.check_parameters()
                 .map_err(|m| format!("invalid parameters: {m}"))?;
             let Logged { result, .. } = self.with_context(|c, ctx| c.model.initialize(ctx));
             result?;
@@ -798,8 +800,9 @@ impl<M: Model> Instance<M> {
             self.core.model.outputs(t);
             self.outputs_dirty = false;
             self.bad_output = None;
-            for v in &self.vars {
-                if let (Causality::Output, Access::Real(f)) = (v.causality, &v.access) {
+            for &vr in &self.layout.real_outputs {
+                let v = &self.vars[vr as usize];
+                if let Access::Real(f) = v.access {
                     let x = *f(&mut self.core.model);
                     if !x.is_finite() {
                         self.bad_output = Some((v.name, x));
@@ -1113,9 +1116,26 @@ impl<M: Model> Instance<M> {
         });
         self.outputs_dirty = true;
         match result {
-            Ok(adv) if adv.exhausted => {
-                self.core.time = adv.time;
-                info.last_successful_time = adv.time;
+            Ok(adv) => {
+                // An event right at the end counts as reaching it.
+                let reached = !adv.exhausted
+                    && adv.time >= t_end - TIME_MATCH_TOLERANCE * t_end.abs().max(1.0);
+                self.core.time = if reached { t_end } else { adv.time };
+                info.last_successful_time = self.core.time;
+                info.early_return = !reached;
+                info.work_exhausted = adv.exhausted;
+                info.event_handling_needed = adv.event && self.event_mode_used;
+                // OK only with finite outputs: computed now rather than at the next read.
+                if let Err(msg) = self.refresh().and_then(|()| self.check_outputs()) {
+                    self.core.lifecycle = Lifecycle::StepFailed;
+                    return self.fail(
+                        Status::Discard,
+                        format!("fmi2DoStep from t = {t} with h = {h}: {msg}"),
+                    );
+                }
+                if !adv.exhausted {
+                    return Self::ok_or_warning(warned);
+                }
                 let why = format!(
                     "fmi2DoStep from t = {t} with h = {h} stopped at t = {} after the most work one \
                      call may do ({} solver steps): the model needs very small steps here (stiff \
@@ -1126,29 +1146,11 @@ impl<M: Model> Instance<M> {
                 );
                 if early {
                     // FMI 3.0 with early return: the host continues from the time reached.
-                    info.early_return = true;
-                    info.work_exhausted = true;
                     return self.fail(Status::Warning, why);
                 }
+                info.early_return = false;
                 self.core.lifecycle = Lifecycle::StepFailed;
                 self.fail(Status::Discard, why)
-            }
-            Ok(adv) => {
-                // An event right at the end counts as reaching it.
-                let reached = adv.time >= t_end - TIME_MATCH_TOLERANCE * t_end.abs().max(1.0);
-                self.core.time = if reached { t_end } else { adv.time };
-                info.last_successful_time = self.core.time;
-                info.early_return = !reached;
-                info.event_handling_needed = adv.event && self.event_mode_used;
-                // OK only with finite outputs: computed now rather than at the next read.
-                if let Err(msg) = self.refresh().and_then(|()| self.check_outputs()) {
-                    self.core.lifecycle = Lifecycle::StepFailed;
-                    return self.fail(
-                        Status::Discard,
-                        format!("fmi2DoStep from t = {t} with h = {h}: {msg}"),
-                    );
-                }
-                Self::ok_or_warning(warned)
             }
             Err(msg) => {
                 self.core.lifecycle = Lifecycle::Error;
@@ -1391,17 +1393,10 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.derivatives_into(out);
-        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            let status = self.non_finite_status();
-            return self.fail(
-                status,
-                format!(
-                    "{call}: the derivative of state {i} is not finite ({}) at t = {}",
-                    out[i], self.core.time
-                ),
-            );
+        match self.check_finite_result(call, "the derivative of state", out) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
         }
-        Status::Ok
     }
 
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
@@ -1644,7 +1639,7 @@ impl<M: Model> Instance<M> {
                     .sum(),
             };
         }
-        if let Err(s) = self.check_finite_result(call, out) {
+        if let Err(s) = self.check_finite_result(call, "result", out) {
             return s;
         }
         self.trace(|| {
@@ -1657,9 +1652,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// A derivative result with OK must be finite (extreme states, inputs or seeds can
-    /// overflow it).
-    fn check_finite_result(&mut self, call: &str, out: &[f64]) -> Result<(), Status> {
+    /// A derivative or Jacobian product returned with OK must be finite (extreme states, inputs
+    /// or seeds can overflow it); `what` names one element in the message.
+    fn check_finite_result(&mut self, call: &str, what: &str, out: &[f64]) -> Result<(), Status> {
         match out.iter().position(|v| !v.is_finite()) {
             None => Ok(()),
             Some(i) => {
@@ -1667,8 +1662,8 @@ impl<M: Model> Instance<M> {
                 Err(self.fail(
                     status,
                     format!(
-                        "{call}: result {i} is not finite ({}) at t = {}: the states, inputs or \
-                         seed are outside the range the model can compute with",
+                        "{call}: {what} {i} is not finite ({}) at t = {}: the states, inputs, parameters \
+                         or seed are outside the range the model can compute with",
                         out[i], self.core.time
                     ),
                 ))
@@ -1795,7 +1790,7 @@ impl<M: Model> Instance<M> {
         for (j, o) in out.iter_mut().enumerate() {
             *o = (0..unknowns.len()).map(|i| seed[i] * jac[(i, j)]).sum();
         }
-        if let Err(s) = self.check_finite_result(call, out) {
+        if let Err(s) = self.check_finite_result(call, "result", out) {
             return s;
         }
         self.trace(|| {

@@ -17,6 +17,9 @@ pub struct Layout {
     pub state_vrs: Vec<u32>,
     /// Value references of the Real inputs, in declaration order (columns of `dfdu`).
     pub real_inputs: Vec<u32>,
+    /// Value references of the Real outputs, in declaration order (checked finite whenever
+    /// the outputs are computed).
+    pub real_outputs: Vec<u32>,
 }
 
 impl Layout {
@@ -44,16 +47,18 @@ impl Layout {
             }
             state_vrs.push(vr);
         }
-        let real_inputs = vars
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == Causality::Input && matches!(v.access, Access::Real(_)))
-            .filter_map(|(i, _)| u32::try_from(i).ok())
-            .collect();
+        let reals_of = |causality: Causality| -> Vec<u32> {
+            vars.iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == causality && matches!(v.access, Access::Real(_)))
+                .filter_map(|(i, _)| u32::try_from(i).ok())
+                .collect()
+        };
         Ok(Layout {
             n_declared: vars.len(),
             state_vrs,
-            real_inputs,
+            real_inputs: reals_of(Causality::Input),
+            real_outputs: reals_of(Causality::Output),
         })
     }
 

@@ -7,6 +7,16 @@
 use crate::{Access, Causality, Model, Variability};
 use nalgebra::DMatrix;
 
+/// The value reference of `M`'s variable `name` (its position in the declarations).
+pub fn vr<M: Model>(name: &str) -> u32 {
+    let vars = M::variables();
+    let i = vars
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{} declares no variable {name}", M::INFO.name));
+    u32::try_from(i).unwrap()
+}
+
 /// Deterministic pseudo-random numbers in [-1, 1) (xorshift), so failures reproduce.
 pub fn rand_seq(seed: u64) -> impl FnMut() -> f64 {
     let mut s = seed;

@@ -141,17 +141,6 @@ pub fn executable_name(name: &str, platform: Platform) -> String {
     }
 }
 
-impl Route {
-    /// Routes with the same key share a target directory, which cargo locks: they build one
-    /// after the other, routes with different keys at the same time.
-    pub fn target_dir_key(self) -> &'static str {
-        match self {
-            Route::Native => "native",
-            Route::Portable(p) => toolchain_dir(p),
-        }
-    }
-}
-
 /// Each toolchain its own target directory, so their artifacts never invalidate each other.
 fn toolchain_dir(p: Platform) -> &'static str {
     if p == X86_64_LINUX {

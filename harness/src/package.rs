@@ -87,73 +87,6 @@ pub fn build(root: &Path, route: Route) -> Result<PathBuf, String> {
     Ok(route.artifact_dir(&root.join("target")))
 }
 
-/// [`build`] for every route, in their order: routes of different target directories at the
-/// same time (the glibc 2.17 x86_64 build, which needs no std build, fills the core the
-/// Windows build leaves idle while it compiles `core` and `std`), routes sharing one after
-/// the other. Returns `(platform, artifact folder)` per route.
-fn build_all(root: &Path, routes: &[Route]) -> Result<Vec<(Platform, PathBuf)>, String> {
-    let groups = groups_by_target_dir(routes);
-    let mut results: Vec<Option<Result<PathBuf, String>>> = routes.iter().map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = groups
-            .iter()
-            .map(|members| {
-                scope.spawn(move || {
-                    let mut out = Vec::new();
-                    for &i in members {
-                        let r = build(root, routes[i]);
-                        let failed = r.is_err();
-                        out.push((i, r));
-                        if failed {
-                            break;
-                        }
-                    }
-                    out
-                })
-            })
-            .collect();
-        for h in handles {
-            match h.join() {
-                Ok(out) => {
-                    for (i, r) in out {
-                        results[i] = Some(r);
-                    }
-                }
-                Err(_) => {
-                    if let Some(slot) = results.iter_mut().find(|r| r.is_none()) {
-                        *slot = Some(Err("a build thread panicked".into()));
-                    }
-                }
-            }
-        }
-    });
-    routes
-        .iter()
-        .zip(results)
-        .map(|(r, built)| {
-            let dir = built.unwrap_or_else(|| {
-                Err(format!(
-                    "{} was not built (an earlier build failed)",
-                    r.platform().triple
-                ))
-            })?;
-            Ok((r.platform(), dir))
-        })
-        .collect()
-}
-
-/// Indices of `routes` grouped by target directory, each group in the routes' order.
-fn groups_by_target_dir(routes: &[Route]) -> Vec<Vec<usize>> {
-    let mut groups: Vec<(&str, Vec<usize>)> = Vec::new();
-    for (i, r) in routes.iter().enumerate() {
-        match groups.iter_mut().find(|(k, _)| *k == r.target_dir_key()) {
-            Some((_, members)) => members.push(i),
-            None => groups.push((r.target_dir_key(), vec![i])),
-        }
-    }
-    groups.into_iter().map(|(_, m)| m).collect()
-}
-
 /// Whether [`build`] for `route` also builds the harness: for the platforms this machine runs
 /// only under emulation (wine, qemu).
 fn builds_harness(route: Route) -> bool {
@@ -193,7 +126,10 @@ pub fn package_for(
     exclusive: bool,
     platforms: Platforms,
 ) -> Result<Vec<PathBuf>, String> {
-    let built = build_all(root, &platforms.routes())?;
+    let mut built = Vec::new();
+    for route in platforms.routes() {
+        built.push((route.platform(), build(root, route)?));
+    }
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let dir3 = fmi3_dir(out_dir);
@@ -251,23 +187,6 @@ mod tests {
         let root = workspace_root();
         assert!(root.join("harness").join("Cargo.toml").is_file());
         assert!(root.join("Cargo.toml").is_file());
-    }
-
-    #[test]
-    fn routes_sharing_a_target_directory_build_in_turn() {
-        let all = fmu::platform::ALL.map(Route::Portable);
-        let groups = groups_by_target_dir(&all);
-        // x86_64 (rustup + zig) alone; Windows and aarch64 (Debian's toolchain) one after the
-        // other, in the order given.
-        assert_eq!(groups.len(), 2, "{groups:?}");
-        let flat: Vec<usize> = groups.iter().flatten().copied().collect();
-        assert_eq!(flat.len(), all.len());
-        for g in &groups {
-            assert!(g.windows(2).all(|w| w[0] < w[1]));
-            let key = all[g[0]].target_dir_key();
-            assert!(g.iter().all(|&i| all[i].target_dir_key() == key));
-        }
-        assert_eq!(groups_by_target_dir(&[Route::Native]), vec![vec![0]]);
     }
 
     #[test]

@@ -189,7 +189,7 @@ pub unsafe fn instantiate<M: Model>(
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     // SAFETY: per this function's contract; instances are handles of `Fmi2Instance<M>`.
-    unsafe { ffi::free_boxed::<Fmi2Instance<M>>(c, "fmi2FreeInstance") }
+    unsafe { ffi::free_handle::<Fmi2Instance<M>>(c, "fmi2FreeInstance") }
 }
 
 /// # Safety

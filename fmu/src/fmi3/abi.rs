@@ -295,7 +295,7 @@ pub fn instantiate_scheduled_execution<M: Model>(
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi3Instance) {
     // SAFETY: per this function's contract; instances are handles of `InstanceData<M>`.
-    unsafe { ffi::free_boxed::<InstanceData<M>>(c, "fmi3FreeInstance") }
+    unsafe { ffi::free_handle::<InstanceData<M>>(c, "fmi3FreeInstance") }
 }
 
 /// # Safety

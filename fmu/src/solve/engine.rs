@@ -463,14 +463,11 @@ impl Engine {
         let mut any_event = false;
         let mut instant = (f64::NAN, 0usize);
         w.budget = WORK_BUDGET;
+        let mut exhausted = false;
         while now < t_end {
             if w.budget == 0 {
-                model.set_states(&w.x);
-                return Ok(Advance {
-                    time: now,
-                    event: false,
-                    exhausted: true,
-                });
+                exhausted = true;
+                break;
             }
             w.budget -= 1;
             let time_event = model
@@ -497,12 +494,9 @@ impl Engine {
                     true
                 }
                 Segment::Exhausted(te) => {
-                    model.set_states(&w.x);
-                    return Ok(Advance {
-                        time: te,
-                        event: false,
-                        exhausted: true,
-                    });
+                    now = te;
+                    exhausted = true;
+                    break;
                 }
             };
             if state_event {
@@ -552,9 +546,9 @@ impl Engine {
         }
         model.set_states(&w.x);
         Ok(Advance {
-            time: t_end,
-            event: any_event,
-            exhausted: false,
+            time: if exhausted { now } else { t_end },
+            event: any_event && !exhausted,
+            exhausted,
         })
     }
 }

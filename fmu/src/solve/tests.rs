@@ -491,13 +491,18 @@ impl Model for Pendulum {
     fn outputs(&mut self, _: f64) {}
 }
 
-#[test]
-fn restored_state_continues_bit_identically() {
-    let mut m = Pendulum {
+/// The pendulum released at 1 rad, with a fresh engine.
+fn swinging() -> (Pendulum, Engine) {
+    let m = Pendulum {
         x: [1.0, 0.0],
         events: Vec::new(),
     };
-    let mut e = Engine::new::<Pendulum>();
+    (m, Engine::new::<Pendulum>())
+}
+
+#[test]
+fn restored_state_continues_bit_identically() {
+    let (mut m, mut e) = swinging();
     run(&mut m, &mut e, 0.0, 1.0, 0.1, 1e-8);
     assert!(e.step_size() > 0.0);
     let saved_model = postcard::to_allocvec(&m).unwrap();
@@ -517,11 +522,7 @@ fn restored_state_continues_bit_identically() {
 /// and a following call goes on from there.
 #[test]
 fn work_budget_stops_an_endless_step_where_it_is() {
-    let mut m = Pendulum {
-        x: [1.0, 0.0],
-        events: Vec::new(),
-    };
-    let mut e = Engine::new::<Pendulum>();
+    let (mut m, mut e) = swinging();
     let mut ctx = Context::discard();
     let r = e
         .advance(&mut m, 0.0, 1e300, 1e-8, false, &mut ctx)

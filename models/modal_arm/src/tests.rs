@@ -300,12 +300,7 @@ fn equilibrium_stays_at_rest() {
 fn an_endless_step_is_discarded_at_the_work_budget() {
     use fmu::instance::{Instance, Lifecycle};
     use fmu::log::{MemorySink, Status};
-    let vr = |name: &str| {
-        ModalArm::variables()
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap() as u32
-    };
+    let vr = fmu::testing::vr::<ModalArm>;
     let mut i = Instance::<ModalArm>::new("arm", false, Box::new(MemorySink::default())).unwrap();
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);

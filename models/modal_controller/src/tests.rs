@@ -66,12 +66,7 @@ fn equilibrium_gives_the_holding_torque() {
 fn overflowing_torques_are_never_returned_with_ok() {
     use fmu::instance::{Instance, Lifecycle};
     use fmu::log::{MemorySink, Status};
-    let vr = |name: &str| {
-        ModalLimitCycleController::variables()
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap() as u32
-    };
+    let vr = fmu::testing::vr::<ModalLimitCycleController>;
     let new = || {
         Instance::<ModalLimitCycleController>::new("c", false, Box::new(MemorySink::default()))
             .unwrap()

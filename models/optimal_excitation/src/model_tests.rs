@@ -289,12 +289,7 @@ fn connected_acceleration_and_torque_sources_follow_eq39() {
 fn reading_with_absurd_parameters_in_initialization_is_an_error() {
     use fmu::instance::{Instance, Lifecycle};
     use fmu::log::{MemorySink, Status};
-    let vr = |name: &str| {
-        OptimalExcitation::variables()
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap() as u32
-    };
+    let vr = fmu::testing::vr::<OptimalExcitation>;
     let mut i =
         Instance::<OptimalExcitation>::new("ex", false, Box::new(MemorySink::default())).unwrap();
     assert_eq!(i.enter_initialization_mode(), Status::Ok);

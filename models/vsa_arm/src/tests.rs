@@ -102,12 +102,7 @@ fn validation_names_the_parameter() {
 fn a_stiff_step_is_discarded_at_the_work_budget() {
     use fmu::instance::{Instance, Lifecycle};
     use fmu::log::{MemorySink, Status};
-    let vr = |name: &str| {
-        VsaArm::variables()
-            .iter()
-            .position(|v| v.name == name)
-            .unwrap() as u32
-    };
+    let vr = fmu::testing::vr::<VsaArm>;
     let mut i = Instance::<VsaArm>::new("arm", false, Box::new(MemorySink::default())).unwrap();
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(
