@@ -147,6 +147,62 @@ enum Command {
         #[arg(long)]
         no_fmpy: bool,
     },
+    /// Random FMI 2.0/3.0 call sequences through the C ABI (ME and CS, extreme values, wrong
+    /// states), each in a child process, judged against the standard's state machines;
+    /// default: every FMU in target/fmus and target/fmus/fmi3.
+    Fuzz {
+        fmus: Vec<PathBuf>,
+        /// Sequences in all, dealt to the FMUs in turn.
+        #[arg(long, default_value_t = 1000)]
+        sequences: u64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Wall-clock limit of each sequence [s]; a child still running is a hang.
+        #[arg(long, default_value_t = 10.0)]
+        timeout: f64,
+        /// Children at a time (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Address-space limit of each child [MiB].
+        #[arg(long, default_value_t = 2048)]
+        memory_mb: u64,
+        /// Re-run one sequence (--index, default 0) in this process with its call trace.
+        #[arg(long)]
+        replay: bool,
+        /// The sequence to re-run (implies --replay).
+        #[arg(long)]
+        index: Option<u64>,
+        /// The FMU whose state is the foreign one in a replay (the run's report names it).
+        #[arg(long)]
+        foreign: Option<PathBuf>,
+        /// Re-run the continuation check of the FMU in this process (with its trace).
+        #[arg(long)]
+        continuation: bool,
+        /// Skip the continuation checks of a run.
+        #[arg(long)]
+        no_continuation: bool,
+        /// List every finding, one line each.
+        #[arg(long)]
+        all: bool,
+    },
+    /// One fuzz sequence in this process (started by `harness fuzz`).
+    #[command(hide = true)]
+    FuzzChild {
+        #[arg(long)]
+        dir: PathBuf,
+        #[arg(long)]
+        seed: u64,
+        #[arg(long)]
+        index: u64,
+        #[arg(long)]
+        foreign: Option<PathBuf>,
+        #[arg(long)]
+        continuation: bool,
+        #[arg(long)]
+        emit_state: Option<PathBuf>,
+        #[arg(long, default_value_t = 0)]
+        memory_mb: u64,
+    },
 }
 
 #[derive(Subcommand)]
@@ -408,6 +464,68 @@ fn run(command: Command) -> Result<ExitCode, String> {
             println!("reproducing {}: {}", r.model, r.what);
             let summary = (r.run)(&ctx)?;
             println!("{summary}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Fuzz {
+            fmus,
+            sequences,
+            seed,
+            timeout,
+            jobs,
+            memory_mb,
+            replay,
+            index,
+            foreign,
+            continuation,
+            no_continuation,
+            all,
+        } => {
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(2, std::num::NonZeroUsize::get)
+            });
+            let replay = replay || index.is_some() || continuation;
+            let options = harness::fuzz::Options {
+                fmus,
+                sequences,
+                seed,
+                timeout: std::time::Duration::from_secs_f64(timeout.max(0.001)),
+                jobs,
+                memory_mb,
+                replay,
+                index,
+                foreign,
+                continuation: if replay {
+                    continuation
+                } else {
+                    !no_continuation
+                },
+                all,
+            };
+            let findings = harness::fuzz::run(&options)?;
+            Ok(if findings.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::FuzzChild {
+            dir,
+            seed,
+            index,
+            foreign,
+            continuation,
+            emit_state,
+            memory_mb,
+        } => {
+            harness::fuzz::child_main(&harness::fuzz::ChildArgs {
+                dir,
+                seed,
+                index,
+                foreign,
+                continuation,
+                emit_state,
+                memory_mb,
+            })?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench {

@@ -1,18 +1,19 @@
 //! The FMI 2.0 and FMI 3.0 Co-Simulation importer: open an FMU, read its description, load its
 //! binary and drive instances through one safe API, whatever the version.
 //!
-//! `unsafe` code of the harness lives only in this module (the C ABI layer).
+//! `unsafe` code of the harness lives in this module (the C ABI layer) and in the fuzzer's raw
+//! calls (`crate::fuzz`), which reuses its loading, unzipping and logging.
 
 mod archive;
 pub mod description;
 mod error;
-mod ffi;
+pub(crate) mod ffi;
 pub mod fmi3;
 mod function_table;
 mod instance;
 mod instance2;
 mod instance_core;
-mod logger;
+pub(crate) mod logger;
 pub mod model_exchange;
 
 use std::path::{Path, PathBuf};
@@ -99,6 +100,11 @@ impl Fmu {
     /// The file this FMU was opened from.
     pub fn source(&self) -> &Path {
         &self.source
+    }
+
+    /// The directory the FMU is unpacked in (removed when the last user is dropped).
+    pub fn unpacked_dir(&self) -> &Path {
+        self.dir.path()
     }
 
     pub fn model_identifier(&self) -> &str {
@@ -366,7 +372,7 @@ fn list_binaries(dir: &Path, platform: &str) -> Vec<String> {
 
 /// Loads a shared library the way FMI importers do on its platform.
 #[cfg(unix)]
-fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
+pub(crate) fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
     // SAFETY: loading a shared library runs its initialisers; running the FMU's code is what
     // an importer is for. RTLD_NOW reports unresolved symbols here rather than mid-run.
     let library = unsafe {
@@ -380,7 +386,7 @@ fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> 
 
 /// Loads a shared library the way FMI importers do on its platform.
 #[cfg(windows)]
-fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
+pub(crate) fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> {
     // SAFETY: as on Unix, loading runs the DLL's initialisers. LOAD_WITH_ALTERED_SEARCH_PATH
     // resolves the DLL's own dependencies from its folder first, as the FMI standard advises.
     let library = unsafe {
@@ -393,14 +399,14 @@ fn open_library(path: &Path) -> std::result::Result<Library, libloading::Error> 
 }
 
 /// The platform the harness was compiled for: its FMUs' binaries are the ones it loads.
-const HOST: fmu::platform::Platform = match fmu::platform::host() {
+pub(crate) const HOST: fmu::platform::Platform = match fmu::platform::host() {
     Some(p) => p,
     None => fmu::platform::X86_64_LINUX,
 };
 
 /// `file:///...` with the characters a URI cannot hold percent-encoded (on Windows,
 /// `file:///C:/dir/...`).
-fn file_uri(path: &Path) -> String {
+pub(crate) fn file_uri(path: &Path) -> String {
     uri_of(&path.to_string_lossy(), cfg!(windows))
 }
 

@@ -8,4 +8,4 @@ mod logger;
 pub use ffi::{Functions, OTHER_INTERFACE_FUNCTIONS, REQUIRED_FUNCTIONS};
 pub use instance::{DiscreteStates, Instance3, Setup};
 /// The log callback and its environment, shared with the Model Exchange host.
-pub(in crate::import) use logger::{LogEnv, callback as log_callback};
+pub(crate) use logger::{LogEnv, callback as log_callback};

@@ -1,0 +1,522 @@
+//! FMI 2.0 raw calls: every function of fmi2Functions.h called through its pointer with the
+//! arguments the generator chose, wrong states and extreme values included. The binary is
+//! loaded and its common and Co-Simulation functions resolved by the importer's code; the
+//! Model Exchange functions, which the importer's table leaves out, are resolved here.
+//!
+//! Pointers passed are never NULL where the standard requires an array (an empty `Vec` gives a
+//! dangling, non-NULL pointer), and every buffer the FMU writes has the length passed with it.
+
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::sync::Arc;
+
+use libloading::Library;
+
+use super::call::{Op, Outcome, Token, Ty, materialize};
+use super::session::{Session, Setup};
+use crate::import::ffi::{CallbackFunctions, Component, Functions, fmi2_bool};
+use crate::import::logger::{self, LogSink, LoggerEnv};
+
+/// `fmi2EventInfo`, laid out as in fmi2FunctionTypes.h.
+#[repr(C)]
+#[derive(Debug, Default, Clone, Copy)]
+struct EventInfo {
+    new_discrete_states_needed: c_int,
+    terminate_simulation: c_int,
+    nominals_of_continuous_states_changed: c_int,
+    values_of_continuous_states_changed: c_int,
+    next_event_time_defined: c_int,
+    next_event_time: f64,
+}
+
+type Arr = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
+
+/// The Model Exchange functions (fmi2FunctionTypes.h).
+#[derive(Clone, Copy)]
+struct Me {
+    enter_event_mode: unsafe extern "C" fn(Component) -> c_int,
+    new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> c_int,
+    enter_continuous_time_mode: unsafe extern "C" fn(Component) -> c_int,
+    completed_integrator_step:
+        unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int,
+    set_time: unsafe extern "C" fn(Component, f64) -> c_int,
+    set_continuous_states: unsafe extern "C" fn(Component, *const f64, usize) -> c_int,
+    get_derivatives: Arr,
+    get_event_indicators: Arr,
+    get_continuous_states: Arr,
+    get_nominals: Arr,
+}
+
+/// Looks a function up by name.
+///
+/// # Safety
+/// `T` must be the function type the standard's header gives the symbol.
+unsafe fn symbol<T: Copy>(library: &Library, name: &str) -> Option<T> {
+    let name = format!("{name}\0");
+    // SAFETY: the caller guarantees `T` is the symbol's type.
+    unsafe { library.get::<T>(name.as_bytes()) }
+        .ok()
+        .map(|s| *s)
+}
+
+impl Me {
+    /// # Safety
+    /// The library follows fmi2Functions.h.
+    unsafe fn resolve(l: &Library) -> Option<Me> {
+        // SAFETY: each type below is the one fmi2FunctionTypes.h gives the symbol.
+        unsafe {
+            Some(Me {
+                enter_event_mode: symbol(l, "fmi2EnterEventMode")?,
+                new_discrete_states: symbol(l, "fmi2NewDiscreteStates")?,
+                enter_continuous_time_mode: symbol(l, "fmi2EnterContinuousTimeMode")?,
+                completed_integrator_step: symbol(l, "fmi2CompletedIntegratorStep")?,
+                set_time: symbol(l, "fmi2SetTime")?,
+                set_continuous_states: symbol(l, "fmi2SetContinuousStates")?,
+                get_derivatives: symbol(l, "fmi2GetDerivatives")?,
+                get_event_indicators: symbol(l, "fmi2GetEventIndicators")?,
+                get_continuous_states: symbol(l, "fmi2GetContinuousStates")?,
+                get_nominals: symbol(l, "fmi2GetNominalsOfContinuousStates")?,
+            })
+        }
+    }
+}
+
+/// One FMI 2.0 binary and its current instance.
+pub struct Session2 {
+    f: Functions,
+    me: Option<Me>,
+    component: Component,
+    states: [*mut c_void; 3],
+    buffers: Vec<Vec<u8>>,
+    foreign: Vec<u8>,
+    name: CString,
+    token: CString,
+    wrong_token: CString,
+    empty: CString,
+    resource_uri: CString,
+    // The FMU may keep pointers to the callbacks and the environment: they live as long as
+    // the session, which outlives every instance.
+    callbacks: Box<CallbackFunctions>,
+    _env: Box<LoggerEnv>,
+    sink: Arc<LogSink>,
+    _library: Library,
+}
+
+fn cstring(text: &str) -> CString {
+    CString::new(text.replace('\0', " ")).unwrap_or_default()
+}
+
+impl Session2 {
+    pub fn open(setup: Setup) -> Result<Session2, String> {
+        let library = crate::import::open_library(&setup.binary)
+            .map_err(|e| format!("cannot load {}: {e}", setup.binary.display()))?;
+        // SAFETY: the binary is an FMI 2.0 FMU's, so its symbols follow fmi2Functions.h.
+        let f = unsafe { Functions::resolve(&library) }.map_err(|missing| {
+            format!("{} lacks {}", setup.binary.display(), missing.join(", "))
+        })?;
+        // SAFETY: as above.
+        let me = unsafe { Me::resolve(&library) };
+        let sink = Arc::new(LogSink::new(setup.echo));
+        let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(logger::host_logger()),
+            allocate_memory: Some(logger::harness_fmi2_allocate),
+            free_memory: Some(logger::harness_fmi2_free),
+            step_finished: None,
+            component_environment: (&mut *env as *mut LoggerEnv).cast(),
+        });
+        let wrong: String = setup.token.chars().rev().collect();
+        Ok(Session2 {
+            f,
+            me,
+            component: std::ptr::null_mut(),
+            states: [std::ptr::null_mut(); 3],
+            buffers: Vec::new(),
+            foreign: setup.foreign,
+            name: cstring("fuzz"),
+            token: cstring(&setup.token),
+            wrong_token: cstring(&wrong),
+            empty: cstring(""),
+            resource_uri: cstring(&setup.resource_uri),
+            callbacks,
+            _env: env,
+            sink,
+            _library: library,
+        })
+    }
+
+    fn status(raw: c_int) -> Outcome {
+        Outcome {
+            status: Some(raw),
+            ..Outcome::default()
+        }
+    }
+
+    fn with_reals(raw: c_int, reals: Vec<f64>) -> Outcome {
+        Outcome {
+            status: Some(raw),
+            reals,
+            ..Outcome::default()
+        }
+    }
+
+    fn skipped(why: &'static str) -> Outcome {
+        Outcome {
+            skipped: Some(why),
+            ..Outcome::default()
+        }
+    }
+}
+
+impl Session for Session2 {
+    fn exec(&mut self, op: &Op) -> Outcome {
+        let f = self.f;
+        let c = self.component;
+        if c.is_null() && !matches!(op, Op::Instantiate { .. }) {
+            return Self::skipped("no instance");
+        }
+        match op {
+            Op::Instantiate {
+                model_exchange,
+                token,
+                visible,
+                logging_on,
+                ..
+            } => {
+                let token = match token {
+                    Token::Right => self.token.as_ptr(),
+                    Token::Wrong => self.wrong_token.as_ptr(),
+                    Token::Empty => self.empty.as_ptr(),
+                    Token::Null => std::ptr::null(),
+                };
+                // SAFETY: the strings and callbacks live in the session, which outlives the
+                // instance; a NULL token is what is being tested.
+                let component = unsafe {
+                    (f.instantiate)(
+                        self.name.as_ptr(),
+                        if *model_exchange { 0 } else { 1 },
+                        token,
+                        self.resource_uri.as_ptr(),
+                        &*self.callbacks,
+                        fmi2_bool(*visible),
+                        fmi2_bool(*logging_on),
+                    )
+                };
+                self.component = component;
+                Outcome {
+                    instance: Some(!component.is_null()),
+                    ..Outcome::default()
+                }
+            }
+            Op::SetDebugLogging { on, categories } => {
+                let texts: Vec<CString> = categories.iter().map(|c| cstring(c)).collect();
+                let ptrs: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr()).collect();
+                // SAFETY: `ptrs` holds `ptrs.len()` strings alive during the call.
+                Self::status(unsafe {
+                    (f.set_debug_logging)(c, fmi2_bool(*on), ptrs.len(), ptrs.as_ptr())
+                })
+            }
+            Op::SetupExperiment {
+                tolerance,
+                start,
+                stop,
+            } => {
+                // SAFETY: plain values only.
+                Self::status(unsafe {
+                    (f.setup_experiment)(
+                        c,
+                        fmi2_bool(tolerance.is_some()),
+                        tolerance.unwrap_or(0.0),
+                        *start,
+                        fmi2_bool(stop.is_some()),
+                        stop.unwrap_or(0.0),
+                    )
+                })
+            }
+            Op::EnterInitializationMode { .. } => {
+                // SAFETY: the instance handle only.
+                Self::status(unsafe { (f.enter_initialization_mode)(c) })
+            }
+            Op::ExitInitializationMode => {
+                // SAFETY: the instance handle only.
+                Self::status(unsafe { (f.exit_initialization_mode)(c) })
+            }
+            // SAFETY: the instance handle only.
+            Op::Terminate => Self::status(unsafe { (f.terminate)(c) }),
+            // SAFETY: the instance handle only.
+            Op::Reset => Self::status(unsafe { (f.reset)(c) }),
+            Op::FreeInstance => {
+                // SAFETY: the handle came from fmi2Instantiate and is not used afterwards.
+                unsafe { (f.free_instance)(c) };
+                self.component = std::ptr::null_mut();
+                Outcome::default()
+            }
+            Op::Get { ty, vrs } => {
+                let n = vrs.len();
+                match ty {
+                    Ty::Float64 | Ty::Float32 => {
+                        let mut out = vec![0.0; n];
+                        // SAFETY: `vrs` and `out` both hold `n` elements.
+                        let s = unsafe { (f.get_real)(c, vrs.as_ptr(), n, out.as_mut_ptr()) };
+                        Self::with_reals(s, out)
+                    }
+                    Ty::Int32 | Ty::Int64 => {
+                        let mut out = vec![0; n];
+                        // SAFETY: as above.
+                        Self::status(unsafe {
+                            (f.get_integer)(c, vrs.as_ptr(), n, out.as_mut_ptr())
+                        })
+                    }
+                    Ty::Boolean => {
+                        let mut out = vec![0; n];
+                        // SAFETY: as above.
+                        Self::status(unsafe {
+                            (f.get_boolean)(c, vrs.as_ptr(), n, out.as_mut_ptr())
+                        })
+                    }
+                    Ty::String | Ty::Binary => {
+                        let mut out: Vec<*const c_char> = vec![std::ptr::null(); n];
+                        // SAFETY: as above; the strings returned are not read.
+                        Self::status(unsafe {
+                            (f.get_string)(c, vrs.as_ptr(), n, out.as_mut_ptr())
+                        })
+                    }
+                }
+            }
+            Op::Set {
+                ty,
+                vrs,
+                values,
+                texts,
+            } => {
+                let n = vrs.len();
+                match ty {
+                    Ty::Float64 | Ty::Float32 => {
+                        // SAFETY: `vrs` and `values` both hold `n` elements.
+                        Self::status(unsafe { (f.set_real)(c, vrs.as_ptr(), n, values.as_ptr()) })
+                    }
+                    Ty::Int32 | Ty::Int64 | Ty::Boolean => {
+                        let ints: Vec<c_int> = values.iter().map(|v| *v as c_int).collect();
+                        // SAFETY: as above.
+                        Self::status(unsafe {
+                            if *ty == Ty::Boolean {
+                                (f.set_boolean)(c, vrs.as_ptr(), n, ints.as_ptr())
+                            } else {
+                                (f.set_integer)(c, vrs.as_ptr(), n, ints.as_ptr())
+                            }
+                        })
+                    }
+                    Ty::String | Ty::Binary => {
+                        let owned: Vec<CString> = texts.iter().map(|t| cstring(t)).collect();
+                        let ptrs: Vec<*const c_char> = owned.iter().map(|t| t.as_ptr()).collect();
+                        // SAFETY: `n` strings alive during the call.
+                        Self::status(unsafe { (f.set_string)(c, vrs.as_ptr(), n, ptrs.as_ptr()) })
+                    }
+                }
+            }
+            Op::DoStep { t, h, no_set_prior } => {
+                // SAFETY: plain values only.
+                Self::status(unsafe { (f.do_step)(c, *t, *h, fmi2_bool(*no_set_prior)) })
+            }
+            // SAFETY: the instance handle only.
+            Op::CancelStep => Self::status(unsafe { (f.cancel_step)(c) }),
+            Op::Status { function, kind } => {
+                let mut real = f64::NAN;
+                let mut int: c_int = 0;
+                let mut text: *const c_char = std::ptr::null();
+                // SAFETY: each out-pointer is to a local of the type the function writes.
+                let s = unsafe {
+                    match *function {
+                        "fmi2GetStatus" => (f.get_status)(c, *kind, &mut int),
+                        "fmi2GetRealStatus" => (f.get_real_status)(c, *kind, &mut real),
+                        "fmi2GetIntegerStatus" => (f.get_integer_status)(c, *kind, &mut int),
+                        "fmi2GetBooleanStatus" => (f.get_boolean_status)(c, *kind, &mut int),
+                        _ => (f.get_string_status)(c, *kind, &mut text),
+                    }
+                };
+                let mut out = Self::status(s);
+                if *function == "fmi2GetRealStatus" {
+                    out.reals = vec![real];
+                    if *kind == super::judge::FMI2_LAST_SUCCESSFUL_TIME && s <= 1 {
+                        out.last_successful_time = Some(real);
+                    }
+                }
+                out
+            }
+            Op::GetFmuState(slot) => {
+                // SAFETY: the slot is the FMU's own state pointer (or NULL) to update.
+                Self::status(unsafe { (f.get_fmu_state)(c, &mut self.states[*slot]) })
+            }
+            Op::SetFmuState(slot) => {
+                // SAFETY: a pointer the FMU issued (maybe freed or of another instance, which
+                // the FMU must detect) or NULL.
+                Self::status(unsafe { (f.set_fmu_state)(c, self.states[*slot]) })
+            }
+            Op::FreeFmuState(slot) => {
+                // SAFETY: as above.
+                Self::status(unsafe { (f.free_fmu_state)(c, &mut self.states[*slot]) })
+            }
+            Op::Serialize(slot) => {
+                let state = self.states[*slot];
+                let mut size = 0usize;
+                // SAFETY: `size` is a local the FMU writes.
+                let s = unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) };
+                if s > 1 || size > (64 << 20) {
+                    return Self::status(s);
+                }
+                let mut buffer = vec![0u8; size];
+                // SAFETY: `buffer` holds `size` bytes.
+                let s2 = unsafe { (f.serialize_fmu_state)(c, state, buffer.as_mut_ptr(), size) };
+                if s2 <= 1 {
+                    self.buffers.push(buffer);
+                }
+                Self::status(s.max(s2))
+            }
+            Op::Deserialize { bytes, slot } => {
+                let Some(data) = materialize(bytes, &self.buffers, &self.foreign) else {
+                    return Self::skipped("no such buffer");
+                };
+                // SAFETY: `data` holds `data.len()` bytes; the slot receives the new state.
+                Self::status(unsafe {
+                    (f.deserialize_fmu_state)(c, data.as_ptr(), data.len(), &mut self.states[*slot])
+                })
+            }
+            Op::DirectionalDerivative {
+                unknowns,
+                knowns,
+                seeds,
+            } => {
+                let mut out = vec![0.0; unknowns.len()];
+                // SAFETY: `seeds` has knowns.len() values, `out` unknowns.len().
+                let s = unsafe {
+                    (f.get_directional_derivative)(
+                        c,
+                        unknowns.as_ptr(),
+                        unknowns.len(),
+                        knowns.as_ptr(),
+                        knowns.len(),
+                        seeds.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                };
+                Self::with_reals(s, out)
+            }
+            Op::SetRealInputDerivatives {
+                vrs,
+                orders,
+                values,
+            } => {
+                // SAFETY: three arrays of vrs.len() elements.
+                Self::status(unsafe {
+                    (f.set_real_input_derivatives)(
+                        c,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        orders.as_ptr(),
+                        values.as_ptr(),
+                    )
+                })
+            }
+            Op::GetOutputDerivatives { vrs, orders } => {
+                let mut out = vec![0.0; vrs.len()];
+                // SAFETY: three arrays of vrs.len() elements.
+                let s = unsafe {
+                    (f.get_real_output_derivatives)(
+                        c,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        orders.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                };
+                Self::with_reals(s, out)
+            }
+            Op::EnterConfigurationMode
+            | Op::ExitConfigurationMode
+            | Op::EnterStepMode
+            | Op::AdjointDerivative { .. } => Self::skipped("not in FMI 2.0"),
+            _ => {
+                let Some(me) = self.me else {
+                    return Self::skipped("the binary has no Model Exchange functions");
+                };
+                me_call(&me, c, op)
+            }
+        }
+    }
+
+    fn read_reals(&mut self, vrs: &[u32]) -> (i32, Vec<f64>) {
+        let mut out = vec![0.0; vrs.len()];
+        if self.component.is_null() {
+            return (3, out);
+        }
+        // SAFETY: `vrs` and `out` have the same length.
+        let s =
+            unsafe { (self.f.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    fn mark(&self) -> u64 {
+        self.sink.mark()
+    }
+
+    fn messages_since(&self, mark: u64) -> Vec<String> {
+        self.sink
+            .since(mark)
+            .iter()
+            .map(|m| m.to_string())
+            .collect()
+    }
+
+    fn buffers(&self) -> &[Vec<u8>] {
+        &self.buffers
+    }
+
+    fn add_buffer(&mut self, bytes: Vec<u8>) {
+        self.buffers.push(bytes);
+    }
+}
+
+/// The Model Exchange calls.
+fn me_call(me: &Me, c: Component, op: &Op) -> Outcome {
+    let arr = |g: Arr, n: usize| {
+        let mut out = vec![0.0; n];
+        // SAFETY: `out` holds the `n` values passed as its length.
+        let s = unsafe { g(c, out.as_mut_ptr(), n) };
+        Session2::with_reals(s, out)
+    };
+    match op {
+        // SAFETY: the instance handle only.
+        Op::EnterEventMode => Session2::status(unsafe { (me.enter_event_mode)(c) }),
+        Op::EnterContinuousTimeMode => {
+            // SAFETY: the instance handle only.
+            Session2::status(unsafe { (me.enter_continuous_time_mode)(c) })
+        }
+        // SAFETY: the instance handle and a plain value.
+        Op::SetTime(t) => Session2::status(unsafe { (me.set_time)(c, *t) }),
+        Op::UpdateDiscreteStates => {
+            let mut info = EventInfo::default();
+            // SAFETY: `info` is laid out as fmi2EventInfo.
+            Session2::status(unsafe { (me.new_discrete_states)(c, &mut info) })
+        }
+        Op::CompletedIntegratorStep { no_set_prior } => {
+            let (mut enter, mut terminate) = (0, 0);
+            // SAFETY: two locals for the two out-arguments.
+            Session2::status(unsafe {
+                (me.completed_integrator_step)(
+                    c,
+                    fmi2_bool(*no_set_prior),
+                    &mut enter,
+                    &mut terminate,
+                )
+            })
+        }
+        Op::SetContinuousStates(x) => {
+            // SAFETY: `x` holds the `x.len()` values passed.
+            Session2::status(unsafe { (me.set_continuous_states)(c, x.as_ptr(), x.len()) })
+        }
+        Op::GetDerivatives(n) => arr(me.get_derivatives, *n),
+        Op::GetEventIndicators(n) => arr(me.get_event_indicators, *n),
+        Op::GetContinuousStates(n) => arr(me.get_continuous_states, *n),
+        Op::GetNominals(n) => arr(me.get_nominals, *n),
+        _ => Session2::skipped("not an FMI 2.0 call"),
+    }
+}

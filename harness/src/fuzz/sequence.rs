@@ -1,0 +1,671 @@
+//! One sequence: generate a call, make it, judge it against the standard's state machine and
+//! the project's rules, derive the next state; and the dedicated continuation check.
+
+use super::call::{Bytes, Op, Outcome, Reentry, Token, Ty};
+use super::generator::{Generator, ModelInfo};
+use super::judge::{self, Context3, Phase, State, Status, UNKNOWN, allowed, s2, s3};
+use super::report::Class;
+use super::session::Session;
+use crate::import::FmiVersion;
+
+/// A line of the trace a sequence writes as it goes (so that a crash leaves the calls up to
+/// it behind).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Line {
+    /// What the sequence is (interface, options).
+    Info(String),
+    /// A call about to be made.
+    Call(String),
+    /// What the last call returned.
+    Ret(String),
+    /// A read the judge makes after a successful call, with its result.
+    Check(String),
+    /// A message the FMU logged.
+    Log(String),
+    Finding(Class, String),
+}
+
+/// The first finding of a run, if any.
+pub type Verdict = Option<(Class, String)>;
+
+/// The findings of a sequence: the first of each class, each written to the trace when found
+/// (the sequence goes on, so that one defect does not hide the others).
+#[derive(Debug, Default)]
+struct Found(Vec<(Class, String)>);
+
+impl Found {
+    fn add(&mut self, class: Class, detail: String, out: &mut dyn FnMut(Line)) {
+        if !self.0.iter().any(|(c, _)| *c == class) {
+            out(Line::Finding(class, detail.clone()));
+            self.0.push((class, detail));
+        }
+    }
+}
+
+/// The state-machine part of the judge for one sequence.
+struct Machine<'m> {
+    model: &'m ModelInfo,
+    version: FmiVersion,
+    state: State,
+    ctx: Context3,
+    /// The judged state each FMU-state slot was taken in (restoring it restores that state).
+    captured: [Option<State>; 3],
+    /// Same for the serialized buffers, in order.
+    serialized: Vec<State>,
+    /// An error was returned since the last reset: values are for debugging only.
+    errored: bool,
+}
+
+fn start_state(version: FmiVersion) -> State {
+    match version {
+        FmiVersion::Fmi2 => s2::START,
+        FmiVersion::Fmi3 => s3::START,
+    }
+}
+
+fn instantiated(version: FmiVersion) -> State {
+    match version {
+        FmiVersion::Fmi2 => s2::INSTANTIATED,
+        FmiVersion::Fmi3 => s3::INSTANTIATED,
+    }
+}
+
+/// Whether values read in `state` must be finite (not in the error states, where the
+/// standard says they are for debugging only).
+fn values_count(version: FmiVersion, state: State) -> bool {
+    match version {
+        FmiVersion::Fmi2 => {
+            state
+                & (s2::INITIALIZATION_MODE
+                    | s2::STEP_COMPLETE
+                    | s2::EVENT_MODE
+                    | s2::CONTINUOUS_TIME_MODE
+                    | s2::TERMINATED)
+                != 0
+        }
+        FmiVersion::Fmi3 => {
+            state
+                & (s3::INITIALIZATION_MODE
+                    | s3::EVENT_MODE
+                    | s3::CONTINUOUS_TIME_MODE
+                    | s3::STEP_MODE
+                    | s3::TERMINATED)
+                != 0
+        }
+    }
+}
+
+/// Calls after which the judge reads the outputs (and in ME the derivatives and indicators).
+fn changes_values(op: &Op) -> bool {
+    matches!(
+        op,
+        Op::Set { .. }
+            | Op::DoStep { .. }
+            | Op::ExitInitializationMode
+            | Op::EnterInitializationMode { .. }
+            | Op::SetTime(_)
+            | Op::SetContinuousStates(_)
+            | Op::SetFmuState(_)
+            | Op::CompletedIntegratorStep { .. }
+            | Op::UpdateDiscreteStates
+            | Op::EnterEventMode
+            | Op::EnterContinuousTimeMode
+            | Op::EnterStepMode
+            | Op::Terminate
+    )
+}
+
+/// Calls whose returned Reals must be finite when they succeed.
+fn returns_reals(op: &Op) -> bool {
+    matches!(
+        op,
+        Op::Get {
+            ty: Ty::Float64 | Ty::Float32,
+            ..
+        } | Op::DirectionalDerivative { .. }
+            | Op::AdjointDerivative { .. }
+            | Op::GetDerivatives(_)
+            | Op::GetEventIndicators(_)
+            | Op::GetContinuousStates(_)
+            | Op::GetNominals(_)
+            | Op::GetOutputDerivatives { .. }
+            | Op::Status { .. }
+    )
+}
+
+fn status_text(raw: i32) -> String {
+    match Status::from_raw(raw) {
+        Some(s) => format!("{s:?}"),
+        None => format!("status {raw} (not an FMI status)"),
+    }
+}
+
+fn floats(v: &[f64]) -> String {
+    const SHOWN: usize = 8;
+    let mut items: Vec<String> = v.iter().take(SHOWN).map(|x| format!("{x:?}")).collect();
+    if v.len() > SHOWN {
+        items.push(format!("... {} more", v.len() - SHOWN));
+    }
+    format!("[{}]", items.join(", "))
+}
+
+/// What a call returned, as the trace shows it.
+pub fn describe(outcome: &Outcome) -> String {
+    if let Some(why) = outcome.skipped {
+        return format!("not called: {why}");
+    }
+    let mut s = match (outcome.instance, outcome.status) {
+        (Some(true), _) => "instance".to_string(),
+        (Some(false), _) => "NULL".to_string(),
+        (None, Some(raw)) => status_text(raw),
+        (None, None) => "(void)".to_string(),
+    };
+    if !outcome.reals.is_empty() {
+        s.push_str(&format!(" {}", floats(&outcome.reals)));
+    }
+    if let Some(t) = outcome.last_successful_time {
+        s.push_str(&format!(" lastSuccessfulTime={t:?}"));
+    }
+    for r in &outcome.reentries {
+        s.push_str(&format!(
+            "; from the callback at t={:?} (intermediateVariableGetAllowed={}, intermediateVariableSetRequested={}): {} -> {}",
+            r.time,
+            r.get_allowed,
+            r.set_requested,
+            r.call.name(),
+            status_text(r.status)
+        ));
+    }
+    s
+}
+
+impl Machine<'_> {
+    fn name_of(&self, ty: Ty, vr: u32) -> String {
+        self.model
+            .of(ty)
+            .find(|v| v.vr == vr)
+            .map_or_else(|| format!("vr {vr}"), |v| v.name.clone())
+    }
+
+    fn non_finite(&self, op: &Op, reals: &[f64]) -> Option<String> {
+        let bad: Vec<usize> = (0..reals.len())
+            .filter(|&i| !reals[i].is_finite())
+            .collect();
+        if bad.is_empty() {
+            return None;
+        }
+        let what: Vec<String> = bad
+            .iter()
+            .take(4)
+            .map(|&i| {
+                let label = match op {
+                    Op::Get { ty, vrs } => vrs.get(i).map(|vr| self.name_of(*ty, *vr)),
+                    Op::GetDerivatives(_) => Some(format!("derivative {i}")),
+                    Op::GetEventIndicators(_) => Some(format!("event indicator {i}")),
+                    _ => None,
+                }
+                .unwrap_or_else(|| format!("value {i}"));
+                format!("{label} = {:?}", reals[i])
+            })
+            .collect();
+        Some(what.join(", "))
+    }
+
+    fn next(&self, op: &Op, outcome: &Outcome, status: Option<Status>) -> State {
+        let succeeded = outcome
+            .instance
+            .unwrap_or(status.is_none_or(Status::succeeded));
+        match op {
+            Op::Instantiate { .. } => {
+                return if succeeded {
+                    instantiated(self.version)
+                } else {
+                    self.state
+                };
+            }
+            Op::FreeInstance => return start_state(self.version),
+            Op::SetFmuState(slot) if succeeded => {
+                return self.captured[*slot].unwrap_or(UNKNOWN);
+            }
+            Op::Reset if succeeded => return instantiated(self.version),
+            _ => {}
+        }
+        if self.state == UNKNOWN {
+            return UNKNOWN;
+        }
+        let name = op.name(self.version);
+        judge::next_state(
+            self.version,
+            name,
+            status.unwrap_or(Status::Ok),
+            self.state,
+            &self.ctx,
+        )
+    }
+
+    /// Bookkeeping of the FMU states and error flag after a call.
+    fn remember(&mut self, op: &Op, succeeded: bool, status: Option<Status>) {
+        if status == Some(Status::Error) {
+            self.errored = true;
+        }
+        match op {
+            Op::Instantiate { .. } | Op::Reset if succeeded => self.errored = false,
+            Op::GetFmuState(s) if succeeded => self.captured[*s] = Some(self.state),
+            Op::Deserialize { bytes, slot } if succeeded => {
+                self.captured[*slot] = match bytes {
+                    Bytes::Own(i) => self.serialized.get(*i).copied(),
+                    _ => None,
+                };
+            }
+            Op::Serialize(s) if succeeded => {
+                self.serialized.push(self.captured[*s].unwrap_or(UNKNOWN))
+            }
+            // The FMU states of a freed instance are foreign to the next one.
+            Op::FreeInstance => self.captured = [None; 3],
+            _ => {}
+        }
+    }
+}
+
+/// Runs sequence `seed` of `model` on `session`, writing the trace (findings included) to
+/// `out`; returns the findings, the first of each class.
+pub fn run_sequence(
+    model: &ModelInfo,
+    session: &mut dyn Session,
+    seed: u64,
+    out: &mut dyn FnMut(Line),
+) -> Vec<(Class, String)> {
+    let version = model.version;
+    let mut found = Found::default();
+    let mut generator = Generator::new(model, seed);
+    let mut m = Machine {
+        model,
+        version,
+        state: start_state(version),
+        ctx: Context3 {
+            co_simulation: !generator.model_exchange,
+            event_mode_used: generator.event_mode_used,
+            structural_parameters: model.structural_parameters,
+            get_allowed: false,
+            set_requested: false,
+        },
+        captured: [None; 3],
+        serialized: Vec::new(),
+        errored: false,
+    };
+    out(Line::Info(format!(
+        "{} {}, {} calls{}{}",
+        model.model,
+        if generator.model_exchange {
+            "Model Exchange"
+        } else {
+            "Co-Simulation"
+        },
+        generator.length,
+        if generator.event_mode_used {
+            ", event mode"
+        } else {
+            ""
+        },
+        match generator.reentry {
+            Some((r, _)) => format!(", intermediate update calling {}", r.name()),
+            None if generator.early_return_allowed => ", early return".to_string(),
+            None => String::new(),
+        }
+    )));
+    for _ in 0..generator.length {
+        let phase = judge::phase(version, m.state);
+        if phase == Phase::Fatal {
+            break;
+        }
+        let op = generator.next(phase);
+        let name = op.name(version);
+        let legal = allowed(version, name, m.state, &m.ctx);
+        out(Line::Call(op.describe(version)));
+        let mark = session.mark();
+        let outcome = session.exec(&op);
+        for message in session.messages_since(mark) {
+            out(Line::Log(message));
+        }
+        out(Line::Ret(describe(&outcome)));
+        if outcome.skipped.is_some() {
+            continue;
+        }
+        let status = outcome.status.and_then(Status::from_raw);
+        let succeeded = outcome
+            .instance
+            .unwrap_or(status.is_none_or(Status::succeeded));
+        let state_name = judge::state_name(version, m.state);
+        if !legal && outcome.status.is_some() && succeeded {
+            let class = if matches!(op, Op::Status { .. }) {
+                Class::StatusWrongState
+            } else {
+                Class::WrongState
+            };
+            found.add(
+                class,
+                format!(
+                    "{name} returned {} in {state_name}, where the standard does not allow it",
+                    describe(&outcome)
+                ),
+                out,
+            );
+        }
+        if let Op::Status { function, kind } = &op {
+            if succeeded && !judge::status_kind_defined(function, *kind) {
+                found.add(
+                    Class::StatusKind,
+                    format!("{function}(kind={kind}) returned {}: the standard defines no such status for it", describe(&outcome)),
+                    out,
+                );
+            }
+        }
+        for r in &outcome.reentries {
+            let ctx = Context3 {
+                get_allowed: r.get_allowed,
+                set_requested: r.set_requested,
+                ..m.ctx
+            };
+            let accepted = Status::from_raw(r.status).is_some_and(Status::succeeded);
+            if accepted && !allowed(version, r.call.name(), s3::INTERMEDIATE_UPDATE_MODE, &ctx) {
+                found.add(
+                    Class::CallbackReentry,
+                    format!(
+                        "{} called from inside the intermediate-update callback (intermediateVariableGetAllowed={}, intermediateVariableSetRequested={}) returned {}",
+                        r.call.name(),
+                        r.get_allowed,
+                        r.set_requested,
+                        status_text(r.status)
+                    ),
+                    out,
+                );
+            }
+        }
+        if succeeded && returns_reals(&op) && values_count(version, m.state) && !m.errored {
+            if let Some(what) = m.non_finite(&op, &outcome.reals) {
+                found.add(
+                    Class::NonFinite,
+                    format!("{name} returned {} with {what}", describe(&outcome)),
+                    out,
+                );
+            }
+        }
+        let next = m.next(&op, &outcome, status);
+        m.remember(&op, succeeded, status);
+        generator.observe(&op, &outcome, succeeded);
+        let accepted_reentry = outcome
+            .reentries
+            .iter()
+            .any(|r| Status::from_raw(r.status).is_some_and(Status::succeeded));
+        m.state = if accepted_reentry { UNKNOWN } else { next };
+        if succeeded && changes_values(&op) {
+            if let Some((class, detail)) =
+                check_reads(&mut m, session, generator.model_exchange, out)
+            {
+                found.add(class, detail, out);
+            }
+        }
+    }
+    found.0
+}
+
+/// After a successful call: read every Real output (and in ME the derivatives and event
+/// indicators) where the state allows it; an OK read with a non-finite value is a finding.
+fn check_reads(
+    m: &mut Machine<'_>,
+    session: &mut dyn Session,
+    model_exchange: bool,
+    out: &mut dyn FnMut(Line),
+) -> Verdict {
+    if !values_count(m.version, m.state) || m.errored {
+        return None;
+    }
+    let outputs = m.model.real_outputs();
+    let mut reads = Vec::new();
+    if !outputs.is_empty() {
+        reads.push(Op::Get {
+            ty: Ty::Float64,
+            vrs: outputs,
+        });
+    }
+    if model_exchange {
+        if m.model.n_states > 0 {
+            reads.push(Op::GetDerivatives(m.model.n_states));
+        }
+        if m.model.n_indicators > 0 {
+            reads.push(Op::GetEventIndicators(m.model.n_indicators));
+        }
+    }
+    for op in reads {
+        if !allowed(m.version, op.name(m.version), m.state, &m.ctx) {
+            continue;
+        }
+        let outcome = session.exec(&op);
+        out(Line::Check(format!(
+            "{} -> {}",
+            op.describe(m.version),
+            describe(&outcome)
+        )));
+        let status = outcome.status.and_then(Status::from_raw);
+        if status.is_some_and(Status::succeeded) {
+            if let Some(what) = m.non_finite(&op, &outcome.reals) {
+                return Some((
+                    Class::NonFinite,
+                    format!(
+                        "{} returned {} with {what}",
+                        op.name(m.version),
+                        describe(&outcome)
+                    ),
+                ));
+            }
+        } else {
+            let next = m.next(&op, &outcome, status);
+            m.remember(&op, false, status);
+            m.state = next;
+            return None;
+        }
+    }
+    None
+}
+
+/// The dedicated continuation check: a state serialized after `STEPS` steps, deserialized
+/// into a fresh instance (and into one with another history) and stepped `STEPS` more times,
+/// must give the original's continuation bit for bit.
+pub fn continuation(
+    model: &ModelInfo,
+    open: &dyn Fn() -> Result<Box<dyn Session>, String>,
+    out: &mut dyn FnMut(Line),
+) -> Result<Verdict, String> {
+    const STEPS: usize = 50;
+    let h = model.step;
+    let vars = model.real_variables();
+    out(Line::Info(format!(
+        "{} continuation: {STEPS} steps of {h:?}, state serialized, {STEPS} more in the same, a fresh and a reused instance",
+        model.model
+    )));
+    let mut original = open()?;
+    initialize(model, original.as_mut(), out)?;
+    for k in 0..STEPS {
+        step(original.as_mut(), k, h, out)?;
+    }
+    call(original.as_mut(), &Op::GetFmuState(0), model.version, out)?;
+    call(original.as_mut(), &Op::Serialize(0), model.version, out)?;
+    let bytes = original
+        .buffers()
+        .last()
+        .cloned()
+        .ok_or("the serialization returned no bytes")?;
+    let expected = record(model, original.as_mut(), &vars, STEPS, h, out)?;
+    for (what, history) in [
+        ("a fresh instance", 0usize),
+        ("an instance with another history", 7),
+    ] {
+        let mut other = open()?;
+        if history == 0 {
+            call(other.as_mut(), &instantiate(), model.version, out)?;
+        } else {
+            initialize(model, other.as_mut(), out)?;
+            for k in 0..history {
+                step(other.as_mut(), k, h * 1.7, out)?;
+            }
+        }
+        other.add_buffer(bytes.clone());
+        let restore = Op::Deserialize {
+            bytes: Bytes::Own(other.buffers().len() - 1),
+            slot: 0,
+        };
+        call(other.as_mut(), &restore, model.version, out)?;
+        call(other.as_mut(), &Op::SetFmuState(0), model.version, out)?;
+        let got = record(model, other.as_mut(), &vars, STEPS, h, out)?;
+        for (k, (e, g)) in expected.iter().zip(&got).enumerate() {
+            for (i, (a, b)) in e.iter().zip(g).enumerate() {
+                if a.to_bits() != b.to_bits() {
+                    let name = vars.get(i).map_or(String::new(), |vr| {
+                        model
+                            .of(Ty::Float64)
+                            .find(|v| v.vr == *vr)
+                            .map_or(format!("vr {vr}"), |v| v.name.clone())
+                    });
+                    return Ok(Some((
+                        Class::ContinuationDiffers,
+                        format!(
+                            "restored in {what}, {} steps after the restore (t = {:?}): {name} = {b:?}, the uninterrupted run has {a:?}",
+                            k + 1,
+                            (STEPS + k + 1) as f64 * h
+                        ),
+                    )));
+                }
+            }
+        }
+    }
+    Ok(None)
+}
+
+fn instantiate() -> Op {
+    Op::Instantiate {
+        model_exchange: false,
+        token: Token::Right,
+        visible: false,
+        logging_on: false,
+        event_mode_used: false,
+        early_return_allowed: false,
+        reentry: None::<(Reentry, bool)>,
+    }
+}
+
+/// Makes a call the check needs; anything but OK or Warning ends the check with an error.
+fn call(
+    session: &mut dyn Session,
+    op: &Op,
+    version: FmiVersion,
+    out: &mut dyn FnMut(Line),
+) -> Result<Outcome, String> {
+    out(Line::Call(op.describe(version)));
+    let outcome = session.exec(op);
+    out(Line::Ret(describe(&outcome)));
+    let ok = outcome.skipped.is_none()
+        && outcome.instance.unwrap_or(
+            outcome
+                .status
+                .and_then(Status::from_raw)
+                .is_none_or(Status::succeeded),
+        );
+    if ok {
+        Ok(outcome)
+    } else {
+        Err(format!(
+            "{} returned {}",
+            op.name(version),
+            describe(&outcome)
+        ))
+    }
+}
+
+fn initialize(
+    model: &ModelInfo,
+    session: &mut dyn Session,
+    out: &mut dyn FnMut(Line),
+) -> Result<(), String> {
+    let v = model.version;
+    call(session, &instantiate(), v, out)?;
+    if v == FmiVersion::Fmi2 {
+        let setup = Op::SetupExperiment {
+            tolerance: None,
+            start: 0.0,
+            stop: None,
+        };
+        call(session, &setup, v, out)?;
+    }
+    let enter = Op::EnterInitializationMode {
+        tolerance: None,
+        start: 0.0,
+        stop: None,
+    };
+    call(session, &enter, v, out)?;
+    call(session, &Op::ExitInitializationMode, v, out)?;
+    Ok(())
+}
+
+fn step(
+    session: &mut dyn Session,
+    k: usize,
+    h: f64,
+    out: &mut dyn FnMut(Line),
+) -> Result<(), String> {
+    let op = Op::DoStep {
+        t: k as f64 * h,
+        h,
+        no_set_prior: true,
+    };
+    // The version only names the call in the trace; both step alike.
+    let outcome = session.exec(&op);
+    let status = outcome.status.and_then(Status::from_raw);
+    if status.is_some_and(Status::succeeded) {
+        Ok(())
+    } else {
+        out(Line::Ret(describe(&outcome)));
+        Err(format!("step {k} returned {}", describe(&outcome)))
+    }
+}
+
+/// Steps `n` times from step `STEPS` on and reads `vars` after each.
+fn record(
+    model: &ModelInfo,
+    session: &mut dyn Session,
+    vars: &[u32],
+    first: usize,
+    h: f64,
+    out: &mut dyn FnMut(Line),
+) -> Result<Vec<Vec<f64>>, String> {
+    let mut rows = Vec::new();
+    for k in first..2 * first {
+        step(session, k, h, out)?;
+        let (s, values) = session.read_reals(vars);
+        if !Status::from_raw(s).is_some_and(Status::succeeded) {
+            return Err(format!(
+                "reading the Real variables of {} returned {}",
+                model.model,
+                status_text(s)
+            ));
+        }
+        rows.push(values);
+    }
+    Ok(rows)
+}
+
+/// A state serialized after initialization and ten steps: what the other FMUs of a run get as
+/// a foreign state.
+pub fn emit_state(model: &ModelInfo, session: &mut dyn Session) -> Result<Vec<u8>, String> {
+    let mut quiet = |_line: Line| {};
+    initialize(model, session, &mut quiet)?;
+    for k in 0..10 {
+        step(session, k, model.step, &mut quiet)?;
+    }
+    call(session, &Op::GetFmuState(0), model.version, &mut quiet)?;
+    call(session, &Op::Serialize(0), model.version, &mut quiet)?;
+    session
+        .buffers()
+        .last()
+        .cloned()
+        .ok_or_else(|| "the serialization returned no bytes".to_string())
+}
