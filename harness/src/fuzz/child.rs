@@ -205,13 +205,17 @@ fn parse(stdout: &str) -> (ChildReport, bool) {
         skipped: None,
     };
     let mut ended = false;
+    let mut made = 0;
     for line in stdout.lines() {
         let (tag, text) = line.split_at(line.len().min(2));
         match tag.trim() {
             "I" if text == "end" => ended = true,
             "I" if text.starts_with(SKIPPED) => r.skipped = Some(text[SKIPPED.len()..].to_string()),
             "I" => r.what = text.to_string(),
-            "C" => r.calls.push(format!("{:>3} {text}", r.calls.len() + 1)),
+            "C" => {
+                made += 1;
+                r.calls.push(format!("{made:>3} {text}"));
+            }
             "R" => {
                 if let Some(last) = r.calls.last_mut() {
                     last.push_str(" -> ");

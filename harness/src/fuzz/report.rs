@@ -16,6 +16,9 @@ pub enum Class {
     NonFinite,
     /// A call the standard does not allow in the current state returned OK or Warning.
     WrongState,
+    /// A call returned OK or Warning after an error had put the instance in the error state
+    /// (FMI 2.0) or Terminated (FMI 3.0), where the standard allows it no more.
+    AfterError,
     /// fmi2Get*Status with a kind the standard does not define for that function returned OK.
     StatusKind,
     /// fmi2Get*Status in a state where it is not allowed returned OK.
@@ -27,11 +30,12 @@ pub enum Class {
 }
 
 impl Class {
-    pub const ALL: [Class; 8] = [
+    pub const ALL: [Class; 9] = [
         Class::Crash,
         Class::Hang,
         Class::NonFinite,
         Class::WrongState,
+        Class::AfterError,
         Class::StatusKind,
         Class::StatusWrongState,
         Class::CallbackReentry,
@@ -44,6 +48,7 @@ impl Class {
             Class::Hang => "hang",
             Class::NonFinite => "non-finite after OK",
             Class::WrongState => "accepted in wrong state",
+            Class::AfterError => "accepted after an error",
             Class::StatusKind => "status kind",
             Class::StatusWrongState => "status in wrong state",
             Class::CallbackReentry => "callback re-entry accepted",

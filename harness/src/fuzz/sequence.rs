@@ -249,7 +249,9 @@ impl Machine<'_> {
             self.errored = true;
         }
         match op {
-            Op::Instantiate { .. } | Op::Reset if succeeded => self.errored = false,
+            Op::Instantiate { .. } | Op::Reset | Op::SetFmuState(_) if succeeded => {
+                self.errored = false
+            }
             Op::GetFmuState(s) if succeeded => self.captured[*s] = Some(self.state),
             Op::Deserialize { bytes, slot } if succeeded => {
                 self.captured[*slot] = match bytes {
@@ -337,7 +339,14 @@ pub fn run_sequence(
             .unwrap_or(status.is_none_or(Status::succeeded));
         let state_name = judge::state_name(version, m.state);
         if !legal && outcome.status.is_some() && succeeded {
-            let class = if matches!(op, Op::Status { .. }) {
+            let after_error = m.errored
+                && match version {
+                    FmiVersion::Fmi2 => m.state == s2::ERROR,
+                    FmiVersion::Fmi3 => m.state == s3::TERMINATED,
+                };
+            let class = if after_error {
+                Class::AfterError
+            } else if matches!(op, Op::Status { .. }) {
                 Class::StatusWrongState
             } else {
                 Class::WrongState
@@ -468,9 +477,9 @@ fn check_reads(
     None
 }
 
-/// The dedicated continuation check: a state serialized after `STEPS` steps, deserialized
-/// into a fresh instance (and into one with another history) and stepped `STEPS` more times,
-/// must give the original's continuation bit for bit.
+/// The dedicated continuation check: a state serialized after `STEPS` steps and stepped
+/// `STEPS` more times, in the instance that took it, deserialized into a fresh instance and
+/// into one with another history, must give an uninterrupted run's values bit for bit.
 pub fn continuation(
     model: &ModelInfo,
     open: &dyn Fn() -> Result<Box<dyn Session>, String>,
@@ -480,9 +489,16 @@ pub fn continuation(
     let h = model.step;
     let vars = model.real_variables();
     out(Line::Info(format!(
-        "{} continuation: {STEPS} steps of {h:?}, state serialized, {STEPS} more in the same, a fresh and a reused instance",
+        "{} continuation: {STEPS} steps of {h:?}, state serialized, {STEPS} more in the same, a fresh and a reused instance, against an uninterrupted run",
         model.model
     )));
+    // The reference: an instance that never gives its state away.
+    let mut uninterrupted = open()?;
+    initialize(model, uninterrupted.as_mut(), out)?;
+    for k in 0..STEPS {
+        step(uninterrupted.as_mut(), k, h, out)?;
+    }
+    let expected = record(model, uninterrupted.as_mut(), &vars, STEPS, h, out)?;
     let mut original = open()?;
     initialize(model, original.as_mut(), out)?;
     for k in 0..STEPS {
@@ -495,7 +511,10 @@ pub fn continuation(
         .last()
         .cloned()
         .ok_or("the serialization returned no bytes")?;
-    let expected = record(model, original.as_mut(), &vars, STEPS, h, out)?;
+    let mut runs = vec![(
+        "the instance that serialized it",
+        record(model, original.as_mut(), &vars, STEPS, h, out)?,
+    )];
     for (what, history) in [
         ("a fresh instance", 0usize),
         ("an instance with another history", 7),
@@ -516,8 +535,10 @@ pub fn continuation(
         };
         call(other.as_mut(), &restore, model.version, out)?;
         call(other.as_mut(), &Op::SetFmuState(0), model.version, out)?;
-        let got = record(model, other.as_mut(), &vars, STEPS, h, out)?;
-        for (k, (e, g)) in expected.iter().zip(&got).enumerate() {
+        runs.push((what, record(model, other.as_mut(), &vars, STEPS, h, out)?));
+    }
+    for (what, got) in &runs {
+        for (k, (e, g)) in expected.iter().zip(got).enumerate() {
             for (i, (a, b)) in e.iter().zip(g).enumerate() {
                 if a.to_bits() != b.to_bits() {
                     let name = vars.get(i).map_or(String::new(), |vr| {
@@ -529,7 +550,7 @@ pub fn continuation(
                     return Ok(Some((
                         Class::ContinuationDiffers,
                         format!(
-                            "restored in {what}, {} steps after the restore (t = {:?}): {name} = {b:?}, the uninterrupted run has {a:?}",
+                            "a state serialized after {STEPS} steps, continued in {what}: {} steps later (t = {:?}) {name} = {b:?}, an uninterrupted run has {a:?}",
                             k + 1,
                             (STEPS + k + 1) as f64 * h
                         ),
