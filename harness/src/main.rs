@@ -200,6 +200,10 @@ enum Command {
         continuation: bool,
         #[arg(long)]
         emit_state: Option<PathBuf>,
+        #[arg(long)]
+        exchange: Option<PathBuf>,
+        #[arg(long)]
+        resume: Option<PathBuf>,
         #[arg(long, default_value_t = 0)]
         memory_mb: u64,
     },
@@ -515,6 +519,8 @@ fn run(command: Command) -> Result<ExitCode, String> {
             foreign,
             continuation,
             emit_state,
+            exchange,
+            resume,
             memory_mb,
         } => {
             harness::fuzz::child_main(&harness::fuzz::ChildArgs {
@@ -524,6 +530,8 @@ fn run(command: Command) -> Result<ExitCode, String> {
                 foreign,
                 continuation,
                 emit_state,
+                exchange,
+                resume,
                 memory_mb,
             })?;
             Ok(ExitCode::SUCCESS)

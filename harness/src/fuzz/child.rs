@@ -30,6 +30,10 @@ pub struct ChildArgs {
     pub continuation: bool,
     /// Write a serialized state of this FMU to the file (the others' foreign state).
     pub emit_state: Option<PathBuf>,
+    /// With `continuation`: write the states and the uninterrupted values to this file.
+    pub exchange: Option<PathBuf>,
+    /// Restore the states of an exchange file in this fresh process and compare.
+    pub resume: Option<PathBuf>,
     /// Address-space limit of the child in MiB (0: none).
     pub memory_mb: u64,
 }
@@ -55,9 +59,15 @@ impl ChildArgs {
         if self.continuation {
             a.push("--continuation".into());
         }
-        if let Some(p) = &self.emit_state {
-            a.push("--emit-state".into());
-            a.push(p.clone().into());
+        for (flag, p) in [
+            ("--emit-state", &self.emit_state),
+            ("--exchange", &self.exchange),
+            ("--resume", &self.resume),
+        ] {
+            if let Some(p) = p {
+                a.push(flag.into());
+                a.push(p.clone().into());
+            }
         }
         a
     }
@@ -164,9 +174,24 @@ pub fn child_main(args: &ChildArgs) -> Result<(), String> {
         let version = model.version;
         let open = || session::open(version, setup.clone());
         match sequence::continuation(&model, &open, &mut out) {
+            Ok((Some((class, detail)), _)) => out(Line::Finding(class, detail)),
+            Ok((None, exchange)) => {
+                if let Some(p) = &args.exchange {
+                    std::fs::write(p, exchange.to_bytes())
+                        .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+                }
+            }
+            // Not a finding: the check needs calls the FMU refused (reported as skipped).
+            Err(e) => out(Line::Info(format!("{SKIPPED}{e}"))),
+        }
+    } else if let Some(p) = &args.resume {
+        let bytes = std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        let exchange = sequence::Exchange::from_bytes(&bytes)
+            .ok_or_else(|| format!("{} is not an exchange file", p.display()))?;
+        let mut s = session::open(model.version, setup)?;
+        match sequence::resume(&model, s.as_mut(), &exchange, &mut out) {
             Ok(Some((class, detail))) => out(Line::Finding(class, detail)),
             Ok(None) => {}
-            // Not a finding: the check needs calls the FMU refused (reported as skipped).
             Err(e) => out(Line::Info(format!("{SKIPPED}{e}"))),
         }
     } else {
@@ -412,6 +437,8 @@ mod tests {
             foreign: Some("/f".into()),
             continuation: true,
             emit_state: None,
+            exchange: None,
+            resume: None,
             memory_mb: 100,
         };
         let args: Vec<String> = a

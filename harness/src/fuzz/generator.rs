@@ -896,14 +896,14 @@ impl<'a> Generator<'a> {
     /// Updates what the generator knows (time, states, FMU-state slots) from a call's result.
     pub fn observe(&mut self, op: &Op, outcome: &Outcome, succeeded: bool) {
         match op {
+            // FMI 2.0 takes the start time from fmi2SetupExperiment, FMI 3.0 from
+            // fmi3EnterInitializationMode.
             Op::SetupExperiment { start, .. } | Op::EnterInitializationMode { start, .. }
-                if succeeded =>
+                if succeeded
+                    && (self.model.version == FmiVersion::Fmi3
+                        || matches!(op, Op::SetupExperiment { .. })) =>
             {
-                if self.model.version == FmiVersion::Fmi3
-                    || matches!(op, Op::SetupExperiment { .. })
-                {
-                    self.t = *start;
-                }
+                self.t = *start;
             }
             Op::Reset | Op::Instantiate { .. } if succeeded || outcome.instance == Some(true) => {
                 self.t = 0.0;
@@ -965,7 +965,7 @@ impl<'a> Generator<'a> {
         let mut pool: Vec<u32> = self
             .model
             .of(ty)
-            .filter(|v| filter.is_none_or(|f| f(*v)))
+            .filter(|v| filter.is_none_or(|f| f(v)))
             .map(|v| v.vr)
             .collect();
         if pool.is_empty() {

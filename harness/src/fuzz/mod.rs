@@ -168,6 +168,8 @@ pub fn run(opts: &Options) -> Result<Vec<Finding>, String> {
         foreign: None,
         continuation: false,
         emit_state: None,
+        exchange: None,
+        resume: None,
         memory_mb: opts.memory_mb,
     };
     let begin = Instant::now();
@@ -203,7 +205,21 @@ pub fn run(opts: &Options) -> Result<Vec<Finding>, String> {
         a.continuation = continuation;
         let foreign = foreign_of(t);
         a.foreign = foreign.map(state_file);
-        let report = child::run_child(&exe, &a, opts.timeout);
+        let exchange = scratch.join(format!("exchange-{t}.bin"));
+        if continuation {
+            a.exchange = Some(exchange.clone());
+        }
+        let mut report = child::run_child(&exe, &a, opts.timeout);
+        if continuation
+            && report.findings.is_empty()
+            && report.skipped.is_none()
+            && exchange.is_file()
+        {
+            // The restore again, in a process of its own.
+            let mut b = args(t, 0);
+            b.resume = Some(exchange);
+            report = child::run_child(&exe, &b, opts.timeout);
+        }
         if let Some(e) = report.error {
             return Some(JobResult::Error(format!(
                 "{}: {e}",
@@ -366,7 +382,36 @@ fn replay(opts: &Options, path: &Path) -> Result<Vec<Finding>, String> {
     let found = if opts.continuation {
         let version = model.version;
         let open = || session::open(version, setup.clone());
-        let verdict = sequence::continuation(&model, &open, &mut print)?;
+        let (mut verdict, exchange) = sequence::continuation(&model, &open, &mut print)?;
+        if verdict.is_none() {
+            // The restore in a fresh process: a child, whose trace is printed here.
+            let file = std::env::temp_dir()
+                .join(format!("harness-fuzz-replay-{}.bin", std::process::id()));
+            std::fs::write(&file, exchange.to_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+            let exe = std::env::current_exe()
+                .map_err(|e| format!("cannot find the harness executable: {e}"))?;
+            let args = ChildArgs {
+                dir: target.dir().to_path_buf(),
+                seed: opts.seed,
+                index: 0,
+                foreign: None,
+                continuation: false,
+                emit_state: None,
+                exchange: None,
+                resume: Some(file.clone()),
+                memory_mb: opts.memory_mb,
+            };
+            let report = child::run_child(&exe, &args, opts.timeout);
+            let _ = std::fs::remove_file(&file);
+            for c in &report.calls {
+                println!("   (fresh process) {}", c.trim_start());
+            }
+            if let Some(why) = &report.skipped {
+                println!("# the restore in a fresh process did not run: {why}");
+            }
+            verdict = report.findings.into_iter().next().map(|(c, d, _)| (c, d));
+        }
         if let Some((class, detail)) = &verdict {
             print(Line::Finding(*class, detail.clone()));
         }

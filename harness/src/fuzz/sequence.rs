@@ -6,7 +6,7 @@ use super::generator::{Generator, ModelInfo};
 use super::judge::{self, Context3, Phase, State, Status, UNKNOWN, allowed, s2, s3};
 use super::report::Class;
 use super::session::Session;
-use crate::import::FmiVersion;
+use crate::import::{Causality, FmiVersion, Initial, Variability};
 
 /// A line of the trace a sequence writes as it goes (so that a crash leaves the calls up to
 /// it behind).
@@ -484,23 +484,209 @@ pub fn continuation(
     model: &ModelInfo,
     open: &dyn Fn() -> Result<Box<dyn Session>, String>,
     out: &mut dyn FnMut(Line),
+) -> Result<(Verdict, Exchange), String> {
+    // At the start values, and away from rest: inputs and the exact start values of the
+    // continuous variables moved (a model at rest may continue identically by chance).
+    let moved: Vec<(u32, f64)> = model
+        .of(Ty::Float64)
+        .filter(|v| {
+            v.causality == Causality::Input
+                || (v.initial == Some(Initial::Exact)
+                    && v.variability == Variability::Continuous
+                    && v.causality != Causality::Parameter)
+        })
+        .map(|v| {
+            let x = v.start.unwrap_or(0.0);
+            (v.vr, x * 1.1 + 0.05)
+        })
+        .collect();
+    let mut exchange = Exchange::default();
+    for start in [Vec::new(), moved] {
+        let (verdict, state, expected) = continuation_from(model, open, &start, out)?;
+        if verdict.is_some() {
+            return Ok((verdict, Exchange::default()));
+        }
+        exchange.0.push((state, expected));
+    }
+    Ok((None, exchange))
+}
+
+/// What a restore in a fresh process needs: per start, the serialized state and the values an
+/// uninterrupted run has after each of the following steps.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Exchange(pub Vec<(Vec<u8>, Vec<Vec<f64>>)>);
+
+impl Exchange {
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = Vec::new();
+        let n = |x: usize, b: &mut Vec<u8>| b.extend((x as u64).to_le_bytes());
+        n(self.0.len(), &mut b);
+        for (state, rows) in &self.0 {
+            n(state.len(), &mut b);
+            b.extend(state);
+            n(rows.len(), &mut b);
+            n(rows.first().map_or(0, Vec::len), &mut b);
+            for x in rows.iter().flatten() {
+                b.extend(x.to_bits().to_le_bytes());
+            }
+        }
+        b
+    }
+
+    pub fn from_bytes(b: &[u8]) -> Option<Exchange> {
+        let mut r = Reader { b, at: 0 };
+        let mut out = Exchange::default();
+        for _ in 0..r.word()? {
+            let len = usize::try_from(r.word()?).ok()?;
+            let state = r.take(len)?.to_vec();
+            let rows = r.word()?;
+            let cols = r.word()?;
+            let mut data = Vec::new();
+            for _ in 0..rows {
+                let mut row = Vec::new();
+                for _ in 0..cols {
+                    row.push(f64::from_bits(r.word()?));
+                }
+                data.push(row);
+            }
+            out.0.push((state, data));
+        }
+        Some(out)
+    }
+}
+
+/// Little-endian words and byte runs of an exchange file.
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let part = self.b.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(part)
+    }
+
+    fn word(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+}
+
+/// The restore of [`continuation`]'s states in a fresh instance of a fresh process (whose
+/// caches nothing has filled), compared bit for bit with the uninterrupted runs.
+pub fn resume(
+    model: &ModelInfo,
+    session: &mut dyn Session,
+    exchange: &Exchange,
+    out: &mut dyn FnMut(Line),
 ) -> Result<Verdict, String> {
-    const STEPS: usize = 50;
+    let vars = model.real_variables();
+    let h = model.step;
+    for (n, (state, expected)) in exchange.0.iter().enumerate() {
+        let steps = expected.len();
+        out(Line::Info(format!(
+            "{} restored in a fresh process (start {n}), {steps} steps of {h:?}",
+            model.model
+        )));
+        if n > 0 {
+            call(session, &Op::FreeInstance, model.version, out)?;
+        }
+        call(session, &instantiate(), model.version, out)?;
+        session.add_buffer(state.clone());
+        // A slot of its own: the one before holds a state of the freed instance.
+        let slot = n.min(2);
+        let restore = Op::Deserialize {
+            bytes: Bytes::Own(session.buffers().len() - 1),
+            slot,
+        };
+        call(session, &restore, model.version, out)?;
+        call(session, &Op::SetFmuState(slot), model.version, out)?;
+        let got = record(model, session, &vars, steps, h, out)?;
+        let from = if n == 0 {
+            "the start values"
+        } else {
+            "inputs and start values moved"
+        };
+        if let Some(v) = first_difference(
+            model,
+            &vars,
+            expected,
+            &got,
+            "a fresh process",
+            steps,
+            h,
+            from,
+        ) {
+            return Ok(Some(v));
+        }
+    }
+    Ok(None)
+}
+
+/// The first value of `got` whose bits differ from `expected`'s, as a finding.
+#[allow(clippy::too_many_arguments)]
+fn first_difference(
+    model: &ModelInfo,
+    vars: &[u32],
+    expected: &[Vec<f64>],
+    got: &[Vec<f64>],
+    what: &str,
+    steps: usize,
+    h: f64,
+    from: &str,
+) -> Verdict {
+    for (k, (e, g)) in expected.iter().zip(got).enumerate() {
+        for (i, (a, b)) in e.iter().zip(g).enumerate() {
+            if a.to_bits() != b.to_bits() {
+                let name = vars.get(i).map_or(String::new(), |vr| {
+                    model
+                        .of(Ty::Float64)
+                        .find(|v| v.vr == *vr)
+                        .map_or(format!("vr {vr}"), |v| v.name.clone())
+                });
+                return Some((
+                    Class::ContinuationDiffers,
+                    format!(
+                        "from {from}, a state serialized after {steps} steps, continued in {what}: {} steps later (t = {:?}) {name} = {b:?}, an uninterrupted run has {a:?}",
+                        k + 1,
+                        (steps + k + 1) as f64 * h
+                    ),
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// One continuation check from the start values `start` (set before initialization).
+fn continuation_from(
+    model: &ModelInfo,
+    open: &dyn Fn() -> Result<Box<dyn Session>, String>,
+    start: &[(u32, f64)],
+    out: &mut dyn FnMut(Line),
+) -> Result<(Verdict, Vec<u8>, Vec<Vec<f64>>), String> {
+    const STEPS: usize = 100;
     let h = model.step;
     let vars = model.real_variables();
+    let from = if start.is_empty() {
+        "the start values".to_string()
+    } else {
+        format!("{} inputs and start values moved", start.len())
+    };
     out(Line::Info(format!(
-        "{} continuation: {STEPS} steps of {h:?}, state serialized, {STEPS} more in the same, a fresh and a reused instance, against an uninterrupted run",
+        "{} continuation from {from}: {STEPS} steps of {h:?}, state serialized, {STEPS} more in the same, a fresh and a reused instance, against an uninterrupted run",
         model.model
     )));
     // The reference: an instance that never gives its state away.
     let mut uninterrupted = open()?;
-    initialize(model, uninterrupted.as_mut(), out)?;
+    initialize(model, uninterrupted.as_mut(), start, out)?;
     for k in 0..STEPS {
         step(uninterrupted.as_mut(), k, h, out)?;
     }
     let expected = record(model, uninterrupted.as_mut(), &vars, STEPS, h, out)?;
     let mut original = open()?;
-    initialize(model, original.as_mut(), out)?;
+    initialize(model, original.as_mut(), start, out)?;
     for k in 0..STEPS {
         step(original.as_mut(), k, h, out)?;
     }
@@ -523,7 +709,7 @@ pub fn continuation(
         if history == 0 {
             call(other.as_mut(), &instantiate(), model.version, out)?;
         } else {
-            initialize(model, other.as_mut(), out)?;
+            initialize(model, other.as_mut(), start, out)?;
             for k in 0..history {
                 step(other.as_mut(), k, h * 1.7, out)?;
             }
@@ -538,28 +724,11 @@ pub fn continuation(
         runs.push((what, record(model, other.as_mut(), &vars, STEPS, h, out)?));
     }
     for (what, got) in &runs {
-        for (k, (e, g)) in expected.iter().zip(got).enumerate() {
-            for (i, (a, b)) in e.iter().zip(g).enumerate() {
-                if a.to_bits() != b.to_bits() {
-                    let name = vars.get(i).map_or(String::new(), |vr| {
-                        model
-                            .of(Ty::Float64)
-                            .find(|v| v.vr == *vr)
-                            .map_or(format!("vr {vr}"), |v| v.name.clone())
-                    });
-                    return Ok(Some((
-                        Class::ContinuationDiffers,
-                        format!(
-                            "a state serialized after {STEPS} steps, continued in {what}: {} steps later (t = {:?}) {name} = {b:?}, an uninterrupted run has {a:?}",
-                            k + 1,
-                            (STEPS + k + 1) as f64 * h
-                        ),
-                    )));
-                }
-            }
+        if let Some(v) = first_difference(model, &vars, &expected, got, what, STEPS, h, &from) {
+            return Ok((Some(v), bytes, expected));
         }
     }
-    Ok(None)
+    Ok((None, bytes, expected))
 }
 
 fn instantiate() -> Op {
@@ -605,10 +774,20 @@ fn call(
 fn initialize(
     model: &ModelInfo,
     session: &mut dyn Session,
+    start: &[(u32, f64)],
     out: &mut dyn FnMut(Line),
 ) -> Result<(), String> {
     let v = model.version;
     call(session, &instantiate(), v, out)?;
+    if !start.is_empty() {
+        let set = Op::Set {
+            ty: Ty::Float64,
+            vrs: start.iter().map(|(vr, _)| *vr).collect(),
+            values: start.iter().map(|(_, x)| *x).collect(),
+            texts: vec![String::new(); start.len()],
+        };
+        call(session, &set, v, out)?;
+    }
     if v == FmiVersion::Fmi2 {
         let setup = Op::SetupExperiment {
             tolerance: None,
@@ -678,7 +857,7 @@ fn record(
 /// a foreign state.
 pub fn emit_state(model: &ModelInfo, session: &mut dyn Session) -> Result<Vec<u8>, String> {
     let mut quiet = |_line: Line| {};
-    initialize(model, session, &mut quiet)?;
+    initialize(model, session, &[], &mut quiet)?;
     for k in 0..10 {
         step(session, k, model.step, &mut quiet)?;
     }
@@ -689,4 +868,28 @@ pub fn emit_state(model: &ModelInfo, session: &mut dyn Session) -> Result<Vec<u8
         .last()
         .cloned()
         .ok_or_else(|| "the serialization returned no bytes".to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_exchange_reads_back_bit_for_bit() {
+        let e = Exchange(vec![
+            (vec![1, 2, 3], vec![vec![0.1, f64::NAN], vec![-0.0, 5e-324]]),
+            (Vec::new(), Vec::new()),
+        ]);
+        let back = Exchange::from_bytes(&e.to_bytes()).unwrap();
+        assert_eq!(back.0.len(), 2);
+        assert_eq!(back.0[0].0, vec![1, 2, 3]);
+        let bits = |x: &Exchange| -> Vec<u64> {
+            x.0.iter()
+                .flat_map(|(_, r)| r.iter().flatten().map(|v| v.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(&back), bits(&e));
+        let bytes = e.to_bytes();
+        assert!(Exchange::from_bytes(&bytes[..bytes.len() - 1]).is_none());
+    }
 }
