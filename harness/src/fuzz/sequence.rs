@@ -659,13 +659,16 @@ fn first_difference(
     None
 }
 
+/// A continuation check's verdict, the state it serialized and the uninterrupted run's values.
+type Continued = (Verdict, Vec<u8>, Vec<Vec<f64>>);
+
 /// One continuation check from the start values `start` (set before initialization).
 fn continuation_from(
     model: &ModelInfo,
     open: &dyn Fn() -> Result<Box<dyn Session>, String>,
     start: &[(u32, f64)],
     out: &mut dyn FnMut(Line),
-) -> Result<(Verdict, Vec<u8>, Vec<Vec<f64>>), String> {
+) -> Result<Continued, String> {
     const STEPS: usize = 100;
     let h = model.step;
     let vars = model.real_variables();
