@@ -129,7 +129,7 @@ fn encode(line: &Line) -> String {
 /// Limits the address space of this process, so that an allocation of a size a caller
 /// controls fails (and aborts) instead of filling the machine.
 #[cfg(unix)]
-fn limit_memory(mb: u64) -> Result<(), String> {
+pub(super) fn limit_memory(mb: u64) -> Result<(), String> {
     if mb == 0 {
         return Ok(());
     }
@@ -148,7 +148,7 @@ fn limit_memory(mb: u64) -> Result<(), String> {
 }
 
 #[cfg(not(unix))]
-fn limit_memory(_mb: u64) -> Result<(), String> {
+pub(super) fn limit_memory(_mb: u64) -> Result<(), String> {
     Ok(())
 }
 

@@ -352,6 +352,8 @@ fn pool<T: Send>(
 /// Re-runs one sequence (or the continuation check) in this process, printing every call,
 /// what it returned, the FMU's messages and the judge's reads.
 fn replay(opts: &Options, path: &Path) -> Result<Vec<Finding>, String> {
+    // The children's limit, so that an allocation fails here as it did there.
+    child::limit_memory(opts.memory_mb)?;
     let target = Target::open(path)?;
     let foreign = match &opts.foreign {
         Some(other) => {
