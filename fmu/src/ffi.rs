@@ -112,7 +112,8 @@ impl<W> Handle<W> {
 }
 
 /// Runs `f` on the `W` behind `c`, turning a panic into the error state of the instance with
-/// the panic's message logged: a panic must not unwind into the host. `None` if `c` is NULL;
+/// the panic's message logged: a panic must not unwind into the host. A call that returns
+/// `Error` leaves the instance in the error state too (see [`Instance::failed`]). `None` if `c` is NULL;
 /// `Error` without touching the instance if another call of it is running.
 ///
 /// # Safety
@@ -136,6 +137,12 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     // `leave`.
     let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *p })));
     let status = match result {
+        Ok(Status::Error) => {
+            // SAFETY: as above; the reference used inside the closure is gone.
+            let w = unsafe { &mut *p };
+            let _ = catch_unwind(AssertUnwindSafe(|| w.instance().failed()));
+            Status::Error
+        }
         Ok(s) => s,
         Err(payload) => {
             let what = panic_message(payload.as_ref());

@@ -5,9 +5,9 @@
 //! which values are accepted and what a failure does to the instance lives here, once.
 //!
 //! A call rejected for its arguments (or for the lifecycle state) returns `Status::Error`, logs
-//! why, and leaves the instance exactly as it was. Only a failing `do_step` or
-//! `exit_initialization_mode` moves the instance to [`Lifecycle::Error`], from which `reset`,
-//! `set_state` and freeing lead out.
+//! why, and leaves the model's values as they were; the C-ABI layer then moves the instance to
+//! [`Lifecycle::Error`] ([`Instance::failed`]), as the standard's state machines do after any
+//! error, from which reading values, `reset`, `set_state` and freeing lead out.
 
 use crate::description;
 use crate::layout::Layout;
@@ -183,6 +183,15 @@ const SET_STATES: &[Lifecycle] = &[
     Lifecycle::ContinuousTimeMode,
 ];
 
+/// Where discrete values may be set: not in continuous-time mode (FMI 2.0 table of section
+/// 3.2.3: `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`).
+const SET_DISCRETE_STATES: &[Lifecycle] = &[
+    Lifecycle::Instantiated,
+    Lifecycle::InitializationMode,
+    Lifecycle::StepComplete,
+    Lifecycle::EventMode,
+];
+
 /// Where the Co-Simulation status queries may be made (FMI 2.0 table of section 4.2.4:
 /// `fmi2GetStatus` and `fmi2GetXXXStatus`; this FMU's steps are never in progress).
 const STATUS_STATES: &[Lifecycle] = &[
@@ -195,7 +204,11 @@ const STATUS_STATES: &[Lifecycle] = &[
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Direction {
     Get,
+    /// Setting a Real (FMI 3.0 Float) variable.
     Set,
+    /// Setting a variable that cannot be continuous-time (Integer, Boolean, String, Binary,
+    /// Clock): not in continuous-time mode, where only continuous-time inputs may change.
+    SetDiscrete,
 }
 
 /// Where values computed from the model can be read: from Initialization Mode on, but not
@@ -506,6 +519,17 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Moves the instance to the error state after `call` returned `Error`: the standard's
+    /// state machines (FMI 2.0 section 2.1.3, FMI 3.0 section 2.2.3) say the simulation cannot
+    /// be continued with the instance then, so calls other than reading values, restoring an FMU
+    /// state, `reset` and freeing are refused from here on (the refusal says why), rather than
+    /// carrying on from an unknown point. The fatal state stays fatal.
+    pub fn failed(&mut self) {
+        if self.core.lifecycle != Lifecycle::Fatal {
+            self.core.lifecycle = Lifecycle::Error;
+        }
+    }
+
     /// Marks the instance as failed after a panic caught in a C-ABI layer.
     pub fn poisoned(&mut self, call: &str, what: &str) -> Status {
         self.core.lifecycle = Lifecycle::Error;
@@ -521,10 +545,16 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         let names: Vec<&str> = allowed.iter().map(|l| l.describe()).collect();
+        let why = if now == Lifecycle::Error {
+            " (an earlier call failed: values can be read, and fmi2SetFMUstate, fmi2Reset or \
+             fmi2FreeInstance lead on)"
+        } else {
+            ""
+        };
         Err(self.fail(
             Status::Error,
             format!(
-                "{call} is not allowed in state {}; allowed in: {}",
+                "{call} is not allowed in state {}{why}; allowed in: {}",
                 now.describe(),
                 names.join(", ")
             ),
@@ -537,6 +567,7 @@ impl<M: Model> Instance<M> {
         match direction {
             Direction::Get => self.require(call, AFTER_INSTANTIATION),
             Direction::Set => self.require(call, SET_STATES),
+            Direction::SetDiscrete => self.require(call, SET_DISCRETE_STATES),
         }
     }
 
@@ -1003,7 +1034,12 @@ impl<M: Model> Instance<M> {
 
     /// [`Instance::set`] reported under the name `call` (see [`Instance::get_as`]).
     pub fn set_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) -> Status {
-        if let Err(s) = self.require_values(call, Direction::Set) {
+        let direction = if T::BASE == BaseType::Real {
+            Direction::Set
+        } else {
+            Direction::SetDiscrete
+        };
+        if let Err(s) = self.require_values(call, direction) {
             return s;
         }
         if vrs.len() != values.len() {
@@ -1322,9 +1358,9 @@ impl<M: Model> Instance<M> {
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
         let call = "fmi2SetContinuousStates";
-        if let Err(s) =
-            self.require_me(call, &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode])
-        {
+        // Both tables (FMI 2.0 section 3.2.3, FMI 3.0 section 3.2) allow it in continuous-time
+        // mode only: event mode changes states through the model's event handling.
+        if let Err(s) = self.require_me(call, &[Lifecycle::ContinuousTimeMode]) {
             return s;
         }
         if let Err(s) = self.require_len(call, "states", x.len(), M::N_STATES) {
@@ -1427,18 +1463,26 @@ impl<M: Model> Instance<M> {
 
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
         let call = "fmi2GetNominalsOfContinuousStates";
+        // FMI 2.0's table allows it once instantiated, but not in initialization mode; FMI 3.0
+        // from Initialization Mode on.
+        let allowed: &[Lifecycle] = match self.api {
+            Api::Fmi2 => &[
+                Lifecycle::Instantiated,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
+                Lifecycle::Terminated,
+                Lifecycle::Error,
+            ],
+            Api::Fmi3 => &[
+                Lifecycle::InitializationMode,
+                Lifecycle::EventMode,
+                Lifecycle::ContinuousTimeMode,
+                Lifecycle::Terminated,
+                Lifecycle::Error,
+            ],
+        };
         if let Err(s) = self
-            .require_me(
-                call,
-                &[
-                    Lifecycle::Instantiated,
-                    Lifecycle::InitializationMode,
-                    Lifecycle::EventMode,
-                    Lifecycle::ContinuousTimeMode,
-                    Lifecycle::Terminated,
-                    Lifecycle::Error,
-                ],
-            )
+            .require_me(call, allowed)
             .and_then(|()| self.require_len(call, "nominals", out.len(), M::N_STATES))
         {
             return s;
@@ -1451,9 +1495,13 @@ impl<M: Model> Instance<M> {
 
     pub fn enter_event_mode(&mut self) -> Status {
         let call = "fmi2EnterEventMode";
-        let allowed: &[Lifecycle] = match self.core.interface {
-            Interface::ModelExchange => &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode],
-            Interface::CoSimulation => &[Lifecycle::StepComplete],
+        // FMI 2.0's table leaves a call in event mode open; FMI 3.0's Event Mode does not list it.
+        let allowed: &[Lifecycle] = match (self.core.interface, self.api) {
+            (Interface::ModelExchange, Api::Fmi2) => {
+                &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode]
+            }
+            (Interface::ModelExchange, Api::Fmi3) => &[Lifecycle::ContinuousTimeMode],
+            (Interface::CoSimulation, _) => &[Lifecycle::StepComplete],
         };
         if let Err(s) = self.require(call, allowed) {
             return s;

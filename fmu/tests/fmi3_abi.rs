@@ -478,6 +478,18 @@ fn calls_from_inside_the_intermediate_update_are_refused() {
     }
 }
 
+/// Leaves the error state a refused call left the instance in: reset, then Initialization Mode.
+fn back_to_initialization(i: &Inst) {
+    // SAFETY: a live instance.
+    unsafe {
+        assert_eq!(f::fmi3Reset(i.c), FMI3_OK);
+        assert_eq!(
+            f::fmi3EnterInitializationMode(i.c, 0, 0.0, 0.0, 0, 0.0),
+            FMI3_OK
+        );
+    }
+}
+
 #[test]
 fn enumerations_are_int64_and_integers_int32() {
     let i = co_simulation(false, false);
@@ -493,10 +505,13 @@ fn enumerations_are_int64_and_integers_int32() {
         );
         let m = last(&i.log);
         assert!(m.contains("fmi3GetInt64 is not allowed"), "{m}");
+        // The error leaves the instance in the error state; a reset leads out.
         assert_eq!(
             f::fmi3EnterInitializationMode(i.c, 0, 0.0, 0.0, 0, 0.0),
-            FMI3_OK
+            FMI3_ERROR
         );
+        assert!(last(&i.log).contains("an earlier call failed"));
+        back_to_initialization(&i);
         assert_eq!(
             f::fmi3GetInt64(i.c, fm.as_ptr(), 1, v64.as_mut_ptr(), 1),
             FMI3_OK
@@ -516,16 +531,19 @@ fn enumerations_are_int64_and_integers_int32() {
             FMI3_ERROR
         );
         assert!(last(&i.log).contains("not an item"), "{}", last(&i.log));
+        back_to_initialization(&i);
         assert_eq!(
             f::fmi3SetInt64(i.c, fm.as_ptr(), 1, [7i64].as_ptr(), 1),
             FMI3_ERROR
         );
         assert!(last(&i.log).contains("allowed are"), "{}", last(&i.log));
+        back_to_initialization(&i);
         assert_eq!(
             f::fmi3GetInt32(i.c, fm.as_ptr(), 1, v32.as_mut_ptr(), 1),
             FMI3_ERROR
         );
         assert!(last(&i.log).contains("fmi3GetInt64"), "{}", last(&i.log));
+        back_to_initialization(&i);
         let mc = [vr("maxCrossings")];
         assert_eq!(
             f::fmi3GetInt32(i.c, mc.as_ptr(), 1, v32.as_mut_ptr(), 1),
@@ -537,6 +555,7 @@ fn enumerations_are_int64_and_integers_int32() {
             FMI3_ERROR
         );
         assert!(last(&i.log).contains("maxCrossings"), "{}", last(&i.log));
+        back_to_initialization(&i);
         // Booleans are one byte; any non-zero byte is true.
         let inv = [vr("invertForce")];
         assert_eq!(
@@ -777,7 +796,8 @@ fn model_exchange_sequence_and_derivatives() {
             f::fmi3DoStep(i.c, 0.0, 0.1, 0, &mut a, &mut b, &mut c, &mut next),
             FMI3_ERROR
         );
-        assert_eq!(f::fmi3Terminate(i.c), FMI3_OK);
+        // After an error only reading, restoring, reset and free are allowed.
+        assert_eq!(f::fmi3Terminate(i.c), FMI3_ERROR);
         assert_eq!(f::fmi3Reset(i.c), FMI3_OK);
     }
 }
@@ -1021,9 +1041,7 @@ fn debug_logging_categories() {
     // SAFETY: arrays of the announced lengths of NUL-terminated strings.
     unsafe {
         assert_eq!(f::fmi3SetDebugLogging(i.c, 1, 2, cats.as_ptr()), FMI3_OK);
-        assert_eq!(f::fmi3SetDebugLogging(i.c, 1, 1, bad.as_ptr()), FMI3_ERROR);
     }
-    assert!(last(&i.log).contains("logNothing"), "{}", last(&i.log));
     initialize(&i);
     let traced = i
         .log
@@ -1032,5 +1050,72 @@ fn debug_logging_categories() {
         .iter()
         .any(|(_, c, m)| c == "logAll" && m.contains("fmi3ExitInitializationMode"));
     assert!(traced);
+    // SAFETY: an array of the announced length of NUL-terminated strings.
+    unsafe {
+        assert_eq!(f::fmi3SetDebugLogging(i.c, 1, 1, bad.as_ptr()), FMI3_ERROR);
+    }
+    assert!(last(&i.log).contains("logNothing"), "{}", last(&i.log));
     let _ = c_char::default();
+}
+
+/// The FMI 3.0 Model Exchange state rules where they differ from FMI 2.0, and the error state
+/// any error leads to (regressions of calls once accepted).
+#[test]
+fn model_exchange_calls_follow_the_fmi3_tables() {
+    let i = model_exchange();
+    let mut nominal = [0.0; 2];
+    // SAFETY: live instance, arrays of the announced lengths.
+    unsafe {
+        // Nominals only from Initialization Mode on.
+        assert_eq!(
+            f::fmi3GetNominalsOfContinuousStates(i.c, nominal.as_mut_ptr(), 2),
+            FMI3_ERROR
+        );
+        assert!(last(&i.log).contains("not allowed in state instantiated"));
+        assert_eq!(f::fmi3Reset(i.c), FMI3_OK);
+    }
+    initialize(&i);
+    let (mut a, mut b, mut c, mut d, mut e, mut next) = (0, 0, 0, 0, 0, 0.0);
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!(
+            f::fmi3UpdateDiscreteStates(i.c, &mut a, &mut b, &mut c, &mut d, &mut e, &mut next),
+            FMI3_OK
+        );
+        let saved = {
+            let mut s: *mut c_void = std::ptr::null_mut();
+            assert_eq!(f::fmi3GetFMUState(i.c, &mut s), FMI3_OK);
+            s
+        };
+        // Event Mode: no second fmi3EnterEventMode, no continuous states.
+        assert_eq!(f::fmi3EnterEventMode(i.c), FMI3_ERROR);
+        assert!(last(&i.log).contains("fmi3EnterEventMode is not allowed in state event mode"));
+        // The error state: refused with the reason, until the saved state is restored.
+        assert_eq!(f::fmi3EnterContinuousTimeMode(i.c), FMI3_ERROR);
+        assert!(
+            last(&i.log).contains("an earlier call failed"),
+            "{}",
+            last(&i.log)
+        );
+        assert_eq!(f::fmi3SetFMUState(i.c, saved), FMI3_OK);
+        assert_eq!(
+            f::fmi3SetContinuousStates(i.c, [0.25, -2.0].as_ptr(), 2),
+            FMI3_ERROR
+        );
+        assert_eq!(f::fmi3SetFMUState(i.c, saved), FMI3_OK);
+        assert_eq!(f::fmi3EnterContinuousTimeMode(i.c), FMI3_OK);
+        // Continuous-time mode: Float64 inputs may change, Int32 and Boolean values not.
+        let crossings = [vr("crossings")];
+        assert_eq!(
+            f::fmi3SetInt32(i.c, crossings.as_ptr(), 1, [1i32].as_ptr(), 1),
+            FMI3_ERROR
+        );
+        assert!(
+            last(&i.log).contains("continuous-time mode"),
+            "{}",
+            last(&i.log)
+        );
+        let mut s = saved;
+        assert_eq!(f::fmi3FreeFMUState(i.c, &mut s), FMI3_OK);
+    }
 }

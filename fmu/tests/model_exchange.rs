@@ -170,14 +170,17 @@ fn directional_derivatives_are_the_jacobian() {
     );
 }
 
+/// The rules of `Instance` itself, call by call; the C-ABI layers add the error state an
+/// `Error` leads to (tested through them).
 #[test]
 fn wrong_calls_are_errors_that_keep_the_instance_usable() {
     let (mut i, log) = initialized_me();
     let mut two = [0.0; 2];
     assert_eq!(i.get_continuous_states(&mut [0.0; 3]), Status::Error);
     assert!(last(&log).contains("3 states passed, but the model has 2"));
-    assert_eq!(i.set_continuous_states(&[f64::NAN, 0.0]), Status::Error);
-    assert!(last(&log).contains("not finite"));
+    // States are set by the host's integrator, in continuous-time mode only.
+    assert_eq!(i.set_continuous_states(&[1.0, 0.0]), Status::Error);
+    assert!(last(&log).contains("is not allowed in state event mode"));
     assert_eq!(i.set_time(f64::INFINITY), Status::Error);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
     assert!(
@@ -186,6 +189,8 @@ fn wrong_calls_are_errors_that_keep_the_instance_usable() {
         last(&log)
     );
     assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(i.set_continuous_states(&[f64::NAN, 0.0]), Status::Error);
+    assert!(last(&log).contains("not finite"));
     // In continuous-time mode only continuous Real inputs may be set.
     assert_eq!(i.set(&[vr("k")], &[20.0]), Status::Error);
     assert!(last(&log).contains("cannot be set in continuous-time mode"));

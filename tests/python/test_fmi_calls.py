@@ -61,7 +61,13 @@ def test_calls_out_of_order_fail_and_log(host):
     s = host.instantiate()
     assert status_of(s.doStep, 0.0, 0.1) == fmi2Error
     assert "not allowed in state instantiated" in host.last()
+    # After an error only reading values, restoring a state, reset and free are allowed
+    # (FMI 2.0 section 2.1.3: the simulation cannot be continued with this instance).
+    assert status_of(s.enterInitializationMode) == fmi2Error
+    assert "an earlier call failed" in host.last()
+    s.reset()
     assert status_of(s.exitInitializationMode) == fmi2Error
+    s.reset()
     s.enterInitializationMode()
     s.exitInitializationMode()
     s.doStep(0.0, 0.1)
@@ -74,24 +80,31 @@ def test_calls_out_of_order_fail_and_log(host):
 def test_bad_arguments_are_errors_and_change_nothing(host):
     s = host.initialized()
     vx, vF = host.vr["x"], host.vr["F"]
-    assert status_of(s.setReal, [vF], [float("nan")]) == fmi2Error
-    assert "not finite" in host.last()
-    assert status_of(s.setReal, [vF, 12345], [1.0, 1.0]) == fmi2Error
-    assert "unknown value reference 12345" in host.last()
-    assert status_of(s.setReal, [host.vr["k"]], [2.0]) == fmi2Error
-    assert "fixed" in host.last()
-    assert status_of(s.setInteger, [vx], [1]) == fmi2Error
+    # Each error leaves the instance in the error state; restoring the state saved before
+    # leads on (FMI 2.0 section 2.1.3), with nothing of the refused call applied.
+    saved = s.getFMUstate()
+
+    def refused(f, *args, says=None):
+        assert status_of(f, *args) == fmi2Error
+        if says is not None:
+            assert says in host.last(), host.last()
+        assert status_of(s.doStep, 0.0, 0.1) == fmi2Error
+        assert "an earlier call failed" in host.last()
+        s.setFMUstate(saved)
+
+    refused(s.setReal, [vF], [float("nan")], says="not finite")
+    refused(s.setReal, [vF, 12345], [1.0, 1.0], says="unknown value reference 12345")
+    refused(s.setReal, [host.vr["k"]], [2.0], says="fixed")
+    refused(s.setInteger, [vx], [1])
     # NULL arrays with a non-zero count.
-    assert status_of(s.fmi2SetReal, s.component, None, 2, None) == fmi2Error
-    assert "NULL" in host.last()
-    assert status_of(s.fmi2GetReal, s.component, None, 1, None) == fmi2Error
+    refused(s.fmi2SetReal, s.component, None, 2, None, says="NULL")
+    refused(s.fmi2GetReal, s.component, None, 1, None)
     # (NULL, 0) is legal.
     assert status_of(s.fmi2GetReal, s.component, None, 0, None) == fmi2OK
     for h in [0.0, -1.0, float("nan")]:
-        assert status_of(s.doStep, 0.0, h) == fmi2Error
-    assert status_of(s.doStep, 0.25, 0.1) == fmi2Error
-    assert "differs from the FMU's time" in host.last()
-    s.doStep(0.0, 0.1)  # still usable
+        refused(s.doStep, 0.0, h)
+    refused(s.doStep, 0.25, 0.1, says="differs from the FMU's time")
+    s.doStep(0.0, 0.1)  # usable again
     assert s.getReal([host.vr["F"]])[0] == 0.0
     s.terminate()
     s.freeInstance()
@@ -271,17 +284,13 @@ def test_random_call_sequences_follow_the_state_machine(host, seed):
         assert st in (fmi2OK, fmi2Error), (op, st)
         if state not in ALLOWED[op]:
             assert st == fmi2Error, f"{op} in {state} returned {st}"
+        if st == fmi2Error:
+            # Any error leads to the error state (FMI 2.0 section 2.1.3).
+            state = "error"
             continue
-        if st == fmi2OK:
-            state = NEXT.get(op, state)
-            if op == "reset":
-                t = 0.0
-            if op == "enterInitializationMode":
-                t = 0.0
-        elif op == "exitInitializationMode":
-            state = "error"  # invalid parameters set at random
-        elif op == "doStep" and st == fmi2Error:
-            pass  # rejected arguments keep the state; a failed step would move to error
+        state = NEXT.get(op, state)
+        if op in ("reset", "enterInitializationMode"):
+            t = 0.0
     s.freeInstance()
 
 

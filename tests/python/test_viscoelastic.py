@@ -373,6 +373,7 @@ def test_joint_rejects_unknown_source_and_non_finite_values():
     with pytest.raises(FMICallException):
         host.set(s, "source", 4)
     assert "source" in host.last()
+    s.reset()  # an error leaves the instance in the error state
     with pytest.raises(FMICallException):
         host.set(s, "q0", float("nan"))
     assert "q0" in host.last()

@@ -257,7 +257,7 @@ macro_rules! export_fmi2 {
                     abi::string_values::<M>(
                         c,
                         "fmi2SetString",
-                        $crate::instance::Direction::Set,
+                        $crate::instance::Direction::SetDiscrete,
                         vr,
                         n,
                     )

@@ -342,22 +342,22 @@ macro_rules! export_fmi3 {
             $crate::__fmi3_no_variables!(Get fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
             $crate::__fmi3_no_variables!(Set fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetFloat64, set_float64, *const f64);
-            $crate::__fmi3_no_variables!(Set fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
-            $crate::__fmi3_no_variables!(Set fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
-            $crate::__fmi3_no_variables!(Set fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
-            $crate::__fmi3_no_variables!(Set fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt32, set_int32, *const i32);
-            $crate::__fmi3_no_variables!(Set fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt64, set_int64, *const i64);
-            $crate::__fmi3_no_variables!(Set fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
             $crate::__fmi3_values!(fmi3SetBoolean, set_boolean, *const Fmi3Boolean);
-            $crate::__fmi3_no_variables!(Set fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
-                Set fmi3SetBinary,
+                SetDiscrete fmi3SetBinary,
                 "Binary",
                 (_sizes: *const usize, _v: *const *const Fmi3Byte, _nv: usize)
             );
-            $crate::__fmi3_no_variables!(Set fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
 
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
@@ -511,15 +511,15 @@ macro_rules! export_fmi3 {
                 "Clock",
                 (_counters: *mut u64, _resolutions: *mut u64)
             );
-            $crate::__fmi3_no_variables!(Set fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
             $crate::__fmi3_no_variables!(
-                Set fmi3SetIntervalFraction,
+                SetDiscrete fmi3SetIntervalFraction,
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );
-            $crate::__fmi3_no_variables!(Set fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
+            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
             $crate::__fmi3_no_variables!(
-                Set fmi3SetShiftFraction,
+                SetDiscrete fmi3SetShiftFraction,
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );

@@ -47,8 +47,8 @@ pub const MAX_EVENTS_PER_INSTANT: usize = 1000;
 /// Work allowed in one `advance` call, in units of one DOPRI5 step (accepted or rejected), one
 /// checked sub-interval of exact propagation, or one segment between events. Beyond it the call
 /// stops where it is (the states consistent there) and says so, so that no host call runs for
-/// long: about 0.1 to 1 s of the slowest model's steps.
-pub const WORK_BUDGET: usize = 500_000;
+/// long: at most about 1 s of the slowest model's steps (the arm, about 5 us a step).
+pub const WORK_BUDGET: usize = 200_000;
 
 /// Advances a model in time with exact propagation or adaptive Runge-Kutta and event location.
 ///

@@ -712,9 +712,20 @@ fn continuation_from(
         if history == 0 {
             call(other.as_mut(), &instantiate(), model.version, out)?;
         } else {
+            // Steps of another size, so that whatever a step leaves behind (cached
+            // exponentials, step-size history) differs; an FMU that takes only steps of its
+            // sampling period gets another number of them instead.
             initialize(model, other.as_mut(), start, out)?;
-            for k in 0..history {
-                step(other.as_mut(), k, h * 1.7, out)?;
+            if step(other.as_mut(), 0, h * 1.7, out).is_err() {
+                other = open()?;
+                initialize(model, other.as_mut(), start, out)?;
+                for k in 0..history {
+                    step(other.as_mut(), k, h, out)?;
+                }
+            } else {
+                for k in 1..history {
+                    step(other.as_mut(), k, h * 1.7, out)?;
+                }
             }
         }
         other.add_buffer(bytes.clone());
