@@ -33,5 +33,9 @@ ELASTIC_FMU_ALL_PLATFORMS=1 cargo test --workspace --release
 step "every platform's binaries on their platform (native, wine, qemu)"
 cargo run --release -q -p harness -- check-platforms
 
+step "fuzzing: random FMI 2.0/3.0 call sequences judged against the standard's state tables"
+# Fixed seed; a finding prints the command that replays it (a longer run: --sequences, --seed).
+cargo run --release -q -p harness -- fuzz --sequences 10000 --seed 1
+
 step "Python tests (fmpy, fmutool, libcosimpy)"
 PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2

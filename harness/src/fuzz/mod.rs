@@ -19,6 +19,7 @@ mod report;
 mod sequence;
 mod session;
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -314,6 +315,7 @@ fn pool<T: Send>(
     let results: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::new());
     let begin = Instant::now();
     let last_print = Mutex::new(Instant::now());
+    let terminal = std::io::stderr().is_terminal();
     std::thread::scope(|scope| {
         for _ in 0..workers.max(1) {
             scope.spawn(|| {
@@ -328,20 +330,31 @@ fn pool<T: Send>(
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                     let mut last = last_print.lock().unwrap_or_else(|p| p.into_inner());
-                    if last.elapsed() > Duration::from_millis(500) || d == jobs.len() {
+                    // A log (CI) gets a line every 10 s, a terminal a running count.
+                    let every = if terminal {
+                        Duration::from_millis(500)
+                    } else {
+                        Duration::from_secs(10)
+                    };
+                    if last.elapsed() > every || d == jobs.len() {
                         *last = Instant::now();
                         let found = results.lock().map(|r| r.len()).unwrap_or(0);
-                        eprint!(
-                            "\rfuzz: {what} {d}/{} ({found} results), {:.0} s   ",
+                        let line = format!(
+                            "fuzz: {what} {d}/{} ({found} results), {:.0} s",
                             jobs.len(),
                             begin.elapsed().as_secs_f64()
                         );
+                        if terminal {
+                            eprint!("\r{line}   ");
+                        } else {
+                            eprintln!("{line}");
+                        }
                     }
                 }
             });
         }
     });
-    if !jobs.is_empty() {
+    if terminal && !jobs.is_empty() {
         eprintln!();
     }
     let mut r = results.into_inner().unwrap_or_else(|p| p.into_inner());
