@@ -8,6 +8,7 @@ pub mod compare;
 pub mod cosim;
 pub mod cross;
 pub mod figures;
+#[cfg(feature = "fuzz")]
 pub mod fuzz;
 pub mod import;
 pub mod info;

@@ -150,6 +150,7 @@ enum Command {
     /// Random FMI 2.0/3.0 call sequences through the C ABI (ME and CS, extreme values, wrong
     /// states), each in a child process, judged against the standard's state machines;
     /// default: every FMU in target/fmus and target/fmus/fmi3.
+    #[cfg(feature = "fuzz")]
     Fuzz {
         fmus: Vec<PathBuf>,
         /// Sequences in all, dealt to the FMUs in turn.
@@ -186,6 +187,7 @@ enum Command {
         all: bool,
     },
     /// One fuzz sequence in this process (started by `harness fuzz`).
+    #[cfg(feature = "fuzz")]
     #[command(hide = true)]
     FuzzChild {
         #[arg(long)]
@@ -470,6 +472,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
             println!("{summary}");
             Ok(ExitCode::SUCCESS)
         }
+        #[cfg(feature = "fuzz")]
         Command::Fuzz {
             fmus,
             sequences,
@@ -512,6 +515,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
                 ExitCode::FAILURE
             })
         }
+        #[cfg(feature = "fuzz")]
         Command::FuzzChild {
             dir,
             seed,
