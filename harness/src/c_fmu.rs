@@ -20,6 +20,9 @@ pub const DAHLQUIST_XML: &str = include_str!("../tests/c_fmu/modelDescription.xm
 pub struct Variant {
     /// Leave `fmi2CancelStep` out of the binary.
     pub omit_cancel_step: bool,
+    /// Let each step's result depend on a count kept outside the FMU state (a planted defect:
+    /// a restored state does not continue bit-identically in another instance).
+    pub hidden_state: bool,
     /// Do not put the binary into the archive.
     pub omit_binary: bool,
     /// Replace the model description.
@@ -152,15 +155,15 @@ fn build_with(
 
 /// Builds `dir/<file_name>` (an .fmu) from the C model and its description, varied by `variant`.
 pub fn build_dahlquist(dir: &Path, file_name: &str, variant: &Variant) -> Result<PathBuf, String> {
-    let defines: &[&str] = if variant.omit_cancel_step {
-        &["OMIT_CANCEL_STEP"]
-    } else {
-        &[]
-    };
-    let so_name = if variant.omit_cancel_step {
-        "dahlquist-no-cancel"
-    } else {
-        "dahlquist"
+    let (defines, so_name): (&[&str], &str) = match (variant.omit_cancel_step, variant.hidden_state)
+    {
+        (true, false) => (&["OMIT_CANCEL_STEP"], "dahlquist-no-cancel"),
+        (false, true) => (&["HIDDEN_STATE"], "dahlquist-hidden-state"),
+        (true, true) => (
+            &["OMIT_CANCEL_STEP", "HIDDEN_STATE"],
+            "dahlquist-no-cancel-hidden-state",
+        ),
+        (false, false) => (&[], "dahlquist"),
     };
     let so = compile(&dir.join("build"), so_name, defines)?;
     let binary = std::fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;

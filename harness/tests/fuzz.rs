@@ -1,7 +1,10 @@
 //! `harness fuzz` on the exporter's test FMU (FMI 2.0 and 3.0): it runs a few hundred
 //! sequences in children, reports, and reports the same again for the same seed; a replay
-//! repeats one sequence call for call. Findings on the FMU are not asserted either way.
+//! repeats one sequence call for call (findings on the test FMU are not asserted either way);
+//! a C FMU with a planted defect is caught.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -121,4 +124,31 @@ fn a_replay_repeats_one_sequence_call_for_call() {
             }
         }
     }
+}
+
+/// The continuation check catches what a restored state leaves out: a C FMU whose steps depend
+/// on a count kept outside its FMU state (a planted defect; the models have none to find).
+#[test]
+fn a_result_outside_the_state_is_found_by_the_continuation_check() {
+    let dir = common::scratch("fuzz", "hidden_state");
+    let variant = harness::c_fmu::Variant {
+        hidden_state: true,
+        ..Default::default()
+    };
+    let fmu = harness::c_fmu::build_dahlquist(&dir, "HiddenState.fmu", &variant).unwrap();
+    let out = fuzz(&["--sequences", "4", "--seed", "1", "--jobs", "1"], &[&fmu]);
+    let report = text(&out.stdout);
+    assert!(!out.status.success(), "{report}");
+    assert!(report.contains("continuation differs"), "{report}");
+    // The same FMU without the defect continues bit-identically.
+    let clean = harness::c_fmu::build_dahlquist(&dir, "Clean.fmu", &Default::default()).unwrap();
+    let out = fuzz(
+        &["--sequences", "4", "--seed", "1", "--jobs", "1"],
+        &[&clean],
+    );
+    assert!(
+        !text(&out.stdout).contains("continuation differs"),
+        "{}",
+        text(&out.stdout)
+    );
 }

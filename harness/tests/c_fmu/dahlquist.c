@@ -56,6 +56,8 @@ typedef struct {
     char *name;
     fmi2CallbackFunctions cb;
     int logging;
+    /* Steps this instance took, outside the FMU state (used only with HIDDEN_STATE). */
+    long hidden_steps;
 } Instance;
 
 #define LOG(inst, status, category, ...)                                                     \
@@ -295,6 +297,12 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         return fmi2Error;
     }
     inst->s.x += h * (-inst->s.k * inst->s.x + inst->s.u);
+#ifdef HIDDEN_STATE
+    /* A planted defect for the fuzzer's continuation check: the result depends on the
+       instance's own history, which a restored FMU state does not carry. */
+    inst->s.x *= 1.0 + 1e-15 * (double)(inst->hidden_steps % 7);
+    inst->hidden_steps++;
+#endif
     inst->s.time = t + h;
     inst->s.steps++;
     return fmi2OK;

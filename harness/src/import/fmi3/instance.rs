@@ -310,7 +310,7 @@ impl Instance3 {
     ) -> Result<StepOutcome> {
         let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
         let mut last = current_time;
-        self.call("fmi3DoStep", |f, c| {
+        let called = self.call("fmi3DoStep", |f, c| {
             // SAFETY: scalar arguments and four out pointers valid for the call.
             unsafe {
                 (f.do_step)(
@@ -324,7 +324,18 @@ impl Instance3 {
                     &mut last,
                 )
             }
-        })?;
+        });
+        if let Err(ImportError::Call {
+            status: Status::Discard,
+            ..
+        }) = &called
+        {
+            // A discarded step says where it stopped: the time the states are consistent at.
+            if last.is_finite() && last >= current_time && last <= current_time + step {
+                self.last_successful_time = last;
+            }
+        }
+        called?;
         let early_return = flag(early);
         if early_return && !self.options.early_return_allowed {
             return Err(self.usage(format!(
