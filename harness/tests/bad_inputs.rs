@@ -72,7 +72,10 @@ const MODELS: &[Model] = &[
         checked_integer: None,
         boolean: None,
         moving: &[("u", 1.0)],
-        huge_step: (Want::Error, "failed: exact propagation"),
+        // Exact propagation over 1e300 s of the joint driven at a constant velocity: the
+        // transient has died out and the positions, about 1e300, are still representable, so
+        // the step is OK with every output finite (checked with OK).
+        huge_step: (Want::Ok, ""),
     },
     Model {
         name: "OptimalExcitation",

@@ -30,6 +30,7 @@ use super::Advance;
 use super::dopri::{Controller, Stages};
 use super::events::{adopt, any_crossed, crossed, first_non_finite, margin};
 use super::extrema::{hermite, hermite_extrema};
+use super::flow::Flow;
 use super::linear::{TransitionCache, affine, mul, propagate, step_affine};
 use super::roots::{locate, width_at};
 use crate::model::{Context, Model, ModelResult};
@@ -82,6 +83,8 @@ struct Work {
     a: DMatrix<f64>,
     b: DVector<f64>,
     cache: TransitionCache,
+    /// The flow inside the current sub-interval, for trial times (recomputed per sub-interval).
+    flow: Flow,
     stages: Stages,
     /// Work left in the current `advance` call ([`WORK_BUDGET`]).
     budget: usize,
@@ -162,6 +165,26 @@ fn sub_intervals(h: f64, rho: f64) -> usize {
     r.ceil().min(MAX_SUB_INTERVALS) as usize
 }
 
+/// The states at `tau` into the current sub-interval from its start `x`: from the flow's series
+/// when it was `usable`, else from a new exponential.
+#[inline]
+fn inside(
+    flow: &Flow,
+    usable: bool,
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    x: &[f64],
+    tau: f64,
+    out: &mut [f64],
+) -> ModelResult {
+    if usable {
+        flow.eval(tau, out);
+        Ok(())
+    } else {
+        propagate(a, b, x, tau, out)
+    }
+}
+
 impl Work {
     /// Exact propagation from `(t, x)` to `stop` with event checks; `z` holds the indicators at
     /// `t` on entry.
@@ -185,6 +208,7 @@ impl Work {
             a,
             b,
             cache,
+            flow,
             m,
             budget,
             ..
@@ -206,6 +230,7 @@ impl Work {
             std::mem::swap(x, x1);
             return Ok(Segment::Reached);
         }
+        let h_tr = tr.h;
         mul(&tr.psi, b.as_slice(), c);
         // Derivatives at the ends of each sub-interval, for the extremum checks.
         affine(a, x, b.as_slice(), dx0);
@@ -225,6 +250,11 @@ impl Work {
                 None
             };
             let hk = tb - ta;
+            // States inside the sub-interval, for trial times: from the series of the flow
+            // where it is as accurate as an exponential (prepared on first need), else from a
+            // new exponential.
+            let mut series: Option<bool> = None;
+            let tau_max = hk.max(h_tr);
             let mut best_inner: Option<f64> = None;
             hermite_extrema(x, dx0, x1, dx1, hk, |th| {
                 let ti = ta + th * hk;
@@ -234,7 +264,9 @@ impl Work {
                 hermite(x, dx0, x1, dx1, hk, th, xs);
                 model.event_indicators(ti, xs, zs);
                 if any_crossed(signs, zs) {
-                    propagate(a, b, x, ti - ta, xs)?;
+                    let usable = *series
+                        .get_or_insert_with(|| flow.prepare(a, x, dx0, tau_max, h_tr, x1, dx1));
+                    inside(flow, usable, a, b, x, ti - ta, xs)?;
                     model.event_indicators(ti, xs, zs);
                     if any_crossed(signs, zs) {
                         best_inner = Some(ti);
@@ -247,17 +279,17 @@ impl Work {
             }
             if let Some(tb_ev) = right {
                 // Right end of the bracket: states and indicators there.
+                let usable =
+                    *series.get_or_insert_with(|| flow.prepare(a, x, dx0, tau_max, h_tr, x1, dx1));
                 if tb_ev < tb {
-                    propagate(a, b, x, tb_ev - ta, x1)?;
+                    inside(flow, usable, a, b, x, tb_ev - ta, x1)?;
                     model.event_indicators(tb_ev, x1, z1);
                 }
                 let ga = margin(signs, z);
                 let gb = margin(signs, z1);
-                let x_a = x.clone();
-                let (a_mat, b_vec) = (&*a, &*b);
                 let (_, t_right) = locate(
                     |tau| {
-                        propagate(a_mat, b_vec, &x_a, tau - ta, xs)?;
+                        inside(flow, usable, a, b, x, tau - ta, xs)?;
                         model.event_indicators(tau, xs, zs);
                         let g = margin(signs, zs);
                         if g < 0.0 {

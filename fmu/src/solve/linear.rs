@@ -1,9 +1,8 @@
 //! Exact propagation of affine systems `x' = A x + b` with `b` held constant over a step.
 //!
 //! For a step `h`, `x(t + h) = Φ(h) x(t) + Ψ(h) b` with `Φ(h) = e^{Ah}` and
-//! `Ψ(h) = ∫₀ʰ e^{As} ds`. Both come from one exponential of the block matrix
-//! `[[A, I], [0, 0]]·h`, whose top row is `[Φ, Ψ]`; this stays exact for singular `A`
-//! (integrators, free masses), where `A⁻¹(Φ - I)` would not exist.
+//! `Ψ(h) = ∫₀ʰ e^{As} ds`, both from one series ([`super::expm`]), which stays exact for
+//! singular `A` (integrators, free masses), where `A⁻¹(Φ - I)` would not exist.
 
 use crate::math::PortableMath as _;
 use crate::model::ModelResult;
@@ -17,30 +16,13 @@ pub struct Transition {
     pub psi: DMatrix<f64>,
 }
 
-/// Computes `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds`.
+/// Computes `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` ([`super::expm`]).
 pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
     let n = a.nrows();
-    if !h.is_finite() || a.iter().any(|v| !v.is_finite()) {
-        return Err(format!(
-            "exact propagation: the system matrix or the step ({h}) is not finite"
-        ));
-    }
-    let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    m.view_mut((0, 0), (n, n)).copy_from(&(a * h));
-    for i in 0..n {
-        m[(i, n + i)] = h;
-    }
-    // nalgebra's Padé solve unwraps an LU solve; that cannot fail for finite input in theory,
-    // but a panic must never escape into the importer, so it is mapped to an error here too.
-    let e = std::panic::catch_unwind(|| m.exp())
-        .map_err(|_| format!("exact propagation: the matrix exponential failed for step {h}"))?;
-    let phi = e.view((0, 0), (n, n)).into_owned();
-    let psi = e.view((0, n), (n, n)).into_owned();
-    if phi.iter().chain(psi.iter()).any(|v| !v.is_finite()) {
-        return Err(format!(
-            "exact propagation: the matrix exponential overflowed for step {h} (unstable mode?)"
-        ));
-    }
+    let mut phi = DMatrix::<f64>::zeros(n, n);
+    let mut psi = DMatrix::<f64>::zeros(n, n);
+    super::expm::phi_psi(a.as_slice(), n, h, phi.as_mut_slice(), psi.as_mut_slice())
+        .map_err(|e| format!("exact propagation: {e}"))?;
     Ok(Transition { h, phi, psi })
 }
 

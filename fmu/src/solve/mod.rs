@@ -1,6 +1,7 @@
-//! Solvers: exact propagation of affine modes ([`linear`]), Dormand–Prince 5(4) with dense
-//! output for nonlinear ones ([`dopri`]), event location ([`roots`], [`events`]) and the hybrid
-//! stepping loop that combines them ([`Engine`]).
+//! Solvers: exact propagation of affine modes ([`linear`], its exponentials from [`expm`], trial
+//! times inside a step from the flow's series [`flow`]), Dormand–Prince 5(4) with dense output
+//! for nonlinear ones ([`dopri`]), event location ([`roots`], [`events`]) and the hybrid stepping
+//! loop that combines them ([`Engine`]).
 //!
 //! What a caller can rely on:
 //! - While `Model::linear` returns true, states move by the exact solution of `x' = A x + b`
@@ -18,7 +19,9 @@
 pub mod dopri;
 mod engine;
 pub mod events;
+pub mod expm;
 pub mod extrema;
+pub mod flow;
 pub mod linear;
 pub mod roots;
 

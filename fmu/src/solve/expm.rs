@@ -1,0 +1,333 @@
+//! `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` together, without the doubled block matrix and
+//! without allocating beyond the results: balancing, Taylor series, squaring.
+//!
+//! - **Balancing.** A diagonal similarity `D⁻¹ A D` with powers of two (exact in floating
+//!   point) evens out rows and columns. The models' matrices mix positions and velocities, so
+//!   their entries (`k/m`) are far larger than their spectral radius (`√(k/m)`); balanced, the
+//!   norm comes close to the spectral radius and the series needs no or few squarings.
+//! - **Taylor series** of `X = Ãh/2ˢ` with `‖X‖₁ <= 1/2`: its terms fall at least by half each,
+//!   their summed norms stay below `e^{1/2}` while `‖e^X‖ >= e^{-1/2}`, so rounding stays within a
+//!   few ulps of the result's size; summation stops when two terms in a row are below rounding.
+//!   `Ψ` comes from the same powers (`Ψ = h Σ Xʲ/(j+1)!`): exact for singular `A` (free masses,
+//!   integrators), where `A⁻¹(Φ - I)` does not exist, and for defective eigenvalues (the
+//!   rigid-body mode, critical damping), where an eigendecomposition would fail.
+//! - **Squaring** `s` times: `Φ(2τ) = Φ(τ)²`, `Ψ(2τ) = Ψ(τ) + Φ(τ) Ψ(τ)`.
+
+/// Terms allowed before the series counts as not converging (it converges in about 20).
+const MAX_TERMS: usize = 40;
+/// Norm of the scaled matrix the series starts from.
+const SERIES_NORM: f64 = 0.5;
+/// Squarings allowed; beyond, the step is hopeless in double precision anyway.
+const MAX_SQUARINGS: i32 = 1100;
+
+/// `(Φ, Ψ)` for `n × n` column-major `a` and step `h` into `phi`, `psi`; `Err` with the reason
+/// if the input or the result is not finite or the series does not converge.
+pub fn phi_psi(
+    a: &[f64],
+    n: usize,
+    h: f64,
+    phi: &mut [f64],
+    psi: &mut [f64],
+) -> Result<(), String> {
+    if a.len() != n * n || phi.len() != n * n || psi.len() != n * n {
+        return Err(format!("matrix sizes do not match n = {n}"));
+    }
+    if !h.is_finite() || a.iter().any(|v| !v.is_finite()) {
+        return Err(format!("the system matrix or the step ({h}) is not finite"));
+    }
+    let mut x: Vec<f64> = a.iter().map(|v| v * h).collect();
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(format!("the system matrix times the step ({h}) overflows"));
+    }
+    let d = balance(&mut x, n);
+    let norm = norm1(&x, n);
+    // The smallest s with ‖X‖/2ˢ <= SERIES_NORM.
+    let mut s = 0;
+    let mut scaled = norm;
+    while scaled > SERIES_NORM {
+        scaled *= 0.5;
+        s += 1;
+        if s > MAX_SQUARINGS {
+            return Err(format!(
+                "the step {h} is too long for the system's time scales"
+            ));
+        }
+    }
+    // 2^-s in two factors: each stays a normal number for every s up to the limit.
+    let (f1, f2) = (0.5f64.powi(s / 2), 0.5f64.powi(s - s / 2));
+    for v in &mut x {
+        *v = *v * f1 * f2;
+    }
+    // Series: term = Xʲ/j!, Φ = Σ term, Ψ/τ = Σ term/(j+1) with τ = h/2ˢ.
+    let mut term = vec![0.0; n * n];
+    let mut next = vec![0.0; n * n];
+    identity(&mut term, n);
+    identity(phi, n);
+    identity(psi, n);
+    let mut quiet = 0;
+    let mut converged = false;
+    for j in 1..=MAX_TERMS {
+        matmul(&term, &x, n, &mut next);
+        let inv = 1.0 / j as f64;
+        let inv1 = 1.0 / (j + 1) as f64;
+        let mut size = 0.0_f64;
+        for (t, &v) in term.iter_mut().zip(&next) {
+            *t = v * inv;
+            size = size.max(t.abs());
+        }
+        for ((p, q), &t) in phi.iter_mut().zip(psi.iter_mut()).zip(&term) {
+            *p += t;
+            *q += t * inv1;
+        }
+        // ‖Φ‖ >= e^{-1/2} > 0.6 entrywise-max over a column sum is at least 0.6 / n.
+        quiet = if size <= 0.0625 * f64::EPSILON * 0.6 / n as f64 {
+            quiet + 1
+        } else {
+            0
+        };
+        if quiet == 2 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(format!(
+            "the exponential's series did not converge for step {h}"
+        ));
+    }
+    let tau = h * f1 * f2;
+    for q in psi.iter_mut() {
+        *q *= tau;
+    }
+    for _ in 0..s {
+        // Ψ ← Ψ + Φ Ψ first, with the old Φ; then Φ ← Φ Φ.
+        matmul(phi, psi, n, &mut next);
+        for (q, &v) in psi.iter_mut().zip(&next) {
+            *q += v;
+        }
+        matmul(phi, phi, n, &mut next);
+        phi.copy_from_slice(&next);
+        if phi.iter().any(|v| !v.is_finite()) {
+            break;
+        }
+    }
+    // Undo the balancing: M = D M̃ D⁻¹, entry (i, j) times d_i / d_j.
+    for j in 0..n {
+        for i in 0..n {
+            let r = d[i] / d[j];
+            phi[j * n + i] *= r;
+            psi[j * n + i] *= r;
+        }
+    }
+    if phi.iter().chain(psi.iter()).any(|v| !v.is_finite()) {
+        return Err(format!(
+            "the matrix exponential for step {h} overflows: over so long a step the states are not representable in double precision"
+        ));
+    }
+    Ok(())
+}
+
+/// Balances column-major `x` in place by a diagonal similarity of powers of two (so the
+/// similarity is exact) until each row and column have comparable norms; returns the diagonal.
+fn balance(x: &mut [f64], n: usize) -> Vec<f64> {
+    let mut d = vec![1.0; n];
+    for _sweep in 0..64 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0_f64, 0.0_f64);
+            for j in 0..n {
+                if j != i {
+                    c += x[i * n + j].abs(); // column i
+                    r += x[j * n + i].abs(); // row i
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            // f = 2^k with c·f ≈ r/f, i.e. f² ≈ r/c; applied only if it lowers c + r clearly.
+            let mut f = 1.0_f64;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr * 0.5 {
+                cc *= 2.0;
+                rr *= 0.5;
+                f *= 2.0;
+            }
+            while cc > rr * 2.0 {
+                cc *= 0.5;
+                rr *= 2.0;
+                f *= 0.5;
+            }
+            if f != 1.0 && cc + rr < 0.95 * (c + r) {
+                let nd = d[i] * f;
+                if !(nd.is_normal() && (1.0 / nd).is_normal()) {
+                    continue;
+                }
+                d[i] = nd;
+                for j in 0..n {
+                    x[i * n + j] *= f; // column i times f
+                    x[j * n + i] /= f; // row i over f
+                }
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
+/// The 1-norm (largest column sum) of column-major `x`.
+fn norm1(x: &[f64], n: usize) -> f64 {
+    x.chunks(n)
+        .map(|col| col.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+fn identity(m: &mut [f64], n: usize) {
+    m.fill(0.0);
+    for i in 0..n {
+        m[i * n + i] = 1.0;
+    }
+}
+
+/// `out = p q` for column-major `n × n` matrices.
+fn matmul(p: &[f64], q: &[f64], n: usize, out: &mut [f64]) {
+    out.fill(0.0);
+    for j in 0..n {
+        let oc = &mut out[j * n..(j + 1) * n];
+        for k in 0..n {
+            let qkj = q[j * n + k];
+            let pc = &p[k * n..(k + 1) * n];
+            for (o, &pik) in oc.iter_mut().zip(pc) {
+                *o += pik * qkj;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// Reference by nalgebra's Padé on the doubled block matrix `[[A, I], [0, 0]]·h`.
+    fn reference(a: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = a.nrows();
+        let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        m.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+        for i in 0..n {
+            m[(i, n + i)] = h;
+        }
+        let e = m.exp();
+        (
+            e.view((0, 0), (n, n)).into_owned(),
+            e.view((0, n), (n, n)).into_owned(),
+        )
+    }
+
+    fn ours(a: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = a.nrows();
+        let (mut p, mut q) = (vec![0.0; n * n], vec![0.0; n * n]);
+        phi_psi(a.as_slice(), n, h, &mut p, &mut q).unwrap();
+        (
+            DMatrix::from_column_slice(n, n, &p),
+            DMatrix::from_column_slice(n, n, &q),
+        )
+    }
+
+    /// Two masses on a spring with a damper, as in the thrower: a defective zero eigenvalue
+    /// (the rigid-body mode) and entries far larger than the spectral radius.
+    pub(crate) fn two_masses(k: f64, damping: f64) -> DMatrix<f64> {
+        let (ml, mm) = (0.5, 5.0);
+        #[rustfmt::skip]
+        let rows = [
+            0.0, 1.0, 0.0, 0.0,
+            -k / ml, -damping / ml, k / ml, damping / ml,
+            0.0, 0.0, 0.0, 1.0,
+            k / mm, damping / mm, -k / mm, -damping / mm,
+        ];
+        DMatrix::from_row_slice(4, 4, &rows)
+    }
+
+    /// Entrywise error against the reference, relative to the size of the entry's row and
+    /// column in the reference (entries of a badly scaled system span many decades).
+    fn rel_err(got: &DMatrix<f64>, want: &DMatrix<f64>) -> f64 {
+        let n = want.nrows();
+        let mut worst = 0.0_f64;
+        for i in 0..n {
+            for j in 0..n {
+                let scale = (want.row(i).amax() * want.column(j).amax())
+                    .sqrt()
+                    .max(want[(i, j)].abs());
+                if scale > 0.0 {
+                    worst = worst.max((got[(i, j)] - want[(i, j)]).abs() / scale);
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn agrees_with_pade_on_the_block_matrix() {
+        let ml_mm = 0.5 * 5.0 / 5.5_f64;
+        let cases: Vec<(DMatrix<f64>, &str)> = vec![
+            (two_masses(10.0, 0.0), "soft spring"),
+            (two_masses(2693.0, 0.0), "default spring"),
+            (two_masses(1e5, 0.0), "stiff spring"),
+            (two_masses(2693.0, 200.0), "damped"),
+            (
+                two_masses(2693.0, 2.0 * (2693.0 * ml_mm).sqrt()),
+                "critically damped",
+            ),
+            (
+                DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+                "double integrator",
+            ),
+            (
+                DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1e6, -10.0]),
+                "badly scaled oscillator",
+            ),
+            (DMatrix::from_row_slice(1, 1, &[-3.0]), "scalar decay"),
+            (DMatrix::zeros(3, 3), "zero"),
+        ];
+        for (a, what) in &cases {
+            for h in [1e-6, 1e-3, 1e-2, 0.1, 0.5] {
+                let (p, q) = ours(a, h);
+                let (pr, qr) = reference(a, h);
+                let (ep, eq) = (rel_err(&p, &pr), rel_err(&q, &qr));
+                assert!(
+                    ep < 1e-12 && eq < 1e-12,
+                    "{what}, h = {h}: Φ error {ep:e}, Ψ error {eq:e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn singular_and_nilpotent_cases_are_exact() {
+        // Double integrator: Φ = [[1, h], [0, 1]], Ψ = [[h, h²/2], [0, h]].
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let h = 0.125;
+        let (p, q) = ours(&a, h);
+        assert_eq!(p, DMatrix::from_row_slice(2, 2, &[1.0, h, 0.0, 1.0]));
+        assert_eq!(q, DMatrix::from_row_slice(2, 2, &[h, h * h / 2.0, 0.0, h]));
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let (mut p, mut q) = (vec![0.0; 4], vec![0.0; 4]);
+        let a = [0.0, 1.0, -1.0, 0.0];
+        assert!(phi_psi(&a, 2, f64::NAN, &mut p, &mut q).is_err());
+        assert!(phi_psi(&[f64::INFINITY, 0.0, 0.0, 0.0], 2, 1.0, &mut p, &mut q).is_err());
+        assert!(phi_psi(&a, 3, 1.0, &mut p, &mut q).is_err());
+        // A mode growing like e^{1000 h} for h = 10: overflow, reported.
+        let grow = [1000.0, 0.0, 0.0, -1.0];
+        let e = phi_psi(&grow, 2, 10.0, &mut p, &mut q).unwrap_err();
+        assert!(e.contains("overflows"), "{e}");
+        // And a huge but finite step of a stable system is bounded work and finite.
+        let stable = [-1.0, 0.0, 0.0, -2.0];
+        phi_psi(&stable, 2, 1e300, &mut p, &mut q).unwrap();
+        assert!(p.iter().chain(&q).all(|v| v.is_finite()));
+    }
+}
