@@ -308,6 +308,10 @@ pub struct Capabilities {
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
+    /// FMI 3.0 `fixedInternalStepSize` of the Co-Simulation interface: the step the FMU takes
+    /// internally (a sampled model's default period), written only when set. FMI 2.0 has no
+    /// such attribute.
+    pub fixed_internal_step_size: Option<f64>,
 }
 
 impl Capabilities {
@@ -317,6 +321,7 @@ impl Capabilities {
         can_get_and_set_fmu_state: true,
         can_serialize_fmu_state: true,
         provides_directional_derivative: false,
+        fixed_internal_step_size: None,
     };
 }
 

@@ -123,8 +123,9 @@ const MODELS: &[Model] = &[
         checked_integer: Some(("mode", 3)),
         boolean: Some("compensateGamma"),
         moving: &[("q1", 0.5)],
-        // Sampled: canHandleVariableCommunicationStepSize="false", every step is one period.
-        huge_step: (Want::Error, "differs from the sampling period"),
+        // Sampled: a step of 1e300 s is a whole multiple of the 1 ms period (1e303 samples
+        // with the inputs held, which the memoryless law takes in one evaluation).
+        huge_step: (Want::Ok, ""),
     },
 ];
 

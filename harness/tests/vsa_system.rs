@@ -84,11 +84,99 @@ fn sampled_vsa_loop_tracks_the_torque_and_reaches_the_energy() {
 }
 
 #[test]
-fn a_step_other_than_the_period_is_refused() {
+fn a_step_other_than_a_whole_multiple_of_the_period_is_refused() {
     let mut system = vsa_system_file(&workspace_root(), fmus(), 0.01, Preset::MATCHED).unwrap();
-    system.experiment.step = 2e-3;
+    system.experiment.step = 2.5e-3;
     let e = cosimulate(&system).unwrap_err();
-    assert!(e.contains("period"), "{e}");
+    assert!(e.contains("differs from the sampling period"), "{e}");
+}
+
+/// A master stepping at 10 ms drives the 1 ms controller like a 10 ms one: the ten samples of
+/// each step see the inputs held, so the loop is the same, bit for bit, as with period = 10 ms.
+#[test]
+fn the_loop_at_ten_periods_per_step_is_the_loop_sampled_at_that_step() {
+    let run = |period: f64| {
+        let mut s = vsa_system_file(&workspace_root(), fmus(), 0.5, Preset::MATCHED).unwrap();
+        s.experiment.step = 1e-2;
+        s.fmus[1]
+            .parameters
+            .insert("period".into(), toml::Value::Float(period));
+        cosimulate(&s).unwrap()
+    };
+    let (multi, single) = (run(1e-3), run(1e-2));
+    assert_eq!(multi.time.len(), 51);
+    for name in [
+        "plant.q1",
+        "plant.q2",
+        "plant.theta1",
+        "ctrl.tau_m1",
+        "ctrl.H",
+    ] {
+        let (a, b) = (multi.column(name).unwrap(), single.column(name).unwrap());
+        assert!(a.iter().any(|v| *v != a[0]), "{name} does not move");
+        assert_eq!(a, b, "{name}");
+    }
+}
+
+/// Through the packaged binaries, FMI 2.0 and 3.0: one step of 10 periods gives what 10 steps
+/// of one period give with the same held inputs, 1e6 periods in one step are accepted, a step
+/// of 2.5 periods is refused with the message, and FMI 3.0 declares the period as
+/// `fixedInternalStepSize`.
+#[test]
+fn the_controller_fmus_take_whole_multiples_of_the_period() {
+    use harness::import::{Fmu, InstanceOptions};
+    let dir = fmus();
+    for (path, fixed) in [
+        (dir.join("ModalLimitCycleController.fmu"), None),
+        (
+            harness::package::fmi3_dir(dir).join("ModalLimitCycleController.fmu"),
+            Some(1e-3),
+        ),
+    ] {
+        let fmu = Fmu::open(&path).unwrap();
+        let d = fmu.description();
+        let cs = d.co_simulation.as_ref().unwrap();
+        assert_eq!(cs.fixed_internal_step_size, fixed, "{}", path.display());
+        assert!(!cs.can_handle_variable_communication_step_size);
+        let vr = |n: &str| d.variable(n).unwrap().value_reference;
+        let outs: Vec<u32> = ["tau_m1", "tau_m2", "tau_d1", "e_tau2", "z1", "dz2", "H"]
+            .iter()
+            .map(|n| vr(n))
+            .collect();
+        let run = |steps: &[f64]| -> Result<Vec<f64>, String> {
+            let options = InstanceOptions {
+                logging_on: true,
+                ..Default::default()
+            };
+            let mut i = fmu
+                .instantiate("ctrl", options)
+                .map_err(|e| e.to_string())?;
+            i.setup_experiment(None, 0.0, None).unwrap();
+            i.enter_initialization_mode().unwrap();
+            i.exit_initialization_mode().unwrap();
+            i.set_real(&[vr("q1"), vr("dq2"), vr("tau1")], &[0.4, -0.3, 2.0])
+                .unwrap();
+            let mut t = 0.0;
+            for &h in steps {
+                i.do_step(t, h, true).map_err(|e| e.to_string())?;
+                t += h;
+            }
+            Ok(i.get_real(&outs).unwrap())
+        };
+        let one = run(&[1e-2]).unwrap();
+        assert!(
+            one.iter().all(|v| v.is_finite()) && one[0] != 0.0,
+            "{one:?}"
+        );
+        assert_eq!(run(&[1e-3; 10]).unwrap(), one, "{}", path.display());
+        assert_eq!(run(&[1e3]).unwrap(), one, "{}", path.display());
+        let e = run(&[1e-3, 2.5e-3]).unwrap_err();
+        assert!(
+            e.contains("differs from the sampling period 0.001 s"),
+            "{}: {e}",
+            path.display()
+        );
+    }
 }
 
 /// The `harness verify` rows of this model, on the freshly packaged FMUs (ModalArm included).

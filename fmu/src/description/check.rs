@@ -102,6 +102,13 @@ fn model_info<M>(decl: &Decl<M>, out: &mut Vec<String>) {
              stepSize > 0 (got {e:?})"
         ));
     }
+    if let Some(h) = info.capabilities.fixed_internal_step_size {
+        if !(h.is_finite() && h > 0.0) {
+            out.push(format!(
+                "model {id}: fixedInternalStepSize must be finite and > 0 (got {h})"
+            ));
+        }
+    }
     if u32::try_from(decl.vars.len()).is_err() {
         out.push(format!(
             "model {id}: too many variables for 32-bit value references"

@@ -249,6 +249,10 @@ fn interfaces<M>(w: &mut Writer, decl: &Decl<M>) {
                 "canHandleVariableCommunicationStepSize",
                 c.can_handle_variable_communication_step_size,
             )
+            .opt(
+                "fixedInternalStepSize",
+                c.fixed_internal_step_size.map(real),
+            )
             .set("maxOutputDerivativeOrder", 0)
             // The intermediate update is offered at each located event, where the step can end.
             .set("providesIntermediateUpdate", true)
@@ -486,6 +490,8 @@ mod tests {
         ] {
             assert_eq!(cs.attr(flag), Some("true"), "{flag}");
         }
+        // Demo takes any step: no fixed internal step is declared.
+        assert_eq!(cs.attr("fixedInternalStepSize"), None);
         let order: Vec<&str> = root.children.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(
             order,

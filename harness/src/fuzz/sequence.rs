@@ -713,8 +713,8 @@ fn continuation_from(
             call(other.as_mut(), &instantiate(), model.version, out)?;
         } else {
             // Steps of another size, so that whatever a step leaves behind (cached
-            // exponentials, step-size history) differs; an FMU that takes only steps of its
-            // sampling period gets another number of them instead.
+            // exponentials, step-size history) differs; an FMU that takes only whole multiples
+            // of its sampling period (1.7 periods is none) gets another number of them instead.
             initialize(model, other.as_mut(), start, out)?;
             if step(other.as_mut(), 0, h * 1.7, out).is_err() {
                 other = open()?;

@@ -9,8 +9,20 @@ use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResul
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-/// Relative mismatch of a communication step and the period that is still accepted.
+/// Relative mismatch of a communication step and a whole multiple of the period that is still
+/// accepted.
 const PERIOD_TOLERANCE: f64 = 1e-9;
+
+/// The number of sampling periods in a communication step `h`: `Some(n)` (`n >= 1`) when `h`
+/// is `n` periods within [`PERIOD_TOLERANCE`] relative, else `None`. `n` is a float: a step of
+/// more periods than an integer type holds is still a whole multiple.
+pub fn samples_in_step(h: f64, period: f64) -> Option<f64> {
+    if !(h.is_finite() && h > 0.0 && period.is_finite() && period > 0.0) {
+        return None;
+    }
+    let n = (h / period).round();
+    (n >= 1.0 && (h - n * period).abs() <= PERIOD_TOLERANCE * n * period).then_some(n)
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModalLimitCycleController {
@@ -208,7 +220,8 @@ impl Model for ModalLimitCycleController {
     const INFO: ModelInfo = ModelInfo {
         name: "ModalLimitCycleController",
         description: "Sampled modal limit-cycle and joint-torque controller of a VSA arm \
-                      (Lakatos et al., Sec. IV)",
+                      (Lakatos et al., Sec. IV); a communication step is one sampling period or \
+                      a whole multiple of it, its samples taken with the inputs held",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
         default_experiment: DefaultExperiment {
@@ -219,6 +232,8 @@ impl Model for ModalLimitCycleController {
         },
         capabilities: Capabilities {
             can_handle_variable_communication_step_size: false,
+            // The default `period`.
+            fixed_internal_step_size: Some(1e-3),
             ..Capabilities::DEFAULT
         },
     };
@@ -330,7 +345,8 @@ impl Model for ModalLimitCycleController {
             ),
             par!(
                 "period",
-                "Sampling period; every doStep must have this size",
+                "Sampling period; every doStep must be this size or a whole multiple of it \
+                 (relative 1e-9), whose samples all see the inputs held over the step",
                 period
             )
             .unit("s")
@@ -382,10 +398,15 @@ impl Model for ModalLimitCycleController {
     fn set_states(&mut self, _x: &[f64]) {}
     fn derivatives(&self, _t: f64, _x: &[f64], _dx: &mut [f64]) {}
 
+    /// A step of `n` periods takes the samples at `t, t + period, ..., t + (n - 1) period`, all
+    /// with the inputs the master set before the step (held). The law has no memory, so each of
+    /// them gives the same bits as the first: it is evaluated once, and a step of any number of
+    /// periods costs one sample.
     fn step_begin(&mut self, t: f64, h: f64, _ctx: &mut Context) -> ModelResult {
-        if (h - self.period).abs() > PERIOD_TOLERANCE * self.period {
+        if samples_in_step(h, self.period).is_none() {
             return Err(format!(
-                "communication step {h} s at t = {t} s differs from the sampling period {} s",
+                "communication step {h} s at t = {t} s differs from the sampling period {} s \
+                 and from every whole multiple of it (relative {PERIOD_TOLERANCE:e})",
                 self.period
             ));
         }

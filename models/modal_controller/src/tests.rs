@@ -12,6 +12,22 @@ fn description_is_consistent() {
     ] {
         assert!(xml.contains(&format!("name=\"{name}\"")), "{name}");
     }
+    assert!(xml.contains("canHandleVariableCommunicationStepSize=\"false\""));
+    assert!(xml.contains("whole multiple"));
+    // FMI 2.0 has no fixedInternalStepSize; FMI 3.0 declares the default period.
+    assert!(!xml.contains("fixedInternalStepSize"));
+    let xml3 = fmu::description::fmi3_xml::<ModalLimitCycleController>().unwrap();
+    assert!(
+        xml3.contains("fixedInternalStepSize=\"0.001\""),
+        "{}",
+        &xml3[..xml3.find("<UnitDefinitions").unwrap_or(xml3.len())]
+    );
+    assert_eq!(
+        Some(ModalLimitCycleController::default().period),
+        ModalLimitCycleController::INFO
+            .capabilities
+            .fixed_internal_step_size
+    );
 }
 
 #[test]
@@ -21,8 +37,100 @@ fn a_step_of_another_size_is_an_error() {
     let mut ctx = Context::discard();
     c.initialize(&mut ctx).unwrap();
     c.step_begin(0.0, 1e-3, &mut ctx).unwrap();
-    let e = c.step_begin(1e-3, 2e-3, &mut ctx).unwrap_err();
-    assert!(e.contains("period"), "{e}");
+    for h in [
+        2.5e-3,
+        1.5e-3,
+        0.5e-3,
+        1e-3 * (1.0 + 3e-9),
+        1e-2 * (1.0 - 3e-9),
+    ] {
+        let e = c.step_begin(1e-3, h, &mut ctx).unwrap_err();
+        assert!(e.contains("differs from the sampling period"), "{h}: {e}");
+    }
+}
+
+#[test]
+fn whole_multiples_of_the_period_are_accepted() {
+    use crate::samples_in_step;
+    assert_eq!(samples_in_step(1e-3, 1e-3), Some(1.0));
+    assert_eq!(samples_in_step(1e-2, 1e-3), Some(10.0));
+    // Within 1e-9 relative, as a host's accumulated step sizes are.
+    assert_eq!(samples_in_step(0.1 + 0.2 - 0.3 + 1e-2, 1e-3), Some(10.0));
+    assert_eq!(samples_in_step(1e-2 * (1.0 + 5e-10), 1e-3), Some(10.0));
+    assert_eq!(samples_in_step(1e3, 1e-3), Some(1e6));
+    for (h, p) in [
+        (1e-2 * (1.0 + 2e-9), 1e-3),
+        (2.5e-3, 1e-3),
+        (4e-4, 1e-3),
+        (0.0, 1e-3),
+        (-1e-3, 1e-3),
+        (f64::NAN, 1e-3),
+        (f64::INFINITY, 1e-3),
+        (1e-3, 0.0),
+    ] {
+        assert_eq!(samples_in_step(h, p), None, "h = {h}, period = {p}");
+    }
+    let mut c = ModalLimitCycleController::default();
+    let mut ctx = Context::discard();
+    c.initialize(&mut ctx).unwrap();
+    for h in [1e-2, 2e-2, 1e3] {
+        c.step_begin(0.0, h, &mut ctx).unwrap();
+    }
+}
+
+/// A step of ten periods gives, bit for bit, what ten single-period steps with the same held
+/// inputs give, through the FMI layer (outputs as after the last sample), and a step of 1e6
+/// periods is one call of bounded work that returns OK.
+#[test]
+fn a_step_of_many_periods_equals_its_single_samples() {
+    use fmu::instance::Instance;
+    use fmu::log::{MemorySink, Status};
+    let vr = fmu::testing::vr::<ModalLimitCycleController>;
+    let outs: Vec<u32> = [
+        "tau_m1", "tau_m2", "tau_d1", "tau_d2", "e_tau1", "e_tau2", "z1", "z2", "dz1", "dz2", "H",
+    ]
+    .iter()
+    .map(|n| vr(n))
+    .collect();
+    let inputs = [
+        (vr("q1"), 0.3),
+        (vr("dq1"), -0.2),
+        (vr("theta1"), 0.35),
+        (vr("tau1"), 1.5),
+        (vr("dtau2"), 0.7),
+    ];
+    let run = |steps: &[f64]| {
+        let mut i =
+            Instance::<ModalLimitCycleController>::new("c", false, Box::new(MemorySink::default()))
+                .unwrap();
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        let mut t = 0.0;
+        let mut last = vec![0.0; outs.len()];
+        for (k, &h) in steps.iter().enumerate() {
+            // The inputs change once, before the first step, and are held afterwards.
+            if k == 0 {
+                for (r, v) in inputs {
+                    assert_eq!(i.set(&[r], &[v]), Status::Ok);
+                }
+            }
+            assert_eq!(i.do_step(t, h), Status::Ok, "step {k} of {h} s");
+            t += h;
+            assert_eq!(i.get(&outs, &mut last), Status::Ok);
+        }
+        last
+    };
+    let one = run(&[1e-2]);
+    let ten = run(&[1e-3; 10]);
+    assert!(
+        one.iter().all(|v| v.is_finite()) && one[0] != 0.0,
+        "{one:?}"
+    );
+    assert_eq!(
+        one.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        ten.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert_eq!(run(&[1e3]), one);
 }
 
 /// At the plant's static equilibrium at q_d the desired torque is the gravity torque, the
