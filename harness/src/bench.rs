@@ -1,76 +1,187 @@
-//! `harness bench`: the cost of one fmi2DoStep through the importer, for each FMU.
+//! `harness bench`: the cost of one fmi2DoStep of each FMU, timed from a small C host (built
+//! here with the system C compiler), through the harness's importer and through fmpy, next to
+//! a hand-written C ViscoElasticJoint (the anchor); the whole-throw step of the Thrower; the
+//! thrower's stiffness sweep.
 
-use std::path::Path;
-use std::time::{Duration, Instant};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use crate::import::{Fmu, InstanceOptions};
 use crate::simulate::step_count;
 
-#[derive(Debug, Clone)]
-pub struct BenchResult {
-    pub model: String,
-    pub step: f64,
-    pub steps: usize,
-    pub ns_per_step: f64,
-}
-
-/// The steps of a measurement are taken in this many rounds and the fastest round counts, both
-/// here and in the fmpy loop: on a shared machine a round that was descheduled or shared its
-/// core says nothing about the code.
+/// The steps of a measurement are taken in this many rounds and the median round counts, in
+/// the C host, the importer and the fmpy loop alike.
 pub const ROUNDS: usize = 5;
 
-/// Steps `fmu` `steps` times at its default step size (else `1e-3`) and times the doStep calls,
-/// in [`ROUNDS`] rounds; `ns_per_step` is the fastest round's. A run restarts (fmi2Reset,
-/// outside the timing) when it reaches the default stop time, so that models whose state runs
-/// away over long horizons stay within their intended experiment.
-pub fn bench_fmu(path: &Path, steps: usize) -> Result<BenchResult, String> {
+/// The communication steps every FMU is timed at.
+pub const STEPS: [f64; 2] = [1e-3, 1e-2];
+
+/// The whole-throw step: one `doStep(0, THROW)` of the Thrower covers a throw at the defaults.
+pub const THROW: f64 = 0.5;
+
+/// The median of `v` (the mean of the middle two for an even count); NaN for none.
+pub fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// Source of the C host.
+pub const HOST_C: &str = include_str!("bench_host.c");
+
+/// The compiled C host and the C anchor FMU, in `dir`.
+#[derive(Debug, Clone)]
+pub struct Tools {
+    pub host: PathBuf,
+    /// ViscoElasticJoint written by hand in C, compiled at `-O2` ([`crate::c_fmu`]).
+    pub anchor: PathBuf,
+}
+
+/// Compiles the C host and the anchor FMU into `dir` with the system C compiler.
+pub fn build_tools(dir: &Path) -> Result<Tools, String> {
+    let host = crate::c_fmu::compile_program(dir, "bench_host.c", HOST_C, "bench_host", &["-ldl"])?;
+    let anchor = crate::c_fmu::build_viscoelastic_joint_c(dir, "ViscoElasticJointC.fmu")?;
+    Ok(Tools { host, anchor })
+}
+
+/// Runs the C host with `args` after the binary, GUID and resource URI of `fmu` (or `-` for
+/// the loop without an FMU); returns the per-round figures it prints.
+fn run_host(host: &Path, fmu: Option<&Fmu>, args: &[String]) -> Result<Vec<f64>, String> {
+    let mut cmd = std::process::Command::new(host);
+    match fmu {
+        Some(f) => {
+            cmd.arg(f.binary_path())
+                .arg(&f.description().guid)
+                .arg(f.resource_uri());
+        }
+        None => {
+            cmd.args(["-", "-", "-"]);
+        }
+    }
+    let out = cmd
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", host.display()))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(err
+            .lines()
+            .last()
+            .unwrap_or("the C host failed")
+            .to_string());
+    }
+    let rounds: Vec<f64> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| "the C host printed something else than timings".to_string())?;
+    if rounds.is_empty() {
+        return Err("the C host printed no timing".into());
+    }
+    Ok(rounds)
+}
+
+/// Steps of one run of `fmu` at step `h`: up to its default stop time (from its start time),
+/// where every loop restarts it, so that models whose state runs away over long horizons stay
+/// within their intended experiment; `fallback` without a stop time.
+fn steps_per_run(fmu: &Fmu, h: f64, fallback: usize) -> usize {
+    let e = &fmu.description().default_experiment;
+    let start = e.start_time.unwrap_or(0.0);
+    e.stop_time
+        .map_or(fallback, |stop| step_count(start, stop, h).max(1))
+}
+
+/// ns per fmi2DoStep of the FMU at `path` at step `h` from the C host: the median of
+/// [`ROUNDS`] rounds of `steps / ROUNDS` calls (the thread's CPU time).
+pub fn host_steps(tools: &Tools, path: &Path, h: f64, steps: usize) -> Result<f64, String> {
+    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    let round = (steps / ROUNDS).max(1);
+    let per_run = steps_per_run(&fmu, h, round);
+    let args = [
+        "steps".to_string(),
+        format!("{h:?}"),
+        round.to_string(),
+        ROUNDS.to_string(),
+        per_run.to_string(),
+    ];
+    Ok(median(&run_host(&tools.host, Some(&fmu), &args)?))
+}
+
+/// ns per call of one `fmi2DoStep(0, h)` from a freshly initialized instance, from the C host:
+/// the median of [`ROUNDS`] rounds of `reps` calls.
+pub fn host_once(tools: &Tools, path: &Path, h: f64, reps: usize) -> Result<f64, String> {
+    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    let args = [
+        "once".to_string(),
+        "0.0".to_string(),
+        reps.max(1).to_string(),
+        ROUNDS.to_string(),
+        format!("{h:?}"),
+    ];
+    Ok(median(&run_host(&tools.host, Some(&fmu), &args)?))
+}
+
+/// ns per call of the C host's loop calling an empty function through the same pointer type:
+/// its own share of every figure it reports.
+pub fn host_loop(tools: &Tools, steps: usize) -> Result<f64, String> {
+    let args = [
+        "loop".to_string(),
+        "0".to_string(),
+        (steps / ROUNDS).max(1).to_string(),
+        ROUNDS.to_string(),
+        "0".to_string(),
+    ];
+    Ok(median(&run_host(&tools.host, None, &args)?))
+}
+
+/// ns per fmi2DoStep through the harness's importer (`harness::import`) at step `h`: the
+/// median of [`ROUNDS`] rounds of `steps / ROUNDS` calls (wall-clock time), restarting a run
+/// (fmi2Reset, not timed) at the default stop time.
+pub fn importer_steps(path: &Path, h: f64, steps: usize) -> Result<f64, String> {
     let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
     let d = fmu.description();
-    let h = d.default_experiment.step_size.unwrap_or(1e-3);
     let start = d.default_experiment.start_time.unwrap_or(0.0);
-    let per_run = d
-        .default_experiment
-        .stop_time
-        .map_or(steps, |stop| step_count(start, stop, h).max(1));
+    let round = (steps / ROUNDS).max(1);
+    let per_run = steps_per_run(&fmu, h, round);
     let mut inst = fmu
         .instantiate("bench", InstanceOptions::default())
         .map_err(|e| e.to_string())?;
     let e = |e: crate::import::ImportError| e.to_string();
-    let round = (steps / ROUNDS).max(1);
-    let mut best = f64::INFINITY;
-    let mut elapsed = Duration::ZERO;
-    let mut done = 0;
-    let mut in_round = 0;
-    while done < steps {
-        if done > 0 {
-            inst.reset().map_err(e)?;
+    let mut rounds = Vec::with_capacity(ROUNDS);
+    let mut in_run = per_run;
+    let mut first = true;
+    for _ in 0..ROUNDS {
+        let mut ns = 0.0;
+        let mut done = 0;
+        while done < round {
+            if in_run == per_run {
+                if !first {
+                    inst.terminate().map_err(e)?;
+                    inst.reset().map_err(e)?;
+                }
+                first = false;
+                inst.setup_experiment(d.default_experiment.tolerance, start, None)
+                    .map_err(e)?;
+                inst.enter_initialization_mode().map_err(e)?;
+                inst.exit_initialization_mode().map_err(e)?;
+                in_run = 0;
+            }
+            let n = (round - done).min(per_run - in_run);
+            let begin = Instant::now();
+            for k in in_run..in_run + n {
+                inst.do_step(start + k as f64 * h, h, true).map_err(e)?;
+            }
+            ns += begin.elapsed().as_nanos() as f64;
+            done += n;
+            in_run += n;
         }
-        inst.setup_experiment(d.default_experiment.tolerance, start, None)
-            .map_err(e)?;
-        inst.enter_initialization_mode().map_err(e)?;
-        inst.exit_initialization_mode().map_err(e)?;
-        // A run ends at the default stop time, at the end of the round or of all steps.
-        let n = per_run.min(steps - done).min(round - in_round);
-        let begin = Instant::now();
-        for k in 0..n {
-            inst.do_step(start + k as f64 * h, h, true).map_err(e)?;
-        }
-        elapsed += begin.elapsed();
-        done += n;
-        in_round += n;
-        if in_round == round || done == steps {
-            best = best.min(elapsed.as_nanos() as f64 / in_round.max(1) as f64);
-            elapsed = Duration::ZERO;
-            in_round = 0;
-        }
-        inst.terminate().map_err(e)?;
+        rounds.push(ns / round as f64);
     }
-    Ok(BenchResult {
-        model: d.model_name.clone(),
-        step: h,
-        steps,
-        ns_per_step: best,
-    })
+    Ok(median(&rounds))
 }
 
 /// The same loop through fmpy's `FMU2Slave`, timed in Python: prints ns per doStep.
@@ -78,7 +189,7 @@ const FMPY_LOOP: &str = r#"
 import sys, time
 from fmpy import read_model_description, extract
 from fmpy.fmi2 import FMU2Slave
-path, steps, h = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+path, steps, h, rounds = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
 md = read_model_description(path)
 fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName='bench')
@@ -86,38 +197,48 @@ fmu.instantiate()
 de = md.defaultExperiment
 start = float(de.startTime) if de is not None and de.startTime is not None else 0.0
 tol = float(de.tolerance) if de is not None and de.tolerance is not None else None
-fmu.setupExperiment(tolerance=tol, startTime=start)
-fmu.enterInitializationMode()
-fmu.exitInitializationMode()
-rounds = int(sys.argv[4])
+stop = float(de.stopTime) if de is not None and de.stopTime is not None else None
 per_round = max(1, steps // rounds)
-best = float("inf")
+per_run = max(1, int(round((stop - start) / h))) if stop is not None else per_round
+def start_run(first):
+    if not first:
+        fmu.terminate()
+        fmu.reset()
+    fmu.setupExperiment(tolerance=tol, startTime=start)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+start_run(True)
+times = []
 k = 0
 for r in range(rounds):
-    begin = time.perf_counter()
-    for _ in range(per_round):
-        fmu.doStep(currentCommunicationPoint=start + k * h, communicationStepSize=h)
-        k += 1
-    best = min(best, (time.perf_counter() - begin) / per_round)
+    spent = 0.0
+    done = 0
+    while done < per_round:
+        if k == per_run:
+            start_run(False)
+            k = 0
+        n = min(per_round - done, per_run - k)
+        begin = time.perf_counter()
+        for i in range(k, k + n):
+            fmu.doStep(currentCommunicationPoint=start + i * h, communicationStepSize=h)
+        spent += time.perf_counter() - begin
+        k += n
+        done += n
+    times.append(spent / per_round)
 fmu.terminate()
 fmu.freeInstance()
-print(best * 1e9)
+times.sort()
+print(times[len(times) // 2] * 1e9)
 "#;
 
-/// ns per doStep of the same FMU stepped from fmpy with `python`, or why it could not run.
-/// Runs at most one default experiment's worth of steps.
-pub fn bench_fmpy(python: &str, path: &Path, steps: usize) -> Result<f64, String> {
-    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
-    let d = fmu.description();
-    let h = d.default_experiment.step_size.unwrap_or(1e-3);
-    let start = d.default_experiment.start_time.unwrap_or(0.0);
-    let steps = d.default_experiment.stop_time.map_or(steps, |stop| {
-        step_count(start, stop, h).clamp(1, steps.max(1))
-    });
+/// ns per doStep of the same FMU at step `h` stepped from fmpy with `python` (the median of
+/// [`ROUNDS`] rounds of `steps / ROUNDS` calls, restarting at the default stop time), or why it
+/// could not run.
+pub fn bench_fmpy(python: &str, path: &Path, h: f64, steps: usize) -> Result<f64, String> {
     let out = std::process::Command::new(python)
         .args(["-c", FMPY_LOOP])
         .arg(path)
-        .arg(steps.to_string())
+        .arg(steps.max(ROUNDS).to_string())
         .arg(format!("{h:?}"))
         .arg(ROUNDS.to_string())
         .output()
@@ -131,6 +252,154 @@ pub fn bench_fmpy(python: &str, path: &Path, steps: usize) -> Result<f64, String
         .trim()
         .parse()
         .map_err(|_| "fmpy loop printed no timing".to_string())
+}
+
+/// What `harness bench` is asked to do.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// doStep calls per FMU and step size from the C host and through the importer.
+    pub steps: usize,
+    /// doStep calls per FMU and step size through fmpy (`None`: no fmpy loop).
+    pub fmpy: Option<(String, usize)>,
+    /// Whole throws per round for the Thrower's `doStep(0, THROW)`.
+    pub throws: usize,
+    /// Run the thrower's stiffness sweep too.
+    pub sweep: bool,
+}
+
+/// One FMU at one step size.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub model: String,
+    pub h: f64,
+    pub host: Result<f64, String>,
+    pub importer: Result<f64, String>,
+    pub fmpy: Option<Result<f64, String>>,
+}
+
+/// Name the anchor's row carries.
+pub const ANCHOR: &str = "ViscoElasticJoint (C anchor)";
+
+fn cell(v: &Result<f64, String>) -> String {
+    match v {
+        Ok(ns) => format!("{ns:.1}"),
+        Err(_) => "failed".to_string(),
+    }
+}
+
+fn ratio(a: &Result<f64, String>, b: &Result<f64, String>) -> String {
+    match (a, b) {
+        (Ok(a), Ok(b)) if *b > 0.0 => format!("{:.2}", a / b),
+        _ => "-".to_string(),
+    }
+}
+
+/// Times every FMU of `fmus` and the anchor at both [`STEPS`], the Thrower's whole throw, and
+/// (with `options.sweep`) the thrower sweep; returns the report `harness bench` prints.
+pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<String, String> {
+    let tools = build_tools(scratch)?;
+    let mut out = String::new();
+    let empty = host_loop(&tools, options.steps.max(1_000_000))?;
+    out.push_str(&format!(
+        "ns per fmi2DoStep, median of {ROUNDS} rounds of {} calls ({} through fmpy); C host: \
+         thread CPU time, its own loop and indirect call {empty:.1} ns included; importer and \
+         fmpy: wall-clock\n",
+        options.steps / ROUNDS,
+        options.fmpy.as_ref().map_or(0, |f| f.1) / ROUNDS,
+    ));
+    out.push_str(&format!(
+        "{:<30} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9}\n",
+        "model", "h [s]", "C host", "importer", "(+import)", "fmpy", "fmpy/C", "/anchor"
+    ));
+    let mut paths: Vec<(String, PathBuf)> = vec![(ANCHOR.to_string(), tools.anchor.clone())];
+    for p in fmus {
+        let fmu = Fmu::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        paths.push((fmu.description().model_name.clone(), p.clone()));
+    }
+    let mut rows: Vec<Row> = Vec::new();
+    for (model, path) in &paths {
+        for h in STEPS {
+            let host = host_steps(&tools, path, h, options.steps);
+            let importer = importer_steps(path, h, options.steps);
+            let fmpy = options
+                .fmpy
+                .as_ref()
+                .map(|(python, n)| bench_fmpy(python, path, h, *n));
+            rows.push(Row {
+                model: model.clone(),
+                h,
+                host,
+                importer,
+                fmpy,
+            });
+        }
+    }
+    let anchor = |h: f64| {
+        rows.iter()
+            .find(|r| r.model == ANCHOR && r.h == h)
+            .map_or(Err("no anchor".to_string()), |r| r.host.clone())
+    };
+    let mut notes = Vec::new();
+    for r in &rows {
+        let plus = match (&r.importer, &r.host) {
+            (Ok(i), Ok(c)) => format!("{:+.1}", i - c),
+            _ => "-".to_string(),
+        };
+        let (py, py_ratio) = match &r.fmpy {
+            Some(f) => (cell(f), ratio(f, &r.host)),
+            None => ("-".to_string(), "-".to_string()),
+        };
+        out.push_str(&format!(
+            "{:<30} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9}\n",
+            r.model,
+            format!("{:?}", r.h),
+            cell(&r.host),
+            cell(&r.importer),
+            plus,
+            py,
+            py_ratio,
+            ratio(&r.host, &anchor(r.h)),
+        ));
+        for (what, v) in [
+            ("C host", Some(&r.host)),
+            ("importer", Some(&r.importer)),
+            ("fmpy", r.fmpy.as_ref()),
+        ] {
+            if let Some(Err(e)) = v {
+                notes.push(format!("  {} at h = {:?}, {what}: {e}", r.model, r.h));
+            }
+        }
+    }
+    for n in notes {
+        out.push_str(&n);
+        out.push('\n');
+    }
+    for h in STEPS {
+        if let Some(r) = rows
+            .iter()
+            .find(|r| r.model == "ViscoElasticJoint" && r.h == h)
+        {
+            out.push_str(&format!(
+                "ViscoElasticJoint / hand-written C at h = {h:?}: {} (target <= 1.5)\n",
+                ratio(&r.host, &anchor(h))
+            ));
+        }
+    }
+    if let Some((_, thrower)) = paths.iter().find(|(m, _)| m == "Thrower") {
+        let throw = match host_once(&tools, thrower, THROW, options.throws) {
+            Ok(ns) => format!("{:.1} us", ns / 1e3),
+            Err(e) => format!("failed: {e}"),
+        };
+        out.push_str(&format!(
+            "Thrower whole throw, one doStep(0, {THROW}) from a fresh initialization, C host, \
+             median of {ROUNDS} rounds of {}: {throw}\n",
+            options.throws,
+        ));
+    }
+    if options.sweep {
+        out.push_str(&thrower_sweep_report(&crate::package::workspace_root())?);
+    }
+    Ok(out)
 }
 
 /// Throughput of the thrower's stiffness sweep: whole throws through the importer, each a fresh

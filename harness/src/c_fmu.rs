@@ -1,6 +1,8 @@
 //! Tiny Co-Simulation FMUs written in C, built on demand with the system C compiler: an FMI 2.0
 //! one (tests/c_fmu/) and an FMI 3.0 one (tests/c_fmu3/). They exercise the importer
 //! independently of the project's own exporter, in the test suite and in `harness verify`.
+//! A third (tests/c_fmu_vej/) is ViscoElasticJoint's exact step written by hand, the anchor
+//! `harness bench` times the Rust FMUs against; and the bench's C host is compiled here too.
 //!
 //! A harness cross-built for another platform (run under wine or qemu) has no C compiler
 //! there: with `HARNESS_PREBUILT_C_FMUS=<dir>` the binaries are taken from
@@ -10,10 +12,19 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// The FMI 2.0 types the FMI 2.0 C FMUs include, written next to each source compiled.
+pub const FMI2_TYPES_H: &str = include_str!("../tests/c_fmu/fmi2_types.h");
 /// Source of the FMU's binary.
 pub const DAHLQUIST_C: &str = include_str!("../tests/c_fmu/dahlquist.c");
 /// Its hand-written model description.
 pub const DAHLQUIST_XML: &str = include_str!("../tests/c_fmu/modelDescription.xml");
+
+/// Source of the hand-written ViscoElasticJoint (the benchmark's anchor).
+pub const VISCOELASTIC_JOINT_C: &str = include_str!("../tests/c_fmu_vej/viscoelastic_joint.c");
+/// Its hand-written model description (the Rust FMU's names, value references and defaults).
+pub const VISCOELASTIC_JOINT_XML: &str = include_str!("../tests/c_fmu_vej/modelDescription.xml");
+/// Its `modelIdentifier`.
+pub const VISCOELASTIC_JOINT_ID: &str = "viscoelastic_joint_c";
 
 /// Variations used by the error-path tests.
 #[derive(Debug, Clone, Default)]
@@ -80,6 +91,45 @@ pub fn cross_compile(
     Ok(vec![so])
 }
 
+/// Builds `dir/<file_name>` (an .fmu) from the hand-written ViscoElasticJoint, compiled with
+/// `-O2` like the other C FMUs.
+pub fn build_viscoelastic_joint_c(dir: &Path, file_name: &str) -> Result<PathBuf, String> {
+    let so = compile_source(
+        &dir.join("build-vej"),
+        "viscoelastic_joint.c",
+        VISCOELASTIC_JOINT_C,
+        VISCOELASTIC_JOINT_ID,
+        &[],
+    )?;
+    let binary = std::fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
+    let at = HOST.binary_entry(false, VISCOELASTIC_JOINT_ID);
+    let out = dir.join(file_name);
+    write_zip(
+        &out,
+        &[
+            ("modelDescription.xml", VISCOELASTIC_JOINT_XML.as_bytes()),
+            (&at, &binary),
+        ],
+    )?;
+    Ok(out)
+}
+
+/// Compiles the C program `source` (written to `dir/<file>`) into the executable `dir/<name>`
+/// with `cc` (or `$CC`) at `-O2`, linked with `libs`.
+pub fn compile_program(
+    dir: &Path,
+    file: &str,
+    source: &str,
+    name: &str,
+    libs: &[&str],
+) -> Result<PathBuf, String> {
+    let exe = dir.join(name);
+    let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let libs: Vec<String> = libs.iter().map(|l| l.to_string()).collect();
+    run_compiler(dir, file, source, &exe, &[compiler], &["-O2"], &libs)?;
+    Ok(exe)
+}
+
 /// Writes `source` to `dir/<file>` and compiles it into `dir/<name>.so` (or takes the prebuilt
 /// binary of [`PREBUILT_ENV`]).
 fn compile_source(
@@ -125,32 +175,57 @@ fn build_with(
     compiler: &[String],
     extension: &str,
 ) -> Result<PathBuf, String> {
+    let so = dir.join(format!("{name}.{extension}"));
+    let mut extra = vec!["-lm".to_string()];
+    extra.extend(defines.iter().map(|d| format!("-D{d}")));
+    run_compiler(
+        dir,
+        file,
+        source,
+        &so,
+        compiler,
+        &["-shared", "-fPIC", "-O2"],
+        &extra,
+    )?;
+    Ok(so)
+}
+
+/// Writes `source` to `dir/<file>` (and [`FMI2_TYPES_H`] next to it) and runs `compiler` (a
+/// command and its leading arguments) with `flags`, `-o out`, the source and `extra`.
+fn run_compiler(
+    dir: &Path,
+    file: &str,
+    source: &str,
+    out: &Path,
+    compiler: &[String],
+    flags: &[&str],
+    extra: &[String],
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let src = dir.join(file);
     std::fs::write(&src, source).map_err(|e| format!("cannot write {}: {e}", src.display()))?;
-    let so = dir.join(format!("{name}.{extension}"));
+    let header = dir.join("fmi2_types.h");
+    std::fs::write(&header, FMI2_TYPES_H)
+        .map_err(|e| format!("cannot write {}: {e}", header.display()))?;
     let (program, leading) = compiler.split_first().ok_or("no C compiler given")?;
     let compiler = compiler.join(" ");
-    let mut cmd = Command::new(program);
-    cmd.args(leading)
-        .args(["-shared", "-fPIC", "-O2", "-o"])
-        .arg(&so)
+    let result = Command::new(program)
+        .args(leading)
+        .args(flags)
+        .arg("-o")
+        .arg(out)
         .arg(&src)
-        .arg("-lm");
-    for d in defines {
-        cmd.arg(format!("-D{d}"));
-    }
-    let out = cmd
+        .args(extra)
         .output()
         .map_err(|e| format!("cannot run the C compiler '{compiler}': {e}"))?;
-    if !out.status.success() {
+    if !result.status.success() {
         return Err(format!(
             "compiling {} failed: {}",
             src.display(),
-            String::from_utf8_lossy(&out.stderr)
+            String::from_utf8_lossy(&result.stderr)
         ));
     }
-    Ok(so)
+    Ok(())
 }
 
 /// Builds `dir/<file_name>` (an .fmu) from the C model and its description, varied by `variant`.

@@ -137,15 +137,24 @@ enum Command {
     /// Time fmi2DoStep through the importer for each FMU (default: all packaged FMUs).
     Bench {
         fmus: Vec<PathBuf>,
-        /// Steps per FMU.
+        /// doStep calls per FMU and step size, from the C host and through the importer.
         #[arg(long, default_value_t = 100_000)]
         steps: usize,
+        /// doStep calls per FMU and step size through fmpy.
+        #[arg(long, default_value_t = 10_000)]
+        fmpy_steps: usize,
         /// Python interpreter with fmpy, for the comparison (skipped if fmpy is missing).
         #[arg(long, default_value = "python3")]
         python: String,
         /// Skip the fmpy comparison.
         #[arg(long)]
         no_fmpy: bool,
+        /// Whole throws (one doStep(0, 0.5) of the Thrower each) per round.
+        #[arg(long, default_value_t = 20)]
+        throws: usize,
+        /// Skip the thrower's stiffness sweep.
+        #[arg(long)]
+        no_sweep: bool,
     },
     /// Random FMI 2.0/3.0 call sequences through the C ABI (ME and CS, extreme values, wrong
     /// states), each in a child process, judged against the standard's state machines;
@@ -543,46 +552,30 @@ fn run(command: Command) -> Result<ExitCode, String> {
         Command::Bench {
             fmus,
             steps,
+            fmpy_steps,
             python,
             no_fmpy,
+            throws,
+            no_sweep,
         } => {
+            let root = package::workspace_root();
             let fmus = if fmus.is_empty() {
-                packaged_fmus(&package::workspace_root())
+                packaged_fmus(&root)
             } else {
                 fmus
             };
             if fmus.is_empty() {
                 return Err("no FMUs to benchmark (run `harness package` first)".into());
             }
-            println!(
-                "{:<28} {:>9} {:>9} {:>16} {:>16} {:>8}",
-                "model", "step [s]", "steps", "harness ns/step", "fmpy ns/step", "ratio"
-            );
-            for path in fmus {
-                let r = bench::bench_fmu(&path, steps)
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
-                let fmpy = if no_fmpy {
-                    Err("skipped".to_string())
-                } else {
-                    bench::bench_fmpy(&python, &path, steps)
-                };
-                let (py, ratio) = match &fmpy {
-                    Ok(ns) => (format!("{ns:.1}"), format!("{:.1}", ns / r.ns_per_step)),
-                    Err(_) => ("-".to_string(), "-".to_string()),
-                };
-                println!(
-                    "{:<28} {:>9} {:>9} {:>16.1} {:>16} {:>8}",
-                    r.model, r.step, r.steps, r.ns_per_step, py, ratio
-                );
-                if let Err(e) = fmpy {
-                    if e != "skipped" {
-                        eprintln!("  fmpy: {e}");
-                    }
-                }
-            }
+            let options = bench::Options {
+                steps,
+                fmpy: (!no_fmpy).then_some((python, fmpy_steps)),
+                throws,
+                sweep: !no_sweep,
+            };
             print!(
                 "{}",
-                bench::thrower_sweep_report(&package::workspace_root())?
+                bench::report(&fmus, &root.join("target").join("bench"), &options)?
             );
             Ok(ExitCode::SUCCESS)
         }
