@@ -147,7 +147,7 @@ fn bench_reports_ns_per_step() {
     let out = harness()
         .arg("bench")
         .arg(&path)
-        .args(["--steps", "1000"])
+        .args(["--steps", "1000", "--no-fmpy", "--no-sweep"])
         .output()
         .unwrap();
     assert!(
@@ -156,12 +156,21 @@ fn bench_reports_ns_per_step() {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().find(|l| l.starts_with("Dahlquist")).unwrap();
-    let cells: Vec<&str> = line.split_whitespace().collect();
-    assert_eq!(cells[2], "1000");
-    let ns: f64 = cells[3].parse().unwrap();
-    assert!(ns > 0.0);
-    assert_eq!(cells[4], "-");
+    assert!(text.starts_with("ns per fmi2DoStep, median of 5 rounds of 200 calls"));
+    for h in ["0.001", "0.01"] {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("Dahlquist") && l.split_whitespace().nth(1) == Some(h))
+            .unwrap_or_else(|| panic!("no Dahlquist row at h = {h}:\n{text}"));
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        // model, h, C host, importer, (+import), fmpy, fmpy/C, /anchor
+        assert_eq!(cells.len(), 8, "{line}");
+        for ns in [cells[2], cells[3], cells[7]] {
+            let ns: f64 = ns.parse().unwrap();
+            assert!(ns > 0.0, "{line}");
+        }
+        assert_eq!(cells[5], "-");
+    }
 }
 
 #[test]
