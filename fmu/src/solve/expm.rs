@@ -191,18 +191,47 @@ fn identity(m: &mut [f64], n: usize) {
     }
 }
 
-/// `out = p q` for column-major `n × n` matrices.
+/// `out = p q` for column-major `n × n` matrices; fixed sizes (the models have 1 to 8 states)
+/// unroll completely, with the same order of additions as the general loop.
 fn matmul(p: &[f64], q: &[f64], n: usize, out: &mut [f64]) {
-    out.fill(0.0);
-    for j in 0..n {
-        let oc = &mut out[j * n..(j + 1) * n];
-        for k in 0..n {
-            let qkj = q[j * n + k];
-            let pc = &p[k * n..(k + 1) * n];
-            for (o, &pik) in oc.iter_mut().zip(pc) {
-                *o += pik * qkj;
+    match n {
+        1 => matmul_fixed::<1>(p, q, out),
+        2 => matmul_fixed::<2>(p, q, out),
+        3 => matmul_fixed::<3>(p, q, out),
+        4 => matmul_fixed::<4>(p, q, out),
+        5 => matmul_fixed::<5>(p, q, out),
+        6 => matmul_fixed::<6>(p, q, out),
+        7 => matmul_fixed::<7>(p, q, out),
+        8 => matmul_fixed::<8>(p, q, out),
+        _ => {
+            out.fill(0.0);
+            for j in 0..n {
+                let oc = &mut out[j * n..(j + 1) * n];
+                for k in 0..n {
+                    let qkj = q[j * n + k];
+                    let pc = &p[k * n..(k + 1) * n];
+                    for (o, &pik) in oc.iter_mut().zip(pc) {
+                        *o += pik * qkj;
+                    }
+                }
             }
         }
+    }
+}
+
+fn matmul_fixed<const N: usize>(p: &[f64], q: &[f64], out: &mut [f64]) {
+    let (p, q) = (&p[..N * N], &q[..N * N]);
+    let mut acc = [[0.0f64; N]; N];
+    for (j, col) in acc.iter_mut().enumerate() {
+        for k in 0..N {
+            let qkj = q[j * N + k];
+            for (i, o) in col.iter_mut().enumerate() {
+                *o += p[k * N + i] * qkj;
+            }
+        }
+    }
+    for (j, col) in acc.iter().enumerate() {
+        out[j * N..(j + 1) * N].copy_from_slice(col);
     }
 }
 
