@@ -5,7 +5,7 @@
 #   (links the Windows DLLs), the aarch64 cross C compiler and libc (the C test FMU, and the
 #   sysroot qemu runs the aarch64 harness in), wine64 and qemu-user-static (run them);
 # - cargo-zigbuild with zig (glibc 2.17 linking), and the Python test packages (fmpy, fmutool,
-#   libcosimpy, pytest, numpy, ...).
+#   libcosimpy, pytest, numpy, dask, pandas, pyarrow, ...) and the study package of python/.
 # With --background it returns at once and installs while the caller builds (downloads and
 # unpacking need no Rust); a later call waits for it through a lock and then finds everything
 # present. The log of a background run is target/install.log.
@@ -60,3 +60,5 @@ fi
 /usr/bin/rustc -V
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
   -r "$here/requirements-cross.txt" -r "$here/requirements.txt"
+# The study package (python/), as a user installs it: `pip install ./python`.
+"$venv/bin/python" -m pip install -q --disable-pip-version-check "$root/python"

@@ -15,11 +15,10 @@ import time
 import uuid
 from pathlib import Path
 
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
-
 from .._fmu import StudyError
+
+# pandas and pyarrow are imported where they are used: a study file that is wrong is reported
+# without waiting for them.
 
 META_FILE = "_study.json"
 META_KEY = b"elastic_fmu.fingerprint"
@@ -29,19 +28,23 @@ FORMAT = 1
 class Columns:
     """Column names and pandas dtypes of a study's table (the same for every chunk)."""
 
-    def __init__(self, param_names, param_dtypes, output_names, output_kinds):
+    def __init__(self, param_names, param_dtypes, output_names, output_kinds, positions):
+        """positions[j]: where the j-th output column is in a run's values (outputs come first)."""
         self.param_names = list(param_names)
         self.param_dtypes = list(param_dtypes)
+        self.positions = list(positions)
         self.output_names = list(output_names)
         self.output_dtypes = [{"float": "float64", "int": "Int64", "bool": "boolean", "str": "string"}[k]
                               for k in output_kinds]
 
     def frame(self, indices, param_columns, results):
         """A chunk's table from its run indices, parameter values and (status, message, values)."""
+        import pandas as pd
+
         data = {"run": pd.array(indices, dtype="int64")}
         for name, dtype, col in zip(self.param_names, self.param_dtypes, param_columns):
             data[name] = pd.array(col, dtype=dtype)
-        for j, (name, dtype) in enumerate(zip(self.output_names, self.output_dtypes)):
+        for j, name, dtype in zip(self.positions, self.output_names, self.output_dtypes):
             col = [r[2][j] for r in results]
             if dtype == "float64":
                 col = [float("nan") if v is None else v for v in col]
@@ -57,6 +60,8 @@ def finish(frames, n_runs, columns):
     The dtypes are set again after reading, so that a table read back from Parquet equals one
     made in memory.
     """
+    import pandas as pd
+
     if not frames:
         raise StudyError("the study produced no results")
     df = pd.concat(frames, ignore_index=True)
@@ -112,6 +117,8 @@ class Store:
 
     def done(self):
         """The run indices already written."""
+        import pyarrow.parquet as pq
+
         done = set()
         for f in self.chunk_files():
             try:
@@ -126,6 +133,9 @@ class Store:
         return done
 
     def write(self, frame):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         first, last = int(frame["run"].iloc[0]), int(frame["run"].iloc[-1])
         name = f"chunk-{first:012d}-{last:012d}.parquet"
         table = pa.Table.from_pandas(frame, preserve_index=False)
@@ -135,4 +145,6 @@ class Store:
         os.replace(tmp, self.path / name)
 
     def read_all(self):
+        import pandas as pd
+
         return [pd.read_parquet(f) for f in self.chunk_files()]

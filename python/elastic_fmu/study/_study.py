@@ -204,8 +204,11 @@ class Study:
             varied=tuple(varied), fixed=fixed, start_time=t0, stop_time=stop_time, step=step,
             tolerance=tolerance, outputs=tuple(outs), reductions=tuple(reds),
         )
-        self._columns = Columns(parameters.names, self._param_dtypes, labels,
-                                [v.kind for v in outs] + ["float"] * len(reds))
+        # A run's values are the outputs, then the reductions; the table keeps the order given.
+        order = [v.name for v in outs] + [r.label for r, _ in reds]
+        kinds = dict(zip(order, [v.kind for v in outs] + ["float"] * len(reds)))
+        self._columns = Columns(parameters.names, self._param_dtypes, labels, [kinds[n] for n in labels],
+                                [order.index(n) for n in labels])
         self.stats = {}
 
     def __len__(self):
