@@ -13,7 +13,7 @@ def arguments(doc, small):
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--small", action="store_true", help=f"{small} (the tests' size)")
     ap.add_argument("--executor", default="local", help="serial, local, dask, or a Dask scheduler address")
-    ap.add_argument("--out", default=str(ROOT / "docs" / "figures"), help="folder for the results and the figure")
+    ap.add_argument("--out", default=".", help="folder for the results folder and the figure (default: here)")
     args = ap.parse_args()
     args.out = Path(args.out)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -51,17 +51,21 @@ def main():
     if np.any(df[outputs[2]].to_numpy() > hd * (1 + 1e-6)):
         print("FAILED: H overshoots H_d")
         ok = False
-    # A larger gain brings H closer to H_d within the same time, for every H_d.
+    # A larger gain brings H closer to H_d within the same time, for every H_d, down to the
+    # integration's floor (the FMU's tolerance is 1e-8; the error then stays near 1e-10).
     err = np.abs(rel).reshape(len(k_vs), len(h_ds))
-    if np.any(np.diff(err, axis=0) > 0):
+    if np.any((np.diff(err, axis=0) > 0) & (err[1:] > 1e-8)):
         print("FAILED: the late-window error does not shrink with k_V")
         ok = False
 
     plt = pyplot()
     if plt is not None:
         fig, ax = plt.subplots(figsize=(7, 5))
-        m = ax.pcolormesh(k_vs, h_ds, np.log10(np.maximum(err, 1e-16)).T, shading="nearest", cmap="magma_r")
+        # below 1e-10 the error is the integration's, not the controller's
+        m = ax.pcolormesh(k_vs, h_ds, np.log10(np.maximum(err, 1e-10)).T, shading="nearest", cmap="magma_r")
         ax.set_xscale("log")
+        ax.set_xticks(k_vs, [f"{k:.2g}" for k in k_vs])
+        ax.minorticks_off()
         ax.set_xlabel("k_V")
         ax.set_ylabel("H_d")
         ax.set_title(f"log10 |mean H over [{w}] s - H_d| / H_d")

@@ -15,6 +15,8 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 # FMI types grouped by the Python value they take and the fmpy getter/setter pair that moves them.
 _FMI2_ACCESS = {
     "Real": ("float", "Real"),
@@ -68,14 +70,10 @@ class Variable:
 
     def convert(self, value, what):
         """The value as this variable's Python type, or a StudyError saying what is wrong."""
-        import numpy as np
-
         if isinstance(value, np.generic):
             value = value.item()
-        bad = StudyError(
-            f"{what}: {value!r} ({type(value).__name__}) is not a valid value for "
-            f"{self.name}, which is {self.fmi_type}"
-        )
+        bad = StudyError(f"{what}: {value!r} ({type(value).__name__}) is not a valid value for {self.name}, "
+                         f"which is {self.fmi_type}")
         if self.kind == "float":
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise bad
@@ -433,8 +431,6 @@ class Simulator:
 
 
 def _reduce(r: Reduction, times, values):
-    import numpy as np
-
     t = np.asarray(times, dtype=float)
     y = np.asarray(values, dtype=float)
     if r.window is not None:

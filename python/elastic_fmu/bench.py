@@ -57,7 +57,10 @@ def main(argv=None):
     failed = False
     try:
         client.wait_for_workers(args.workers)
-        print(f"{os.cpu_count()} cores; local and Dask with {args.workers} worker processes each")
+        # Other work on the machine shows in the ratios: say how busy it was.
+        load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+        print(f"{os.cpu_count()} cores (load average {load}); local and Dask with {args.workers} worker "
+              "processes each")
         print(f"{'study':32s} {'executor':9s} {'runs':>6s} {'seconds':>8s} {'runs/s':>9s} {'per worker':>11s} "
               f"{'vs serial':>9s} {'per worker vs serial':>21s}")
         for title, study in studies:

@@ -210,6 +210,34 @@ def test_bad_study_files_fail_before_any_run(tmp_path, change, words):
     assert not (tmp_path / "bad.parquet").exists()
 
 
+def test_study_file_with_samples_runs_with_a_progress_bar(tmp_path):
+    f = tmp_path / "lhs.toml"
+    f.write_text(f'''fmu = "{thrower()}"
+stop_time = 2.0
+step = "none"
+outputs = ["v_release"]
+executor = "serial"
+[latin_hypercube]
+n = 12
+seed = 7
+k = [500.0, 20000.0]
+B = [0.0, 50.0]
+log = ["k"]
+''')
+    p = run_cli("run", str(f))
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "12 runs (0 already done, 12 run now" in p.stdout and "12 ok, 0 error, 0 crashed" in p.stdout
+    assert "12/12" in p.stderr  # the progress bar's last state
+    df = pd.read_parquet(tmp_path / "lhs.parquet").sort_values("run")
+    expected = latin_hypercube(12, seed=7, k=(500.0, 20000.0), B=(0.0, 50.0), log=["k"])
+    assert [tuple(r) for r in df[["k", "B"]].itertuples(index=False)] == expected.rows
+
+
+def test_the_documented_10_5_study_file_is_valid():
+    p = run_cli("check", str(STUDIES / "thrower.toml"))
+    assert p.returncode == 0 and "100000 runs" in p.stdout, p.stdout + p.stderr
+
+
 def test_study_file_without_co_simulation_fmu(tmp_path, model_exchange_only_fmu):
     f = tmp_path / "me.toml"
     f.write_text(f'fmu = "{model_exchange_only_fmu}"\noutputs = ["y"]\n[grid]\nx = [1.0]\n')
@@ -389,6 +417,14 @@ def test_dask_cluster_gives_the_serial_table_and_survives_a_dead_worker(dask_clu
         # an FMU error is a row, as everywhere
         err = Study(crashing_fmu, parameters=grid(x=[1.0, -2.0, 3.0]), outputs=["y"])
         same(err.run(executor="serial", progress=False), err.run(executor=client, chunk_size=1, progress=False))
+
+        # a point that kills every worker it runs on: the scheduler gives its chunk up
+        # (KilledWorker), the chunk runs again as single-point tasks, only that point is lost
+        crash = Study(crashing_fmu, parameters=grid(x=[1.0, 13.0, 2.0]), outputs=["y"])
+        df = crash.run(executor=client, chunk_size=3, progress=False)
+        assert list(df["status"]) == ["ok", "crashed", "ok"] and list(df["y"].iloc[[0, 2]]) == [1.0, 2.0]
+        assert "KilledWorker" in df["message"].iloc[1]
+        client.wait_for_workers(2, timeout=60)
 
         # one of the two workers dies mid-study: its tasks move to the other
         study = Study(thrower(), parameters=grid(k=np.geomspace(500.0, 20000.0, 60), B=[0.0, 10.0, 30.0]),

@@ -127,7 +127,10 @@ class _Process:
             raise WorkerDied(self.death()) from None
         msg = receive(self.p.stdout)
         if msg is None:
-            raise StudyError(f"a worker could not start: {self.death()}")
+            why = self.death()
+            if self.p.returncode < 0:
+                raise WorkerDied(why)  # killed from outside while starting: like any other death
+            raise StudyError(f"a worker could not start: {why} (its error is above)")
         if msg[0] == "failed":
             self.kill()
             raise StudyError(msg[1])
@@ -214,7 +217,8 @@ class LocalExecutor:
                         if self._stop.is_set():
                             break
                         self.stats.add(worker_deaths=1, isolated_runs=len(indices))
-                        self._drop(proc, kill=True)
+                        if proc is not None:
+                            self._drop(proc, kill=True)
                         proc = None
                         out.put(("split", cid))
                         for pos, (i, v) in enumerate(zip(indices, values)):
