@@ -250,7 +250,7 @@ class Plan:
     reductions: tuple  # (Reduction, Variable)
 
 
-OK, ERROR, CRASHED = "ok", "error", "crashed"
+OK, ERROR, CRASHED, TIMEOUT = "ok", "error", "crashed", "timeout"
 
 
 class _RunFailed(Exception):

@@ -138,6 +138,17 @@ def test_a_crashing_point_costs_no_good_point(crashing_fmu):
     assert study.stats["isolated_runs"] == 4 and study.stats["worker_deaths"] >= 2
 
 
+def test_a_hanging_point_is_stopped_by_the_time_limit(crashing_fmu):
+    study = Study(crashing_fmu, parameters=points(x=[1.0, 17.0, 2.0, 3.0]), outputs=["y"])
+    t = time.time()
+    df = study.run(executor="local", workers=2, chunk_size=2, timeout=1.0, progress=False)
+    assert list(df["status"]) == ["ok", "timeout", "ok", "ok"] and list(df["y"].iloc[[0, 2, 3]]) == [1.0, 2.0, 3.0]
+    assert "no result within 1 s" in df["message"].iloc[1]
+    assert time.time() - t < 30
+    with pytest.raises(StudyError, match="only the local executor"):
+        study.run(executor="serial", timeout=1.0)
+
+
 # --- validation before any run ---------------------------------------------------------------
 @pytest.mark.parametrize("kwargs, words", [
     (lambda: dict(parameters=grid(kk=[1.0])), ["no variable named 'kk'"]),
@@ -226,7 +237,7 @@ log = ["k"]
 ''')
     p = run_cli("run", str(f))
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "12 runs (0 already done, 12 run now" in p.stdout and "12 ok, 0 error, 0 crashed" in p.stdout
+    assert "12 runs (0 already done, 12 run now" in p.stdout and "12 ok, 0 error, 0 crashed, 0 timeout" in p.stdout
     assert "12/12" in p.stderr  # the progress bar's last state
     df = pd.read_parquet(tmp_path / "lhs.parquet").sort_values("run")
     expected = latin_hypercube(12, seed=7, k=(500.0, 20000.0), B=(0.0, 50.0), log=["k"])

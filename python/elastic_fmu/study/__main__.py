@@ -22,6 +22,7 @@ def main(argv=None):
     run.add_argument("--workers", type=int, help="worker processes (local) or LocalCluster workers (dask)")
     run.add_argument("--results", help="results folder (overrides the file)")
     run.add_argument("--chunk-size", type=int, help="runs per chunk (one Parquet file each)")
+    run.add_argument("--timeout", type=float, help="seconds a run may take (local executor)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
 
@@ -36,12 +37,12 @@ def main(argv=None):
         print(f"{args.study}: {len(study)} runs of {study.desc.path} (FMI {study.desc.fmi_version}), "
               f"outputs {', '.join(study.output_labels)}")
         return 0
-    for key in ("executor", "workers", "results", "chunk_size"):
+    for key in ("executor", "workers", "results", "chunk_size", "timeout"):
         if getattr(args, key) is not None:
             opts[key] = getattr(args, key)
     try:
         df = study.run(executor=opts["executor"], results=opts["results"], workers=opts["workers"],
-                       chunk_size=opts["chunk_size"], progress=not args.no_progress)
+                       chunk_size=opts["chunk_size"], progress=not args.no_progress, timeout=opts["timeout"])
     except StudyError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -51,7 +52,8 @@ def main(argv=None):
         return 130
     s = study.stats
     print(f"{s['runs']} runs ({s['already_done']} already done, {s['ran']} run now in {s['seconds']:.1f} s): "
-          f"{s['ok']} ok, {s['error']} error, {s['crashed']} crashed; results in {opts['results']}")
+          f"{s['ok']} ok, {s['error']} error, {s['crashed']} crashed, {s['timeout']} timeout; "
+          f"results in {opts['results']}")
     bad = df[df["status"] != "ok"]
     for run_index, row in bad.head(5).iterrows():
         print(f"  run {run_index} {row['status']}: {row['message']}")

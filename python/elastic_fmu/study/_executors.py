@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import os
 import queue
+import select
 import signal
 import subprocess
 import sys
 import threading
 from pathlib import Path
 
-from .._fmu import CRASHED, Simulator, StudyError, extract, sha256_file
+from .._fmu import CRASHED, TIMEOUT, Simulator, StudyError, extract, sha256_file
 from .._worker import receive, send
 
 
@@ -107,6 +108,10 @@ class WorkerDied(Exception):
     pass
 
 
+class TimedOut(WorkerDied):
+    pass
+
+
 def _package_path():
     return str(Path(__file__).resolve().parents[2])
 
@@ -145,11 +150,17 @@ class _Process:
             return f"the worker process died from signal {-rc} ({name})"
         return f"the worker process exited with code {rc}"
 
-    def run(self, values):
+    def run(self, values, timeout=None):
+        """The results of the points; WorkerDied if the process dies or gives no answer in time."""
         try:
             send(self.p.stdin, ("chunk", values))
         except OSError:
             raise WorkerDied(self.death()) from None
+        if timeout is not None:
+            ready, _, _ = select.select([self.p.stdout], [], [], timeout)
+            if not ready:
+                self.kill()
+                raise TimedOut(f"no result within {timeout:g} s; the worker process was killed")
         msg = receive(self.p.stdout)
         if msg is None:
             raise WorkerDied(self.death())
@@ -176,8 +187,9 @@ class LocalExecutor:
 
     name = "local"
 
-    def __init__(self, job, workers=None):
+    def __init__(self, job, workers=None, timeout=None):
         self.job = job
+        self.timeout = timeout  # seconds per run; a chunk gets as many times that as it has runs
         self.workers = int(workers or os.cpu_count() or 1)
         if self.workers < 1:
             raise StudyError(f"workers must be at least 1, got {workers}")
@@ -212,7 +224,7 @@ class LocalExecutor:
                     try:
                         if proc is None:
                             proc = self._spawn()
-                        results = proc.run(values)
+                        results = proc.run(values, None if self.timeout is None else self.timeout * len(values))
                     except WorkerDied:
                         if self._stop.is_set():
                             break
@@ -230,7 +242,7 @@ class LocalExecutor:
                     single = None
                     try:
                         single = self._spawn()
-                        result = single.run([v])[0]
+                        result = single.run([v], self.timeout)[0]
                         self._drop(single)
                     except WorkerDied as e:
                         if self._stop.is_set():
@@ -238,7 +250,8 @@ class LocalExecutor:
                         self.stats.add(worker_deaths=1)
                         if single is not None:
                             self._drop(single, kill=True)
-                        result = (CRASHED, f"{e} while running this point (run alone in a fresh process)",
+                        status = TIMEOUT if isinstance(e, TimedOut) else CRASHED
+                        result = (status, f"{e} while running this point (run alone in a fresh process)",
                                   [None] * self.job.n_values)
                     out.put(("point", cid, pos, result))
         except BaseException as e:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._fmu import CRASHED, ERROR, OK, Plan, Reduction, StudyError, describe, extract
+from .._fmu import CRASHED, ERROR, OK, TIMEOUT, Plan, Reduction, StudyError, describe, extract
 from ._params import Grid, Parameters, Points, points
 from ._store import Columns, Store, finish
 
@@ -228,27 +228,34 @@ class Study:
         return hashlib.sha256(json.dumps(self.fingerprint_parts(), sort_keys=True).encode()).hexdigest()
 
     # --- running -------------------------------------------------------------------------
-    def _executor(self, executor, job, workers):
+    def _executor(self, executor, job, workers, timeout):
         from ._executors import DaskExecutor, LocalExecutor, SerialExecutor, is_dask_client
 
+        if timeout is not None and executor != "local":
+            raise StudyError("timeout: only the local executor limits the time of a run")
         if executor == "serial":
             return SerialExecutor(job)
         if executor == "local":
-            return LocalExecutor(job, workers)
+            return LocalExecutor(job, workers, timeout)
         if executor == "dask" or is_dask_client(executor) or (isinstance(executor, str) and (
                 "://" in executor or re.match(r"^[\w.\-]+:\d+$", executor))):
             return DaskExecutor(job, executor, workers)
         raise StudyError(f"executor: {executor!r} is not 'serial', 'local', 'dask', a dask.distributed Client "
                          "or a scheduler address")
 
-    def run(self, executor="local", results=None, workers=None, chunk_size=None, progress=None):
+    def run(self, executor="local", results=None, workers=None, chunk_size=None, progress=None, timeout=None):
         """Runs every point not yet in `results`; returns the table, one row per run in run order.
 
         executor: "serial", "local" (worker processes, `workers` of them, default one per core),
         "dask" (a LocalCluster with one thread per worker), a dask.distributed Client, or a
         scheduler address. results: a folder (e.g. "study.parquet") that gets one Parquet file
         per finished chunk; a study started again with the same folder runs only what is missing.
+        timeout: seconds a run may take (local executor); a run that takes longer is killed with
+        its process and recorded with status "timeout".
         """
+        if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
+                                    or not timeout > 0):
+            raise StudyError(f"timeout must be a positive number of seconds, got {timeout!r}")
         n = len(self)
         store = None
         done = np.zeros(n, dtype=bool)
@@ -266,7 +273,7 @@ class Study:
             job = _Job(self)
             ex = None
             try:
-                ex = self._executor(executor, job, workers)
+                ex = self._executor(executor, job, workers, timeout)
                 size = chunk_size or self._chunk_size(len(missing), ex)
                 if not isinstance(size, int) or size < 1:
                     raise StudyError(f"chunk_size must be a positive integer, got {chunk_size!r}")
@@ -290,7 +297,7 @@ class Study:
                 job.cleanup()
         self.stats["seconds"] = time.perf_counter() - started
         df = finish(store.read_all() if store is not None else frames, n, self._columns)
-        for s in (OK, ERROR, CRASHED):
+        for s in (OK, ERROR, CRASHED, TIMEOUT):
             self.stats[s] = int((df["status"] == s).sum())
         return df
 

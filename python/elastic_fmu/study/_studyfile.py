@@ -35,7 +35,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 TOP_KEYS = {"fmu", "stop_time", "start_time", "step", "tolerance", "outputs", "results", "executor", "workers",
-            "chunk_size", "start_values", "grid", "points", "random", "latin_hypercube"}
+            "chunk_size", "timeout", "start_values", "grid", "points", "random", "latin_hypercube"}
 SAMPLE_KEYS = {"n", "seed", "log"}
 
 
@@ -115,5 +115,6 @@ def load_study_file(path):
         "results": str(base / doc.get("results", path.stem + ".parquet")),
         "workers": doc.get("workers"),
         "chunk_size": doc.get("chunk_size"),
+        "timeout": doc.get("timeout"),
     }
     return study, options

@@ -1,23 +1,25 @@
 /* A tiny FMI 2.0 Co-Simulation FMU for the study tests: y' = x from y(0) = 0, one exact step per
  * doStep. It misbehaves on purpose at chosen parameter values, as a faulty third-party FMU would:
  * x < 0 fails the step with fmi2Error (and a logged message); x == crash_at dereferences a null
- * pointer in fmi2DoStep, which kills the process running it. */
+ * pointer in fmi2DoStep, which kills the process running it; x == hang_at never returns. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fmi2Functions.h"
 
 typedef struct {
     fmi2CallbackFunctions cb;
     char name[64];
-    double x, crash_at, y, t;
+    double x, crash_at, hang_at, y, t;
     int steps;
 } Inst;
 
 static void defaults(Inst *m) {
     m->x = 1.0;
     m->crash_at = 13.0;
+    m->hang_at = 17.0;
     m->y = 0.0;
     m->t = 0.0;
     m->steps = 0;
@@ -54,6 +56,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         switch (vr[i]) {
         case 0: v[i] = m->x; break;
         case 1: v[i] = m->crash_at; break;
+        case 3: v[i] = m->hang_at; break;
         case 2: v[i] = m->y; break;
         default: return fmi2Error;
         }
@@ -80,6 +83,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     for (size_t i = 0; i < n; i++) {
         if (vr[i] == 0) m->x = v[i];
         else if (vr[i] == 1) m->crash_at = v[i];
+        else if (vr[i] == 3) m->hang_at = v[i];
         else return fmi2Error;
     }
     return fmi2OK;
@@ -90,6 +94,9 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
     Inst *m = c;
+    while (m->x == m->hang_at) {
+        pause();
+    }
     if (m->x == m->crash_at) {
         volatile int *nowhere = NULL;
         *nowhere = 1;
