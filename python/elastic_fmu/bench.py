@@ -7,11 +7,16 @@ Two studies of the project's FMUs: throws of `Thrower` (one doStep each, `step=N
 Dask cluster is started before its clock starts (a real cluster is up before a study), the local
 workers are started inside it (they are part of every local study). The three tables must be
 identical, bit for bit; the command fails otherwise.
+
+The last column is the CPU time per run, summed over this process and its workers (local worker
+processes, Dask workers): on a machine shared with other work the rates fall with the share of
+the cores a study gets, while the CPU time per run still shows what each executor costs.
 """
 
 import argparse
 import math
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -38,6 +43,21 @@ def _studies(fmus, thrower_runs, arm_runs):
     return [("Thrower, one doStep per throw", thrower), ("ModalArm, 5 s at 0.01 s steps", arm)]
 
 
+def _cpu_seconds():
+    """CPU time of this process and of its finished children."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _dask_cpu_seconds(client):
+    """CPU time of the Dask workers' processes."""
+    def worker_cpu():
+        r = resource.getrusage(resource.RUSAGE_SELF)
+        return r.ru_utime + r.ru_stime
+
+    return sum(client.run(worker_cpu).values())
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m elastic_fmu.bench", description=__doc__.splitlines()[0])
     root = Path(__file__).resolve().parents[2]
@@ -62,18 +82,21 @@ def main(argv=None):
         print(f"{os.cpu_count()} cores (load average {load}); local and Dask with {args.workers} worker "
               "processes each")
         print(f"{'study':32s} {'executor':9s} {'runs':>6s} {'seconds':>8s} {'runs/s':>9s} {'per worker':>11s} "
-              f"{'vs serial':>9s} {'per worker vs serial':>21s}")
+              f"{'vs serial':>9s} {'per worker vs serial':>21s} {'CPU ms/run':>11s}")
         for title, study in studies:
             tables, rates = {}, {}
             for name, executor, workers in (("serial", "serial", 1), ("local", "local", args.workers),
                                             ("dask", client, args.workers)):
+                c = _cpu_seconds() + (_dask_cpu_seconds(client) if name == "dask" else 0.0)
                 t = time.perf_counter()
                 tables[name] = study.run(executor=executor, workers=args.workers, progress=False)
                 dt = time.perf_counter() - t
+                c = _cpu_seconds() + (_dask_cpu_seconds(client) if name == "dask" else 0.0) - c
                 rates[name] = len(study) / dt
                 ratio = rates[name] / rates["serial"]
                 print(f"{title:32s} {name:9s} {len(study):6d} {dt:8.2f} {rates[name]:9.1f} "
-                      f"{rates[name] / workers:11.1f} {ratio:9.2f} {ratio / workers:21.2f}")
+                      f"{rates[name] / workers:11.1f} {ratio:9.2f} {ratio / workers:21.2f} "
+                      f"{1e3 * c / len(study):11.3f}")
             for name in ("local", "dask"):
                 try:
                     assert_frame_equal(tables["serial"], tables[name], check_exact=True)
