@@ -208,6 +208,8 @@ B = [0.0, 25.0, 50.0]
     (("stop_time", "stop_tme"), ["unknown keys", "stop_tme"]),
     (('step = "none"', 'step = "tiny"'), ["step must be"]),
     (("[grid]", "[grid]\n[random]"), ["exactly one of"]),
+    (("stop_time = 2.0", 'stop_time = "late"'), ["stop_time: must be a number"]),
+    (("workers = 2", "workers = 0"), ["workers = 0 is not valid"]),
 ])
 def test_bad_study_files_fail_before_any_run(tmp_path, change, words):
     text = STUDY_FILE.format(fmu=thrower(), executor="local", chunk=10, n_k=5).replace(*change)

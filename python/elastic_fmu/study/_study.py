@@ -63,6 +63,12 @@ def reduction(kind, variable, window=None, name=None):
     return Reduction(kind, variable, None if window is None else (float(window[0]), float(window[1])), name)
 
 
+def _number(what, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise StudyError(f"{what}: must be a number, got {value!r}")
+    return float(value)
+
+
 def _dtype(values, name):
     kinds = {type(v) for v in values}
     if kinds <= {bool}:
@@ -128,8 +134,11 @@ class Study:
         for n in parameters.names:
             if n in start_values:
                 raise StudyError(f"start_values: {n} is also a varied parameter")
-        fixed = tuple((d.settable(n, "start_values"), d.settable(n, "start_values").convert(v, f"start_values.{n}"))
-                      for n, v in start_values.items())
+        fixed = []
+        for n, v in start_values.items():
+            var = d.settable(n, "start_values")
+            fixed.append((var, var.convert(v, f"start_values.{n}")))
+        fixed = tuple(fixed)
         self.start_values = start_values
         if isinstance(parameters, Grid):
             conv = Grid({v.name: [v.convert(x, f"parameters.{v.name}") for x in axis]
@@ -143,13 +152,13 @@ class Study:
         self._param_dtypes = [_dtype(col, n) for col, n in zip(given, parameters.names)]
 
         # times
-        t0 = d.start_time if start_time is None else start_time
-        t0 = 0.0 if t0 is None else float(t0)
+        t0 = d.start_time if start_time is None else _number("start_time", start_time)
+        t0 = 0.0 if t0 is None else t0
         if stop_time is None:
             if d.stop_time is None:
                 raise StudyError("stop_time: not given, and the FMU declares no DefaultExperiment stopTime")
             stop_time = d.stop_time
-        stop_time = float(stop_time)
+        stop_time = _number("stop_time", stop_time)
         if not (math.isfinite(t0) and math.isfinite(stop_time) and stop_time > t0):
             raise StudyError(f"stop_time: must be finite and after the start time {t0}, got {stop_time}")
         if step is DEFAULT:
@@ -158,13 +167,13 @@ class Study:
                                  "(give step=<seconds>, or step=None for one doStep to the stop time)")
             step = d.step_size
         if step is not None:
-            if isinstance(step, bool) or not isinstance(step, (int, float)) or not math.isfinite(step) or step <= 0:
+            step = _number("step", step)
+            if not math.isfinite(step) or step <= 0:
                 raise StudyError(f"step: must be a positive number or None, got {step!r}")
-            step = float(step)
         if tolerance is DEFAULT:
             tolerance = d.tolerance
         if tolerance is not None:
-            tolerance = float(tolerance)
+            tolerance = _number("tolerance", tolerance)
         self.start_time, self.stop_time, self.step, self.tolerance = t0, stop_time, step, tolerance
 
         # outputs and reductions

@@ -110,6 +110,12 @@ def load_study_file(path):
     study = Study(base / doc["fmu"], parameters=_parameters(doc), start_values=start_values,
                   stop_time=doc.get("stop_time"), step=step, outputs=outputs, start_time=doc.get("start_time"),
                   tolerance=doc.get("tolerance", DEFAULT))
+    for key, check in (("workers", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1),
+                       ("chunk_size", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1),
+                       ("timeout", lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0),
+                       ("executor", lambda v: isinstance(v, str)), ("results", lambda v: isinstance(v, str))):
+        if key in doc and not check(doc[key]):
+            raise StudyError(f"{path.name}: {key} = {doc[key]!r} is not valid")
     options = {
         "executor": doc.get("executor", "local"),
         "results": str(base / doc.get("results", path.stem + ".parquet")),
