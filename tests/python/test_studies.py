@@ -281,6 +281,16 @@ def test_thrower_study_matches_the_closed_form_and_is_bit_identical_serial_and_l
         assert row["t_release"] == pytest.approx(th.t_release, rel=1e-9, abs=1e-11)
 
 
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_refused_parameter_is_a_row_and_the_instance_recovers(version):
+    study = Study(thrower(version), parameters=points(k=[1000.0, -1.0, 1000.0]), stop_time=2.0, step=None,
+                  outputs=["v_release"])
+    df = study.run(executor="serial", progress=False)
+    assert list(df["status"]) == ["ok", "error", "ok"]
+    assert f"fmi{version}ExitInitializationMode returned Error" in df["message"][1] and "k = -1" in df["message"][1]
+    assert df["v_release"][0] == df["v_release"][2]  # the run after the error: reset from the error state
+
+
 def test_one_step_per_throw_equals_fine_steps():
     # The FMU locates events inside a step: one doStep to the stop time gives the same event
     # values as 1 ms steps (to rounding).
