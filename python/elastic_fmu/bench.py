@@ -65,7 +65,7 @@ def main(argv=None):
                     help="folder with Thrower.fmu and ModalArm.fmu (default: target/fmus)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--thrower-runs", type=int, default=20000)
-    ap.add_argument("--arm-runs", type=int, default=40)
+    ap.add_argument("--arm-runs", type=int, default=400)
     args = ap.parse_args(argv)
 
     from distributed import Client, LocalCluster
