@@ -461,6 +461,12 @@ def test_dask_cluster_gives_the_serial_table_and_survives_a_dead_worker(dask_clu
         same(reference, df)
 
 
+def test_dask_local_cluster_made_for_the_study(crashing_fmu):
+    study = Study(crashing_fmu, parameters=grid(x=[1.0, -2.0, 3.0, 4.0]), outputs=["y", "max(y)"])
+    same(study.run(executor="serial", progress=False), study.run(executor="dask", workers=2, chunk_size=1,
+                                                                  progress=False))
+
+
 # --- the documented examples -----------------------------------------------------------------
 def run_example(name, tmp_path, *extra):
     p = subprocess.run([sys.executable, str(STUDIES / name), "--small", "--out", str(tmp_path), *extra], env=ENV,

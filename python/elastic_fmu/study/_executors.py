@@ -29,6 +29,9 @@ from .._worker import receive, send
 
 
 class Stats:
+    """Counted from several slot threads: worker processes that died (or Dask tasks given up as
+    KilledWorker), and runs that went again one per process because of that."""
+
     def __init__(self):
         self.worker_deaths = 0
         self.isolated_runs = 0
@@ -233,7 +236,7 @@ class LocalExecutor:
                             self._drop(proc, kill=True)
                         proc = None
                         out.put(("split", cid))
-                        for pos, (i, v) in enumerate(zip(indices, values)):
+                        for pos, v in enumerate(values):
                             work.put(("point", cid, pos, v))
                         continue
                     out.put(("chunk", cid, results))
