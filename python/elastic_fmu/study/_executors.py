@@ -397,7 +397,11 @@ class DaskExecutor:
         if sha != job.desc.sha256:
             raise StudyError(f"{job.desc.path} changed since the study was set up")
         name = f"elastic-fmu-{sha[:16]}"
-        self.client.register_plugin(_worker_plugin_class()(sha, data), name=name)
+        try:
+            self.client.register_plugin(_worker_plugin_class()(sha, data), name=name)
+        except Exception as e:
+            raise StudyError(f"the Dask workers could not take the FMU ({type(e).__name__}: {e}); every worker "
+                             "needs elastic_fmu installed (pip install ./python) and a writable local directory") from e
         futures = {}  # future -> (chunk id, position of the point in a split chunk, or None)
         pending = _InFlight(chunks)
         ac = as_completed()
