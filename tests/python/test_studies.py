@@ -334,9 +334,12 @@ def test_local_worker_killed_mid_study_still_completes(tmp_path):
 
     def kill_a_worker():
         for child in me.children(recursive=True):
-            if "elastic_fmu._worker" in " ".join(child.cmdline()):
-                child.kill()
-                return True
+            try:
+                if "elastic_fmu._worker" in " ".join(child.cmdline()):
+                    child.kill()
+                    return True
+            except psutil.Error:
+                pass  # a process that ended meanwhile
         return False
 
     t = when_first_chunk_is_written(results, kill_a_worker)
