@@ -72,7 +72,7 @@ def main(argv=None):
     from pandas.testing import assert_frame_equal
 
     studies = _studies(args.fmus, args.thrower_runs, args.arm_runs)
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0")
     client = Client(cluster)
     failed = False
     try:

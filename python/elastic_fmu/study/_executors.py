@@ -375,7 +375,7 @@ class DaskExecutor:
             self.client = target
         elif target == "dask":
             cluster = LocalCluster(n_workers=int(workers or os.cpu_count() or 1), threads_per_worker=1,
-                                   processes=True, dashboard_address=None)
+                                   processes=True, dashboard_address=":0")
             self.client = Client(cluster)
             self._own = [self.client, cluster]
         else:
