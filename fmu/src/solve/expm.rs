@@ -35,12 +35,29 @@ pub fn phi_psi(
     if !h.is_finite() || a.iter().any(|v| !v.is_finite()) {
         return Err(format!("the system matrix or the step ({h}) is not finite"));
     }
-    let mut x: Vec<f64> = a.iter().map(|v| v * h).collect();
+    if n == 0 {
+        return Ok(());
+    }
+    // Work space on the stack for up to 8 states (the models'), else on the heap.
+    let mut stack = [0.0f64; 3 * 64 + 8];
+    let mut heap = Vec::new();
+    let space: &mut [f64] = if n <= 8 {
+        &mut stack[..3 * n * n + n]
+    } else {
+        heap.resize(3 * n * n + n, 0.0);
+        &mut heap
+    };
+    let (x, rest) = space.split_at_mut(n * n);
+    let (term, rest) = rest.split_at_mut(n * n);
+    let (next, d) = rest.split_at_mut(n * n);
+    for (xi, &ai) in x.iter_mut().zip(a) {
+        *xi = ai * h;
+    }
     if x.iter().any(|v| !v.is_finite()) {
         return Err(format!("the system matrix times the step ({h}) overflows"));
     }
-    let d = balance(&mut x, n);
-    let norm = norm1(&x, n);
+    balance(x, n, d);
+    let norm = norm1(x, n);
     // The smallest s with ‖X‖/2ˢ <= SERIES_NORM.
     let mut s = 0;
     let mut scaled = norm;
@@ -55,27 +72,25 @@ pub fn phi_psi(
     }
     // 2^-s in two factors: each stays a normal number for every s up to the limit.
     let (f1, f2) = (0.5f64.powi(s / 2), 0.5f64.powi(s - s / 2));
-    for v in &mut x {
+    for v in x.iter_mut() {
         *v = *v * f1 * f2;
     }
     // Series: term = Xʲ/j!, Φ = Σ term, Ψ/τ = Σ term/(j+1) with τ = h/2ˢ.
-    let mut term = vec![0.0; n * n];
-    let mut next = vec![0.0; n * n];
-    identity(&mut term, n);
+    identity(term, n);
     identity(phi, n);
     identity(psi, n);
     let mut quiet = 0;
     let mut converged = false;
     for j in 1..=MAX_TERMS {
-        matmul(&term, &x, n, &mut next);
+        matmul(term, x, n, next);
         let inv = 1.0 / j as f64;
         let inv1 = 1.0 / (j + 1) as f64;
         let mut size = 0.0_f64;
-        for (t, &v) in term.iter_mut().zip(&next) {
+        for (t, &v) in term.iter_mut().zip(next.iter()) {
             *t = v * inv;
             size = size.max(t.abs());
         }
-        for ((p, q), &t) in phi.iter_mut().zip(psi.iter_mut()).zip(&term) {
+        for ((p, q), &t) in phi.iter_mut().zip(psi.iter_mut()).zip(term.iter()) {
             *p += t;
             *q += t * inv1;
         }
@@ -101,12 +116,12 @@ pub fn phi_psi(
     }
     for _ in 0..s {
         // Ψ ← Ψ + Φ Ψ first, with the old Φ; then Φ ← Φ Φ.
-        matmul(phi, psi, n, &mut next);
-        for (q, &v) in psi.iter_mut().zip(&next) {
+        matmul(phi, psi, n, next);
+        for (q, &v) in psi.iter_mut().zip(next.iter()) {
             *q += v;
         }
-        matmul(phi, phi, n, &mut next);
-        phi.copy_from_slice(&next);
+        matmul(phi, phi, n, next);
+        phi.copy_from_slice(next);
         if phi.iter().any(|v| !v.is_finite()) {
             break;
         }
@@ -128,9 +143,9 @@ pub fn phi_psi(
 }
 
 /// Balances column-major `x` in place by a diagonal similarity of powers of two (so the
-/// similarity is exact) until each row and column have comparable norms; returns the diagonal.
-fn balance(x: &mut [f64], n: usize) -> Vec<f64> {
-    let mut d = vec![1.0; n];
+/// similarity is exact) until each row and column have comparable norms; the diagonal into `d`.
+fn balance(x: &mut [f64], n: usize, d: &mut [f64]) {
+    d.fill(1.0);
     for _sweep in 0..64 {
         let mut changed = false;
         for i in 0..n {
@@ -174,12 +189,11 @@ fn balance(x: &mut [f64], n: usize) -> Vec<f64> {
             break;
         }
     }
-    d
 }
 
 /// The 1-norm (largest column sum) of column-major `x`.
 fn norm1(x: &[f64], n: usize) -> f64 {
-    x.chunks(n)
+    x.chunks(n.max(1))
         .map(|col| col.iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
@@ -191,9 +205,9 @@ fn identity(m: &mut [f64], n: usize) {
     }
 }
 
-/// `out = p q` for column-major `n × n` matrices; fixed sizes (the models have 1 to 8 states)
+/// `out = p q` for column-major `n × n` matrices (`out` distinct from both); fixed sizes (the models have 1 to 8 states)
 /// unroll completely, with the same order of additions as the general loop.
-fn matmul(p: &[f64], q: &[f64], n: usize, out: &mut [f64]) {
+pub(crate) fn matmul(p: &[f64], q: &[f64], n: usize, out: &mut [f64]) {
     match n {
         1 => matmul_fixed::<1>(p, q, out),
         2 => matmul_fixed::<2>(p, q, out),

@@ -26,17 +26,43 @@ pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
     Ok(Transition { h, phi, psi })
 }
 
-/// `out = m * x + c` on column-major storage, without allocating.
+/// `out = m * x + c` on column-major storage, without allocating; fixed sizes (1 to 8 states)
+/// unroll completely, with the same order of additions as the general loop (the same bits).
 pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
-    let n = out.len();
-    out.copy_from_slice(&c[..n]);
     let data = m.as_slice();
-    for (j, &xj) in x.iter().enumerate() {
-        let col = &data[j * n..(j + 1) * n];
-        for (o, &mij) in out.iter_mut().zip(col) {
-            *o += mij * xj;
+    match out.len() {
+        1 => affine_fixed::<1>(data, x, c, out),
+        2 => affine_fixed::<2>(data, x, c, out),
+        3 => affine_fixed::<3>(data, x, c, out),
+        4 => affine_fixed::<4>(data, x, c, out),
+        5 => affine_fixed::<5>(data, x, c, out),
+        6 => affine_fixed::<6>(data, x, c, out),
+        7 => affine_fixed::<7>(data, x, c, out),
+        8 => affine_fixed::<8>(data, x, c, out),
+        n => {
+            out.copy_from_slice(&c[..n]);
+            for (j, &xj) in x.iter().enumerate() {
+                let col = &data[j * n..(j + 1) * n];
+                for (o, &mij) in out.iter_mut().zip(col) {
+                    *o += mij * xj;
+                }
+            }
         }
     }
+}
+
+/// [`affine`] for `N` states, accumulating in registers.
+fn affine_fixed<const N: usize>(m: &[f64], x: &[f64], c: &[f64], out: &mut [f64]) {
+    let (m, x) = (&m[..N * N], &x[..N]);
+    let mut acc = [0.0f64; N];
+    acc.copy_from_slice(&c[..N]);
+    for j in 0..N {
+        let xj = x[j];
+        for i in 0..N {
+            acc[i] += m[j * N + i] * xj;
+        }
+    }
+    out[..N].copy_from_slice(&acc);
 }
 
 /// `out = phi * x + psi * b` in one pass over both column-major matrices, without allocating:
@@ -99,29 +125,47 @@ pub fn mul(m: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
 /// cannot fail to converge; it is exactly 0 for nilpotent matrices and overestimates by at most
 /// about `κ^{1/64}` for a diagonalizable matrix whose eigenvectors have condition number `κ`.
 pub fn spectral_radius_bound(a: &DMatrix<f64>) -> f64 {
-    let mut m = a.clone();
+    let n = a.nrows();
+    // Two matrices on the stack for up to 8 states (the models'), else on the heap.
+    let mut stack = [0.0f64; 2 * 64];
+    let mut heap = Vec::new();
+    let space: &mut [f64] = if n <= 8 {
+        &mut stack[..2 * n * n]
+    } else {
+        heap.resize(2 * n * n, 0.0);
+        &mut heap
+    };
+    let (mut m, mut next) = space.split_at_mut(n * n);
+    m.copy_from_slice(a.as_slice());
     let mut log_scale = 0.0_f64; // A^(2^k) = e^log_scale * m
-    let mut best = f64::INFINITY;
+    let mut best_log = f64::INFINITY;
     let mut k = 1.0_f64;
     for step in 0..7 {
-        let norm = m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+        let norm = m
+            .chunks(n.max(1))
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
         if norm == 0.0 {
             return 0.0;
         }
         if !norm.is_finite() {
             return f64::INFINITY;
         }
-        best = best.min(((log_scale + norm.ln_p()) / k).exp_p());
+        let ln = norm.ln_p();
+        best_log = best_log.min((log_scale + ln) / k);
         if step == 6 {
             break;
         }
-        m /= norm;
-        log_scale += norm.ln_p();
-        m = &m * &m;
+        for v in m.iter_mut() {
+            *v /= norm;
+        }
+        log_scale += ln;
+        super::expm::matmul(m, m, n, next);
+        std::mem::swap(&mut m, &mut next);
         log_scale *= 2.0;
         k *= 2.0;
     }
-    best
+    best_log.exp_p()
 }
 
 /// How many transitions are kept for one `A`: a communication step `h` computed as
