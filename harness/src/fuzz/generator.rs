@@ -1137,7 +1137,7 @@ impl<'a> Generator<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -1183,7 +1183,7 @@ mod tests {
         assert_ne!(sequence_seed(1, 0), sequence_seed(2, 0));
     }
 
-    fn model() -> ModelInfo {
+    pub(crate) fn model() -> ModelInfo {
         let var = |vr, name: &str, causality, start| Var {
             vr,
             name: name.into(),

@@ -52,6 +52,14 @@ struct Machine<'m> {
     captured: [Option<State>; 3],
     /// Same for the serialized buffers, in order.
     serialized: Vec<State>,
+    /// Which slots hold a pointer (the session keeps them over `FreeInstance`, as a careless
+    /// host would, and only `FreeFmuState` sets them to NULL).
+    filled: [bool; 3],
+    /// Which slots hold a pointer of a freed instance. The FMU refuses such a pointer unless
+    /// the allocator has handed the same address to a state of the current instance; then the
+    /// call acts on that state, of another slot, and what each slot holds is unknown (the
+    /// host's use of a freed pointer, not the FMU's fault).
+    dangling: [bool; 3],
     /// An error was returned since the last reset: values are for debugging only.
     errored: bool,
 }
@@ -248,22 +256,62 @@ impl Machine<'_> {
         if status == Some(Status::Error) {
             self.errored = true;
         }
+        let slot = match op {
+            Op::GetFmuState(s) | Op::SetFmuState(s) | Op::FreeFmuState(s) | Op::Serialize(s) => {
+                Some(*s)
+            }
+            Op::Deserialize { slot, .. } => Some(*slot),
+            _ => None,
+        };
+        if let Some(s) = slot.filter(|&s| succeeded && self.dangling[s]) {
+            // A freed instance's pointer was taken for a live state (an address reused): that
+            // state belongs to another slot too, so no slot's content is known any more.
+            self.captured = [Some(UNKNOWN); 3];
+            if matches!(op, Op::FreeFmuState(_)) {
+                // It freed the live state of some other slot, whose pointer now dangles.
+                self.dangling = self.filled;
+                self.filled[s] = false;
+                self.dangling[s] = false;
+            }
+            if let Op::Serialize(_) = op {
+                self.serialized.push(UNKNOWN);
+            }
+            if let Op::SetFmuState(_) | Op::Instantiate { .. } | Op::Reset = op {
+                self.errored = false;
+            }
+            return;
+        }
         match op {
             Op::Instantiate { .. } | Op::Reset | Op::SetFmuState(_) if succeeded => {
                 self.errored = false
             }
-            Op::GetFmuState(s) if succeeded => self.captured[*s] = Some(self.state),
+            Op::GetFmuState(s) if succeeded => {
+                self.captured[*s] = Some(self.state);
+                self.filled[*s] = true;
+            }
             Op::Deserialize { bytes, slot } if succeeded => {
                 self.captured[*slot] = match bytes {
                     Bytes::Own(i) => self.serialized.get(*i).copied(),
                     _ => None,
                 };
+                self.filled[*slot] = true;
             }
             Op::Serialize(s) if succeeded => {
                 self.serialized.push(self.captured[*s].unwrap_or(UNKNOWN))
             }
-            // The FMU states of a freed instance are foreign to the next one.
-            Op::FreeInstance => self.captured = [None; 3],
+            Op::FreeFmuState(s) if succeeded => {
+                // The FMU sets the slot to NULL.
+                self.captured[*s] = None;
+                self.filled[*s] = false;
+            }
+            // The FMU states of a freed instance are foreign to the next one, and their
+            // pointers, still in the slots, dangle.
+            Op::FreeInstance => {
+                self.captured = [None; 3];
+                for s in 0..3 {
+                    self.dangling[s] |= self.filled[s];
+                }
+            }
             _ => {}
         }
     }
@@ -293,6 +341,8 @@ pub fn run_sequence(
         },
         captured: [None; 3],
         serialized: Vec::new(),
+        filled: [false; 3],
+        dangling: [false; 3],
         errored: false,
     };
     out(Line::Info(format!(
@@ -905,5 +955,53 @@ mod tests {
         assert_eq!(bits(&back), bits(&e));
         let bytes = e.to_bytes();
         assert!(Exchange::from_bytes(&bytes[..bytes.len() - 1]).is_none());
+    }
+
+    fn machine(model: &ModelInfo) -> Machine<'_> {
+        Machine {
+            model,
+            version: FmiVersion::Fmi2,
+            state: s2::INSTANTIATED,
+            ctx: Context3::default(),
+            captured: [None; 3],
+            serialized: Vec::new(),
+            filled: [false; 3],
+            dangling: [false; 3],
+            errored: false,
+        }
+    }
+
+    #[test]
+    fn a_freed_instances_pointer_taken_for_a_live_state_leaves_every_slot_unknown() {
+        let model = crate::fuzz::generator::tests::model();
+        let ok = Some(Status::Ok);
+        let done = Outcome::default();
+        let mut m = machine(&model);
+        m.remember(&Op::GetFmuState(1), true, ok);
+        m.remember(&Op::FreeInstance, true, None);
+        // The next instance: slot 0 gets a fresh state, slot 1 still holds the freed pointer.
+        m.remember(&Op::GetFmuState(0), true, ok);
+        assert_eq!(m.captured[0], Some(s2::INSTANTIATED));
+        assert_eq!(m.next(&Op::SetFmuState(0), &done, ok), s2::INSTANTIATED);
+        // Refused, as it should be: nothing changes.
+        m.remember(&Op::GetFmuState(1), false, Some(Status::Error));
+        assert_eq!(m.next(&Op::SetFmuState(0), &done, ok), s2::INSTANTIATED);
+        // Accepted: the address was reused for slot 0's state, which now holds another one.
+        m.remember(&Op::GetFmuState(1), true, ok);
+        assert_eq!(m.next(&Op::SetFmuState(0), &done, ok), UNKNOWN);
+        assert_eq!(m.next(&Op::SetFmuState(1), &done, ok), UNKNOWN);
+    }
+
+    #[test]
+    fn a_freed_state_is_no_longer_restorable() {
+        let model = crate::fuzz::generator::tests::model();
+        let ok = Some(Status::Ok);
+        let mut m = machine(&model);
+        m.remember(&Op::GetFmuState(2), true, ok);
+        m.remember(&Op::FreeFmuState(2), true, ok);
+        assert_eq!(m.captured[2], None);
+        // Set to NULL by the FMU: no pointer of it dangles after the instance is freed.
+        m.remember(&Op::FreeInstance, true, None);
+        assert_eq!(m.dangling, [false; 3]);
     }
 }
