@@ -421,7 +421,13 @@ pub struct Instance<M: Model> {
     early_return_allowed: bool,
     /// Work vector for the states in the Model Exchange calls (no allocation per call).
     scratch: Vec<f64>,
+    /// Name and accessor of every Real output, in value-reference order: the finite check after
+    /// each step walks this list rather than looking each output up in `vars`.
+    real_outputs: Vec<(&'static str, RealAccess<M>)>,
 }
+
+/// The accessor of a Real variable.
+type RealAccess<M> = fn(&mut M) -> &mut f64;
 
 /// Look-ahead time (relative to max(1, |t|)) that decides the direction of an event indicator
 /// found exactly at zero in Model Exchange event mode.
@@ -447,6 +453,14 @@ impl<M: Model> Instance<M> {
         let token = description::checked_token::<M>()?;
         let vars = M::variables();
         let layout = Layout::new(&vars, M::STATE_NAMES)?;
+        let real_outputs = layout
+            .real_outputs
+            .iter()
+            .filter_map(|&vr| match vars[vr as usize].access {
+                Access::Real(f) => Some((vars[vr as usize].name, f)),
+                _ => None,
+            })
+            .collect();
         Ok(Instance {
             name: name.to_owned(),
             core: Core::fresh(interface),
@@ -462,6 +476,7 @@ impl<M: Model> Instance<M> {
             event_mode_used: false,
             early_return_allowed: false,
             scratch: vec![0.0; M::N_STATES],
+            real_outputs,
         })
     }
 
@@ -539,11 +554,19 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    #[inline]
     fn require(&mut self, call: &str, allowed: &[Lifecycle]) -> Result<(), Status> {
-        let now = self.core.lifecycle;
-        if allowed.contains(&now) {
+        if allowed.contains(&self.core.lifecycle) {
             return Ok(());
         }
+        Err(self.refuse(call, allowed))
+    }
+
+    /// The refusal of [`Instance::require`], out of the callers' fast path.
+    #[cold]
+    #[inline(never)]
+    fn refuse(&mut self, call: &str, allowed: &[Lifecycle]) -> Status {
+        let now = self.core.lifecycle;
         let names: Vec<&str> = allowed.iter().map(|l| l.describe()).collect();
         let why = if now == Lifecycle::Error {
             " (an earlier call failed: values can be read, and fmi2SetFMUstate, fmi2Reset or \
@@ -551,14 +574,14 @@ impl<M: Model> Instance<M> {
         } else {
             ""
         };
-        Err(self.fail(
+        self.fail(
             Status::Error,
             format!(
                 "{call} is not allowed in state {}{why}; allowed in: {}",
                 now.describe(),
                 names.join(", ")
             ),
-        ))
+        )
     }
 
     /// The state rule of a getter or setter of any type, checked before anything else (an
@@ -831,14 +854,11 @@ impl<M: Model> Instance<M> {
             self.core.model.outputs(t);
             self.outputs_dirty = false;
             self.bad_output = None;
-            for &vr in &self.layout.real_outputs {
-                let v = &self.vars[vr as usize];
-                if let Access::Real(f) = v.access {
-                    let x = *f(&mut self.core.model);
-                    if !x.is_finite() {
-                        self.bad_output = Some((v.name, x));
-                        break;
-                    }
+            for &(name, f) in &self.real_outputs {
+                let x = *f(&mut self.core.model);
+                if !x.is_finite() {
+                    self.bad_output = Some((name, x));
+                    break;
                 }
             }
         }

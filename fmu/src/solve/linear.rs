@@ -181,6 +181,8 @@ pub struct TransitionCache {
     rho: f64,
     slots: Vec<Transition>,
     next: usize,
+    /// The slot of the last `get`.
+    last: usize,
     misses: u64,
 }
 
@@ -190,11 +192,12 @@ impl TransitionCache {
         self.valid = false;
         self.slots.clear();
         self.next = 0;
+        self.last = 0;
     }
 
     /// Makes `a` the current matrix; drops the transitions if it differs from the cached one.
     pub fn select(&mut self, a: &DMatrix<f64>) {
-        if self.valid && self.a.shape() == a.shape() && self.a.as_slice() == a.as_slice() {
+        if self.valid && self.a.shape() == a.shape() && same_bits(self.a.as_slice(), a.as_slice()) {
             return;
         }
         if self.a.shape() == a.shape() {
@@ -220,7 +223,11 @@ impl TransitionCache {
 
     /// The transition of the current matrix for step `h` (computed on a miss).
     pub fn get(&mut self, h: f64) -> ModelResult<&Transition> {
-        let hit = self.slots.iter().position(|s| s.h.to_bits() == h.to_bits());
+        // The step of the previous call first: a fixed-step host hits it every time.
+        let hit = match self.slots.get(self.last) {
+            Some(s) if s.h.to_bits() == h.to_bits() => Some(self.last),
+            _ => self.slots.iter().position(|s| s.h.to_bits() == h.to_bits()),
+        };
         let i = match hit {
             Some(i) => i,
             None => {
@@ -237,8 +244,19 @@ impl TransitionCache {
                 }
             }
         };
+        self.last = i;
         Ok(&self.slots[i])
     }
+}
+
+/// Whether two matrices are equal to the bit (the cache's key: `-0.0` and `0.0` differ, a NaN
+/// equals itself), in one branch-free pass.
+fn same_bits(x: &[f64], y: &[f64]) -> bool {
+    x.len() == y.len()
+        && x.iter()
+            .zip(y)
+            .fold(0u64, |acc, (p, q)| acc | (p.to_bits() ^ q.to_bits()))
+            == 0
 }
 
 /// The state at `x0` propagated by `h` with a fresh exponential (event location).
