@@ -1116,7 +1116,11 @@ impl<M: Model> Instance<M> {
         (self.do_step_inner(t, h, &mut info), info)
     }
 
-    fn do_step_inner(&mut self, t: f64, h: f64, info: &mut StepInfo) -> Status {
+    /// Why `fmi2DoStep(t, h)` cannot start (the checks of [`Instance::do_step_inner`] one by
+    /// one, in the standard's order: state, interface, arguments, time, stop time).
+    #[cold]
+    #[inline(never)]
+    fn refuse_step(&mut self, t: f64, h: f64) -> Status {
         if let Err(s) = self.require("fmi2DoStep", &[Lifecycle::StepComplete]) {
             return s;
         }
@@ -1150,13 +1154,29 @@ impl<M: Model> Instance<M> {
             );
         }
         let t_end = t + h;
-        if let Some(stop) = self.core.stop_time {
-            if t_end > stop + TIME_MATCH_TOLERANCE * stop.abs().max(1.0) {
-                return self.fail(
-                    Status::Error,
-                    format!("fmi2DoStep: step to {t_end} goes beyond the stopTime {stop} given in fmi2SetupExperiment"),
-                );
-            }
+        let stop = self.core.stop_time.unwrap_or(f64::NAN);
+        self.fail(
+            Status::Error,
+            format!("fmi2DoStep: step to {t_end} goes beyond the stopTime {stop} given in fmi2SetupExperiment"),
+        )
+    }
+
+    fn do_step_inner(&mut self, t: f64, h: f64, info: &mut StepInfo) -> Status {
+        // Every rule in one branch on the way in; the refusal, out of line, says which failed.
+        let now = self.core.time;
+        let t_end = t + h;
+        let acceptable = self.core.lifecycle == Lifecycle::StepComplete
+            && self.core.interface == Interface::CoSimulation
+            && t.is_finite()
+            && h.is_finite()
+            && h > 0.0
+            && (t - now).abs() <= TIME_MATCH_TOLERANCE * now.abs().max(1.0)
+            && self
+                .core
+                .stop_time
+                .is_none_or(|stop| t_end <= stop + TIME_MATCH_TOLERANCE * stop.abs().max(1.0));
+        if !acceptable {
+            return self.refuse_step(t, h);
         }
         self.trace(|| {
             format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
