@@ -8,7 +8,7 @@ use std::process::{Command, ExitStatus};
 
 /// The signal that ended the process, on Unix.
 #[cfg(unix)]
-fn signal_of(status: &ExitStatus) -> Option<i32> {
+pub(crate) fn signal_of(status: &ExitStatus) -> Option<i32> {
     use std::os::unix::process::ExitStatusExt;
     status.signal()
 }
@@ -16,12 +16,12 @@ fn signal_of(status: &ExitStatus) -> Option<i32> {
 /// Windows has no signals: a crash is an exception code in the exit status (e.g.
 /// 0xC0000005 for an access violation), reported with the other failures.
 #[cfg(not(unix))]
-fn signal_of(_status: &ExitStatus) -> Option<i32> {
+pub(crate) fn signal_of(_status: &ExitStatus) -> Option<i32> {
     None
 }
 
 /// Conventional names of the signals an FMU crash usually raises.
-fn signal_name(signal: i32) -> &'static str {
+pub(crate) fn signal_name(signal: i32) -> &'static str {
     match signal {
         4 => "SIGILL",
         6 => "SIGABRT",

@@ -13,6 +13,7 @@ use super::report::Class;
 use super::sequence::{self, Line};
 use super::session::{self, Setup};
 use crate::import::{FmiVersion, ModelDescription};
+use crate::isolate::{signal_name, signal_of};
 
 /// The prefix of the info line of a check that could not run.
 const SKIPPED: &str = "skipped: ";
@@ -258,30 +259,6 @@ fn parse(stdout: &str) -> (ChildReport, bool) {
         }
     }
     (r, ended)
-}
-
-/// Signal names for the report.
-fn signal_name(signal: i32) -> &'static str {
-    match signal {
-        4 => "SIGILL",
-        6 => "SIGABRT",
-        7 => "SIGBUS",
-        8 => "SIGFPE",
-        9 => "SIGKILL",
-        11 => "SIGSEGV",
-        _ => "signal",
-    }
-}
-
-#[cfg(unix)]
-fn signal_of(status: &std::process::ExitStatus) -> Option<i32> {
-    use std::os::unix::process::ExitStatusExt;
-    status.signal()
-}
-
-#[cfg(not(unix))]
-fn signal_of(_status: &std::process::ExitStatus) -> Option<i32> {
-    None
 }
 
 /// Runs a child with a wall-clock limit. A child killed by a signal or ending without its
