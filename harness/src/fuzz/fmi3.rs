@@ -117,6 +117,45 @@ fn status(raw: c_int) -> Outcome {
     }
 }
 
+/// The signature `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative` share.
+type DerivativeFn = unsafe extern "C" fn(
+    Fmi3Instance,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> c_int;
+
+/// Calls a derivative function with `(unknowns, knowns, seeds)` and `out_len` results (the
+/// unknowns' count for the directional derivative, the knowns' for the adjoint).
+fn derivative(
+    fun: DerivativeFn,
+    c: Fmi3Instance,
+    (unknowns, knowns, seeds): (&[u32], &[u32], &[f64]),
+    out_len: usize,
+) -> Outcome {
+    let mut out = vec![0.0; out_len];
+    // SAFETY: every pointer is passed with its own slice's length, `out` has `out_len` values.
+    let s = unsafe {
+        fun(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seeds.as_ptr(),
+            seeds.len(),
+            out.as_mut_ptr(),
+            out.len(),
+        )
+    };
+    with_reals(s, out)
+}
+
 fn with_reals(raw: c_int, reals: Vec<f64>) -> Outcome {
     Outcome {
         status: Some(raw),
@@ -445,46 +484,22 @@ impl Session for Session3 {
                 unknowns,
                 knowns,
                 seeds,
-            } => {
-                let mut out = vec![0.0; unknowns.len()];
-                // SAFETY: `seeds` has knowns.len() values, `out` unknowns.len().
-                let s = unsafe {
-                    (f.get_directional_derivative)(
-                        c,
-                        unknowns.as_ptr(),
-                        unknowns.len(),
-                        knowns.as_ptr(),
-                        knowns.len(),
-                        seeds.as_ptr(),
-                        seeds.len(),
-                        out.as_mut_ptr(),
-                        out.len(),
-                    )
-                };
-                with_reals(s, out)
-            }
+            } => derivative(
+                f.get_directional_derivative,
+                c,
+                (unknowns, knowns, seeds),
+                unknowns.len(),
+            ),
             Op::AdjointDerivative {
                 unknowns,
                 knowns,
                 seeds,
-            } => {
-                let mut out = vec![0.0; knowns.len()];
-                // SAFETY: `seeds` has unknowns.len() values, `out` knowns.len().
-                let s = unsafe {
-                    (f.get_adjoint_derivative)(
-                        c,
-                        unknowns.as_ptr(),
-                        unknowns.len(),
-                        knowns.as_ptr(),
-                        knowns.len(),
-                        seeds.as_ptr(),
-                        seeds.len(),
-                        out.as_mut_ptr(),
-                        out.len(),
-                    )
-                };
-                with_reals(s, out)
-            }
+            } => derivative(
+                f.get_adjoint_derivative,
+                c,
+                (unknowns, knowns, seeds),
+                knowns.len(),
+            ),
             Op::GetOutputDerivatives { vrs, orders } => {
                 let mut out = vec![0.0; vrs.len()];
                 // SAFETY: three arrays of vrs.len() elements.
