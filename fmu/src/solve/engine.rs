@@ -101,11 +101,16 @@ enum Segment {
 }
 
 impl Work {
-    #[inline]
+    #[inline(always)]
     fn ensure(&mut self, n: usize, m: usize) {
-        if self.sized && self.n == n && self.m == m {
-            return;
+        if !(self.sized && self.n == n && self.m == m) {
+            self.resize(n, m);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn resize(&mut self, n: usize, m: usize) {
         self.n = n;
         self.m = m;
         for v in [
@@ -483,7 +488,9 @@ impl Engine {
         let (n, m) = (M::N_STATES, M::N_EVENT_INDICATORS);
         let w = &mut self.work;
         w.ensure(n, m);
-        self.signs.resize(m, 0);
+        if self.signs.len() != m {
+            self.signs.resize(m, 0);
+        }
         model.states(&mut w.x);
         check_states(&w.x, t)?;
         if m > 0 {
