@@ -660,6 +660,17 @@ fn cs_at(fmu: &Fmu, modes: CoSimulationOptions, at: At) -> Result<Instance, Stri
     Ok(inst)
 }
 
+/// An initialized Co-Simulation instance with the model set in motion (its `moving` values).
+fn moving(fmu: &Fmu, model: &Model) -> Result<Instance, String> {
+    let mut inst = cs(fmu, At::Instantiated)?;
+    for (name, value) in model.moving {
+        let vr = vr(fmu, Var::Named(name))?;
+        inst.set_real(&[vr], &[*value]).map_err(e)?;
+    }
+    initialize(&mut inst).map_err(e)?;
+    Ok(inst)
+}
+
 fn cs(fmu: &Fmu, at: At) -> Result<Instance, String> {
     cs_at(fmu, CoSimulationOptions::default(), at)
 }
@@ -812,12 +823,7 @@ fn run(case: &Case, ctx: &Context) -> Result<(Got, Vec<String>), String> {
             under_test(&mut inst, |i| i.do_step(t, h, true))
         }
         Probe::MovingStep(h) => {
-            let mut inst = cs(fmu, At::Instantiated)?;
-            for (name, value) in model.moving {
-                let vr = vr(fmu, Var::Named(name))?;
-                inst.set_real(&[vr], &[*value]).map_err(e)?;
-            }
-            initialize(&mut inst).map_err(e)?;
+            let mut inst = moving(fmu, model)?;
             let (got, log) = under_test(&mut inst, |i| i.do_step(0.0, h, true));
             // A step the FMU accepts must leave finite outputs.
             if got == Got::Status(Status::Ok) {
@@ -1091,12 +1097,7 @@ fn run(case: &Case, ctx: &Context) -> Result<(Got, Vec<String>), String> {
             })
         }
         Probe::AfterDiscard(then) => {
-            let mut inst = cs(fmu, At::Instantiated)?;
-            for (name, value) in model.moving {
-                let vr = vr(fmu, Var::Named(name))?;
-                inst.set_real(&[vr], &[*value]).map_err(e)?;
-            }
-            initialize(&mut inst).map_err(e)?;
+            let mut inst = moving(fmu, model)?;
             match inst.do_step(0.0, 1e300, true).map_err(|err| err.status()) {
                 Err(Some(Status::Discard)) => {}
                 other => return Err(format!("the huge step did not return Discard: {other:?}")),
