@@ -21,5 +21,6 @@ pub mod registry;
 pub mod reproduce;
 pub mod results;
 pub mod simulate;
+pub mod ssp;
 pub mod state_file;
 pub mod verify;

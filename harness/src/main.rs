@@ -5,11 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use harness::cosim::{SystemFile, cosimulate};
+use harness::cosim::cosimulate;
 use harness::import::Fmu;
 use harness::input::InputTable;
 use harness::simulate::{SimulationOptions, simulate};
-use harness::{bench, info, package, registry, verify};
+use harness::{bench, info, package, registry, ssp, verify};
 
 #[derive(Parser)]
 #[command(
@@ -70,11 +70,23 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Co-simulate a system of connected FMUs described in a TOML file.
+    /// Co-simulate a system of connected FMUs: a TOML system file, an SSP package (.ssp) or a
+    /// bare SSD (.ssd) next to its FMUs.
     Cosim {
         system: PathBuf,
+        /// Result CSV file.
+        #[arg(long, required_unless_present = "write_ssp")]
+        out: Option<PathBuf>,
+        /// Write the system as an SSP 1.0 package (FMUs copied into it) instead of running it.
+        #[arg(long, value_name = "OUT.ssp")]
+        write_ssp: Option<PathBuf>,
+        /// Stop time [s], replacing the system's.
         #[arg(long)]
-        out: PathBuf,
+        stop: Option<f64>,
+        /// Communication step [s], replacing the system's (needed for an SSD without this
+        /// harness's annotation).
+        #[arg(long)]
+        step: Option<f64>,
     },
     /// Run every verification scenario, print the table, write docs/verification.md.
     Verify {
@@ -302,6 +314,11 @@ fn run(command: Command) -> Result<ExitCode, String> {
             for p in written {
                 println!("wrote {}", p.display());
             }
+            if !fixtures {
+                for p in ssp::write_paper_systems(&root)? {
+                    println!("wrote {}", p.display());
+                }
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Info { fmu } => {
@@ -453,11 +470,26 @@ fn run(command: Command) -> Result<ExitCode, String> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Cosim { system, out } => {
-            let system = SystemFile::read(&system)?;
-            let table = cosimulate(&system)?;
-            table.write_csv(&out)?;
-            println!("wrote {} ({} rows)", out.display(), table.time.len());
+        Command::Cosim {
+            system,
+            out,
+            write_ssp,
+            stop,
+            step,
+        } => {
+            let loaded = ssp::load(&system, ssp::Overrides { stop, step })?;
+            for w in &loaded.warnings {
+                eprintln!("warning: {w}");
+            }
+            if let Some(ssp_out) = write_ssp {
+                ssp::write_ssp(&loaded.system, &ssp_out)?;
+                println!("wrote {}", ssp_out.display());
+            }
+            if let Some(out) = out {
+                let table = cosimulate(&loaded.system)?;
+                table.write_csv(&out)?;
+                println!("wrote {} ({} rows)", out.display(), table.time.len());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce { model } => {

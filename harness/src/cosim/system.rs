@@ -1,4 +1,5 @@
-//! The system file (TOML) of `harness cosim`.
+//! The system file (TOML) of `harness cosim`, and the in-memory system that an SSP package
+//! ([`crate::ssp`]) is read into as well.
 //!
 //! ```toml
 //! record = ["joint.q", "excitation.u"]   # optional; default: every output of every FMU
@@ -29,8 +30,11 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::Deserialize;
+
+use crate::import::archive::ExtractedDir;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -48,6 +52,38 @@ pub enum Interpolation {
     #[default]
     Linear,
     Hold,
+}
+
+impl Algorithm {
+    /// The name the system files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Jacobi => "jacobi",
+            Algorithm::GaussSeidel => "gauss-seidel",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Algorithm> {
+        [Algorithm::Jacobi, Algorithm::GaussSeidel]
+            .into_iter()
+            .find(|a| a.name() == name)
+    }
+}
+
+impl Interpolation {
+    /// The name the system files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "linear",
+            Interpolation::Hold => "hold",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Interpolation> {
+        [Interpolation::Linear, Interpolation::Hold]
+            .into_iter()
+            .find(|i| i.name() == name)
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -103,6 +139,9 @@ pub struct SystemFile {
     /// Directory that relative paths are resolved against.
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// The unpacked SSP package that `base_dir` points into, kept as long as the system is.
+    #[serde(skip)]
+    pub(crate) unpacked: Option<Arc<ExtractedDir>>,
 }
 
 impl SystemFile {

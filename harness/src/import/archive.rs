@@ -1,4 +1,5 @@
-//! Unpacking an FMU into a private temporary directory that is removed on drop.
+//! Unpacking an FMU (or an SSP package) into a private temporary directory that is removed on
+//! drop.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -18,8 +19,13 @@ static COUNTER: AtomicU64 = AtomicU64::new(0);
 impl ExtractedDir {
     /// Unzips `fmu` into a fresh directory under the system's temporary directory.
     pub fn unpack(fmu: &Path) -> Result<ExtractedDir> {
+        ExtractedDir::unpack_archive(fmu, "FMU")
+    }
+
+    /// Unzips `fmu`, a `what` (named in the error), like [`ExtractedDir::unpack`].
+    pub fn unpack_archive(fmu: &Path, what: &str) -> Result<ExtractedDir> {
         let file = File::open(fmu).map_err(|source| ImportError::Io {
-            action: "cannot open FMU".into(),
+            action: format!("cannot open {what}"),
             path: fmu.to_path_buf(),
             source,
         })?;

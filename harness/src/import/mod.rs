@@ -4,7 +4,7 @@
 //! `unsafe` code of the harness lives in this module (the C ABI layer) and in the fuzzer's raw
 //! calls (`crate::fuzz`), which reuses its loading, unzipping and logging.
 
-mod archive;
+pub(crate) mod archive;
 pub mod description;
 mod error;
 pub(crate) mod ffi;
