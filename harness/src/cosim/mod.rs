@@ -1,4 +1,5 @@
-//! `harness cosim`: co-simulation of connected FMUs described by a TOML system file.
+//! `harness cosim`: co-simulation of connected FMUs described by a TOML system file or an SSP
+//! package ([`crate::ssp`]), both read into a [`SystemFile`].
 
 mod master;
 mod order;
