@@ -5,6 +5,7 @@ pub mod bench;
 pub mod binary_deps;
 pub mod c_fmu;
 pub mod compare;
+pub mod compat;
 pub mod cosim;
 pub mod cross;
 pub mod figures;

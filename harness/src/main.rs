@@ -33,6 +33,10 @@ enum Command {
         /// aarch64 Linux) instead of this machine's only.
         #[arg(long)]
         all_platforms: bool,
+        /// Also write the FMUs' compatibility information (FMI Cross-Check layout) into DIR
+        /// (default: target/compat).
+        #[arg(long, value_name = "DIR", num_args = 0..=1)]
+        compat: Option<Option<PathBuf>>,
     },
     /// Show an FMU's variables, units, defaults and capabilities.
     Info { fmu: PathBuf },
@@ -282,7 +286,11 @@ fn run(command: Command) -> Result<ExitCode, String> {
         Command::Package {
             fixtures,
             all_platforms,
+            compat,
         } => {
+            if fixtures && compat.is_some() {
+                return Err("--compat is for the models, not the --fixtures".into());
+            }
             let root = package::workspace_root();
             let (entries, exclusive) = if fixtures {
                 (registry::FIXTURES, false)
@@ -299,8 +307,18 @@ fn run(command: Command) -> Result<ExitCode, String> {
             if written.is_empty() {
                 println!("no FMUs registered; {} holds no FMUs", out.display());
             }
-            for p in written {
+            for p in &written {
                 println!("wrote {}", p.display());
+            }
+            if let Some(dir) = compat {
+                let dir = dir.unwrap_or_else(|| harness::compat::default_dir(&root));
+                let folders = harness::compat::write(&root, &written, &dir)?;
+                println!(
+                    "wrote the compatibility information of {} FMUs: {} folders in {}",
+                    written.len(),
+                    folders.len(),
+                    dir.join("fmus").display()
+                );
             }
             Ok(ExitCode::SUCCESS)
         }
