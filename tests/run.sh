@@ -23,6 +23,9 @@ export PYTHON="$venv/bin/python"
 step "packaging the FMUs for every platform (target/fmus) and the test FMUs (target/test-fmus)"
 cargo run --release -q -p harness -- package --all-platforms
 cargo run --release -q -p harness -- package --fixtures --all-platforms
+step "compatibility information of every FMU (target/compat, checked by test_compat.py)"
+# Repackages the same FMUs (the builds are fresh) and adds the harness's reference runs.
+cargo run --release -q -p harness -- package --compat --all-platforms
 
 step "verification against the closed forms (the main job)"
 cargo run --release -q -p harness -- verify --no-package
