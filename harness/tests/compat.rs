@@ -6,25 +6,31 @@
 mod common;
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use harness::compat::{self, csv::MAX_CSV_BYTES, layout::TOOL_VERSION};
 
-/// The packaged model FMUs (FMI 2.0 and 3.0), packaged first if one is missing.
+/// The packaged model FMUs (FMI 2.0 and 3.0), packaged first (once) if one is missing.
 fn packaged() -> Vec<PathBuf> {
-    let root = harness::package::workspace_root();
-    let out = harness::package::output_dir(&root, false);
-    let fmi3 = harness::package::fmi3_dir(&out);
-    let paths: Vec<PathBuf> = harness::registry::MODELS
-        .iter()
-        .flat_map(|e| {
-            let name = format!("{}.fmu", e.model);
-            [out.join(&name), fmi3.join(&name)]
+    static PATHS: OnceLock<Vec<PathBuf>> = OnceLock::new();
+    PATHS
+        .get_or_init(|| {
+            let root = harness::package::workspace_root();
+            let out = harness::package::output_dir(&root, false);
+            let fmi3 = harness::package::fmi3_dir(&out);
+            let paths: Vec<PathBuf> = harness::registry::MODELS
+                .iter()
+                .flat_map(|e| {
+                    let name = format!("{}.fmu", e.model);
+                    [out.join(&name), fmi3.join(&name)]
+                })
+                .collect();
+            if !paths.iter().all(|p| p.is_file()) {
+                harness::package::package(&root, harness::registry::MODELS, &out, false).unwrap();
+            }
+            paths
         })
-        .collect();
-    if !paths.iter().all(|p| p.is_file()) {
-        harness::package::package(&root, harness::registry::MODELS, &out, false).unwrap();
-    }
-    paths
+        .clone()
 }
 
 fn read(path: &Path) -> String {
@@ -116,4 +122,61 @@ fn every_fmu_gets_every_folder_with_its_files() {
     let readme = read(&thrower.join("README.md"));
     assert!(readme.contains("| FMPy | "), "{readme}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A copy of `fmu` in `dir` with a stand-in binary for Windows added.
+fn with_windows_binary(fmu: &Path, dir: &Path) -> PathBuf {
+    use std::io::Write;
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let out = dir.join(fmu.file_name().unwrap());
+    let mut w = zip::ZipWriter::new(std::fs::File::create(&out).unwrap());
+    for i in 0..archive.len() {
+        w.raw_copy_file(archive.by_index_raw(i).unwrap()).unwrap();
+    }
+    let stem = fmu.file_stem().unwrap().to_string_lossy();
+    w.start_file(
+        format!("binaries/win64/{stem}.dll"),
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    w.write_all(b"MZ stand-in").unwrap();
+    w.finish().unwrap();
+    out
+}
+
+#[test]
+fn each_platform_of_the_fmu_gets_its_folders() {
+    let root = harness::package::workspace_root();
+    let thrower = packaged()
+        .into_iter()
+        .find(|p| p.ends_with("fmus/Thrower.fmu"))
+        .unwrap();
+    let dir = common::scratch("compat", "platforms");
+    let fmu = with_windows_binary(&thrower, &dir);
+    let out = dir.join("compat");
+    let written = compat::write(&root, std::slice::from_ref(&fmu), &out).unwrap();
+    let base = |interface: &str, platform: &str| {
+        out.join("fmus/2.0")
+            .join(interface)
+            .join(platform)
+            .join("elastic-fmu")
+            .join(TOOL_VERSION)
+            .join("Thrower")
+    };
+    for interface in ["cs", "me"] {
+        for platform in ["linux64", "win64"] {
+            assert!(
+                written.contains(&base(interface, platform)),
+                "{interface} {platform}"
+            );
+        }
+    }
+    assert_eq!(written.len(), 4, "{written:?}");
+    let readme = read(&base("cs", "win64").join("README.md"));
+    assert!(readme.contains("binaries for linux64, win64; this folder is for Windows x86_64"));
+    assert_eq!(
+        read(&base("me", "win64").join("Thrower_ref.csv")),
+        read(&base("cs", "linux64").join("Thrower_ref.csv"))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -106,6 +106,8 @@ pub struct Readme<'a> {
     pub version: FmiVersion,
     pub interface: Interface,
     pub platform: Platform,
+    /// Every platform the FMU has a binary for.
+    pub platforms: &'a [Platform],
     pub rel_tol: f64,
     pub fmpy: &'a Tool,
 }
@@ -122,10 +124,12 @@ impl Readme<'_> {
             self.interface.label(),
             platform_dir(self.platform)
         );
+        let all: Vec<&str> = self.platforms.iter().map(|p| platform_dir(*p)).collect();
         let _ = writeln!(
             s,
             "Exported by {TOOL} {TOOL_VERSION} (`harness package --compat`). The FMU carries \
-             every platform's binary; this folder is for {}.\n",
+             binaries for {}; this folder is for {}.\n",
+            all.join(", "),
             self.platform.label
         );
         let _ = writeln!(s, "## Files\n");

@@ -194,6 +194,26 @@ fn write_file(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+/// One folder: the FMU copied in, the files and the README.
+fn write_folder(
+    dir: &Path,
+    fmu: &Path,
+    model: &str,
+    f: &Files,
+    readme: &str,
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let copy = dir.join(format!("{model}.fmu"));
+    std::fs::copy(fmu, &copy)
+        .map_err(|e| format!("cannot copy {} to {}: {e}", fmu.display(), copy.display()))?;
+    write_file(&dir.join(format!("{model}_ref.csv")), &f.reference)?;
+    write_file(&dir.join(format!("{model}_ref.opt")), &f.options)?;
+    if let Some(input) = &f.input {
+        write_file(&dir.join(format!("{model}_in.csv")), input)?;
+    }
+    write_file(&dir.join("README.md"), readme)
+}
+
 /// The platforms whose binary the opened FMU carries.
 fn platforms_of(fmu: &Fmu) -> Vec<fmu::platform::Platform> {
     let fmi3 = fmu.fmi_version() == crate::import::FmiVersion::Fmi3;
@@ -262,33 +282,20 @@ pub fn write(root: &Path, fmus: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, 
                 Interface::ModelExchange,
             ),
         ];
-        for interface in interfaces
-            .into_iter()
-            .filter(|(has, _)| *has)
-            .map(|(_, i)| i)
-        {
-            for platform in platforms_of(&fmu) {
+        let platforms = platforms_of(&fmu);
+        for (_, interface) in interfaces.into_iter().filter(|(has, _)| *has) {
+            for &platform in &platforms {
                 let dir = layout::model_dir(out, fmu.fmi_version(), interface, platform, &model);
-                std::fs::create_dir_all(&dir)
-                    .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-                let copy = dir.join(format!("{model}.fmu"));
-                std::fs::copy(path, &copy).map_err(|e| {
-                    format!("cannot copy {} to {}: {e}", path.display(), copy.display())
-                })?;
-                write_file(&dir.join(format!("{model}_ref.csv")), &f.reference)?;
-                write_file(&dir.join(format!("{model}_ref.opt")), &f.options)?;
-                if let Some(input) = &f.input {
-                    write_file(&dir.join(format!("{model}_in.csv")), input)?;
-                }
                 let readme = Readme {
                     experiment: e,
                     version: fmu.fmi_version(),
                     interface,
                     platform,
+                    platforms: &platforms,
                     rel_tol: f.rel_tol,
                     fmpy: &fmpy,
                 };
-                write_file(&dir.join("README.md"), &readme.text())?;
+                write_folder(&dir, path, &model, &f, &readme.text())?;
                 written.push(dir);
             }
         }
