@@ -11,8 +11,9 @@ times, within a comparison tolerance relative to each signal's range (max - min)
   its local tolerance (measured: at most 9e-7, the two arms).
 These are comparison tolerances, separate from RelTol, which only sets the solvers.
 The FMI 2.0 tree also passes fmpy's own validation of a vendor repository (`validate_vendor_repo`,
-which passes over FMI 3.0, checked here by the same comparisons) and fmpy's epsilon-band check of a
-cross-check result (`validate_result`).
+which passes over FMI 3.0, checked here by the same comparisons), and every folder passes fmpy's
+epsilon-band checks of a cross-check result, also when simulated the way fmpy's cross-check tool
+does it (its own communication step and tolerance).
 """
 
 import filecmp
@@ -168,6 +169,26 @@ def test_fmpy_reproduces_the_reference(folder):
     assert max(worst.values()) <= TOLERANCE[interface], worst
     # fmpy's own judgement of a cross-check result: the result inside the reference's band.
     assert validate_result(result, ref, opt["StartTime"], opt["StopTime"]) is None
+
+
+@pytest.mark.parametrize("folder", native_folders(), ids=folder_id)
+def test_fmpy_cross_check_procedure_passes(folder):
+    # As `python -m fmpy.cross_check --simulate` runs a folder: only StepSize and StopTime from
+    # the options, fmpy's own choices for the rest (its communication step, the FMU's default
+    # tolerance), then fmpy's band check with no sample outside (the tool passes up to 10 %).
+    # Here with the folder's interface; the tool itself simulates Co-Simulation when it can.
+    from fmpy.util import validate_result as outliers
+
+    _, interface, _, d = folder
+    m = d.name
+    opt = read_ref_opt_file(d / f"{m}_ref.opt")
+    ref = read_csv(d / f"{m}_ref.csv")
+    inp = d / f"{m}_in.csv"
+    result = simulate_fmu(str(d / f"{m}.fmu"), validate=False, step_size=opt["StepSize"],
+                          stop_time=opt["StopTime"], input=read_csv(inp) if inp.exists() else None,
+                          output=list(ref.dtype.names[1:]),
+                          fmi_type="CoSimulation" if interface == "cs" else "ModelExchange")
+    assert outliers(result, ref, stop_time=opt["StopTime"]) == 0
 
 
 def test_a_wrong_reference_is_caught(tmp_path):
