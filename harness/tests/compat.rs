@@ -124,14 +124,19 @@ fn every_fmu_gets_every_folder_with_its_files() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// A copy of `fmu` in `dir` with a stand-in binary for Windows added.
+/// A copy of the FMI 2.0 `fmu` in `dir` with its Linux x86_64 binary and a stand-in for the
+/// Windows one (whatever binaries it had besides).
 fn with_windows_binary(fmu: &Path, dir: &Path) -> PathBuf {
     use std::io::Write;
     let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
     let out = dir.join(fmu.file_name().unwrap());
     let mut w = zip::ZipWriter::new(std::fs::File::create(&out).unwrap());
     for i in 0..archive.len() {
-        w.raw_copy_file(archive.by_index_raw(i).unwrap()).unwrap();
+        let entry = archive.by_index_raw(i).unwrap();
+        let name = entry.name().unwrap().to_string();
+        if !name.starts_with("binaries/") || name.starts_with("binaries/linux64/") {
+            w.raw_copy_file(entry).unwrap();
+        }
     }
     let stem = fmu.file_stem().unwrap().to_string_lossy();
     w.start_file(
