@@ -185,3 +185,53 @@ fn each_platform_of_the_fmu_gets_its_folders() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_experiment_the_rules_or_the_fmu_reject_is_an_error() {
+    let thrower = packaged()
+        .into_iter()
+        .find(|p| p.ends_with("fmus/Thrower.fmu"))
+        .unwrap();
+    let fmu = harness::import::Fmu::open(&thrower).unwrap();
+    let good = *compat::experiments::find("Thrower").unwrap();
+    compat::files(&fmu, &good).unwrap();
+    let error = |e: compat::experiments::Experiment| match compat::files(&fmu, &e) {
+        Ok(_) => panic!("accepted {e:?}"),
+        Err(m) => m,
+    };
+    let m = error(compat::experiments::Experiment {
+        record: &["x_l", "throttle"],
+        ..good
+    });
+    assert!(m.contains("'throttle' is not a numeric output"), "{m}");
+    let m = error(compat::experiments::Experiment {
+        record: &[
+            "x_l",
+            "v_l",
+            "x_m",
+            "v_m",
+            "delta",
+            "F_c",
+            "phase",
+            "released",
+            "t_release",
+            "v_release",
+            "delta_max",
+        ],
+        ..good
+    });
+    assert!(m.contains("11 reference variables, at most 10"), "{m}");
+    let m = error(compat::experiments::Experiment {
+        output_interval: 1.5e-3,
+        ..good
+    });
+    assert!(m.contains("not a whole number of steps"), "{m}");
+    let m = error(compat::experiments::Experiment {
+        input: || None,
+        ..good
+    });
+    assert!(
+        m.contains("has inputs but the experiment gives none"),
+        "{m}"
+    );
+}
