@@ -205,19 +205,7 @@ fn an_experiment_the_rules_or_the_fmu_reject_is_an_error() {
     });
     assert!(m.contains("'throttle' is not a numeric output"), "{m}");
     let m = error(compat::experiments::Experiment {
-        record: &[
-            "x_l",
-            "v_l",
-            "x_m",
-            "v_m",
-            "delta",
-            "F_c",
-            "phase",
-            "released",
-            "t_release",
-            "v_release",
-            "delta_max",
-        ],
+        record: &["x_l"; 11],
         ..good
     });
     assert!(m.contains("11 reference variables, at most 10"), "{m}");
