@@ -125,19 +125,46 @@ impl Flow {
     /// The states at `tau` (in `[0, tau_max]`) after a successful [`Flow::prepare`].
     pub fn eval(&self, tau: f64, out: &mut [f64]) {
         let th = tau / self.tau_max;
-        let n = self.n;
-        // Horner in θ from the highest term down.
-        out[..n].fill(0.0);
-        for j in (0..self.terms).rev() {
-            let c = &self.coeffs[j * n..(j + 1) * n];
-            for (o, &cj) in out.iter_mut().zip(c) {
-                *o = (*o + cj) * th;
+        let (c, x0) = (&self.coeffs[..self.terms * self.n], &self.x0[..]);
+        // Fixed sizes (the models' 1 to 8 states) keep the sums in registers; the operations
+        // and their order are those of the general loop, so the bits are the same.
+        match self.n {
+            1 => eval_fixed::<1>(c, x0, th, out),
+            2 => eval_fixed::<2>(c, x0, th, out),
+            3 => eval_fixed::<3>(c, x0, th, out),
+            4 => eval_fixed::<4>(c, x0, th, out),
+            5 => eval_fixed::<5>(c, x0, th, out),
+            6 => eval_fixed::<6>(c, x0, th, out),
+            7 => eval_fixed::<7>(c, x0, th, out),
+            8 => eval_fixed::<8>(c, x0, th, out),
+            n => {
+                // Horner in θ from the highest term down.
+                out[..n].fill(0.0);
+                for cj in c.chunks_exact(n).rev() {
+                    for (o, &v) in out.iter_mut().zip(cj) {
+                        *o = (*o + v) * th;
+                    }
+                }
+                for (o, &x) in out.iter_mut().zip(x0) {
+                    *o += x;
+                }
             }
         }
-        for (o, &x) in out.iter_mut().zip(&self.x0) {
-            *o += x;
+    }
+}
+
+/// [`Flow::eval`] for `N` states.
+fn eval_fixed<const N: usize>(c: &[f64], x0: &[f64], th: f64, out: &mut [f64]) {
+    let mut acc = [0.0f64; N];
+    for cj in c.chunks_exact(N).rev() {
+        for i in 0..N {
+            acc[i] = (acc[i] + cj[i]) * th;
         }
     }
+    for i in 0..N {
+        acc[i] += x0[i];
+    }
+    out[..N].copy_from_slice(&acc);
 }
 
 #[cfg(test)]
