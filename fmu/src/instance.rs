@@ -620,7 +620,10 @@ impl<M: Model> Instance<M> {
                 sink.emit(status, category, msg);
             }
         };
-        let mut ctx = Context::new(&mut emit);
+        let mut ctx = Context::new(&mut emit).with_levels(
+            filter.enabled(Category::Events),
+            filter.enabled(Category::All),
+        );
         let result = f(&mut self.core, &mut ctx);
         Logged { result, warned }
     }

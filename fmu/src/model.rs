@@ -360,18 +360,47 @@ pub type LogFn<'a> = dyn FnMut(LogLevel, &str) + 'a;
 /// What a model sees of its host while it handles events or initializes: a place to log.
 pub struct Context<'a> {
     sink: Option<&'a mut LogFn<'a>>,
+    /// Whether the host wants event and debug messages: when not, they are not even formatted
+    /// (a whole throw logs a handful of events, and formatting them cost more than locating them).
+    events: bool,
+    debug: bool,
 }
 
 impl<'a> Context<'a> {
     /// A context that forwards messages to `sink`.
     pub fn new(sink: &'a mut LogFn<'a>) -> Self {
-        Context { sink: Some(sink) }
+        Context {
+            sink: Some(sink),
+            events: true,
+            debug: true,
+        }
+    }
+    /// Forwards event and debug messages only where `events` / `debug` say so; warnings always
+    /// reach the sink (they make the call's status a Warning even when not shown).
+    pub fn with_levels(mut self, events: bool, debug: bool) -> Self {
+        self.events = events;
+        self.debug = debug;
+        self
     }
     /// A context that drops every message (tests, closed-form checks).
     pub fn discard() -> Context<'static> {
-        Context { sink: None }
+        Context {
+            sink: None,
+            events: false,
+            debug: false,
+        }
     }
+    /// Passes `msg` to the sink; pass `format_args!(...)` so that a message nobody reads is
+    /// never formatted.
     pub fn log(&mut self, level: LogLevel, msg: impl fmt::Display) {
+        let wanted = match level {
+            LogLevel::Event => self.events,
+            LogLevel::Debug => self.debug,
+            LogLevel::Warning => true,
+        };
+        if !wanted {
+            return;
+        }
         if let Some(sink) = self.sink.as_mut() {
             sink(level, &msg.to_string());
         }

@@ -382,7 +382,7 @@ impl Model for ModalArm {
         self.x = [self.q1_start, self.q2_start, self.dq1_start, self.dq2_start];
         let xi_k = if self.mode == 2 { self.xi2 } else { self.xi1 };
         if self.limit_cycle && xi_k != 0.0 {
-            ctx.warning(format!(
+            ctx.warning(format_args!(
                 "limitCycle: mode {} is left undamped as eq. 23 requires (xi{} = {} is ignored)",
                 self.mode, self.mode, xi_k
             ));

@@ -196,7 +196,7 @@ impl Model for OptimalExcitation {
 
     fn time_event(&mut self, t: f64, ctx: &mut Context) -> ModelResult {
         self.outputs(t);
-        ctx.event(format!("t = {t}: u switches to {}", self.u));
+        ctx.event(format_args!("t = {t}: u switches to {}", self.u));
         Ok(())
     }
 

@@ -314,7 +314,7 @@ impl Thrower {
         self.contact = false;
         self.t_release = t;
         self.v_release = self.v_l;
-        ctx.event(format!(
+        ctx.event(format_args!(
             "t = {t:.15e} s: released ({why}), v_l = {:.15e} m/s, x_l = {:.15e} m",
             self.v_l, self.x_l
         ));
@@ -332,7 +332,7 @@ impl Thrower {
             let d = self.x_m - self.x_l;
             if d > self.l_spring || (hit(SPRING_LIMIT) && self.v_m - self.v_l >= 0.0) {
                 self.spring_flag = true;
-                ctx.event(format!(
+                ctx.event(format_args!(
                     "t = {t:.15e} s: spring compression {d:.15e} m exceeds l_spring = {} m",
                     self.l_spring
                 ));
@@ -345,7 +345,7 @@ impl Thrower {
             self.motor = Motor::Stopped;
             self.t_stroke = t;
             self.v_at_stroke = self.v_l;
-            ctx.event(format!(
+            ctx.event(format_args!(
                 "t = {t:.15e} s: motor reached l_motor = {} m at v_m = {:.15e} m/s and stopped; \
                  v_l = {:.15e} m/s",
                 self.l_motor, self.v_m, self.v_l
@@ -374,7 +374,7 @@ impl Thrower {
             } else {
                 Motor::Sliding
             };
-            ctx.event(format!(
+            ctx.event(format_args!(
                 "t = {t:.15e} s: motor reached v_max = {} m/s ({}) at x_m = {:.15e} m",
                 self.v_max,
                 if self.motor == Motor::Coasting {
@@ -391,7 +391,7 @@ impl Thrower {
             let rising = self.k * (self.v_m - self.v_l) + self.b * self.delta_acc(&x) > 0.0;
             if f_c > f_cmd || (hit(SLIDING_EXIT) && rising) {
                 self.motor = Motor::Driving;
-                ctx.event(format!(
+                ctx.event(format_args!(
                     "t = {t:.15e} s: contact force {f_c:.15e} N exceeds the motor force \
                      {f_cmd} N: velocity limit left, pushing"
                 ));
@@ -401,7 +401,7 @@ impl Thrower {
             if self.is_release() {
                 self.release(t, "contact force crossed zero", ctx);
             } else if hit(RELEASE) {
-                ctx.debug(format!(
+                ctx.debug(format_args!(
                     "t = {t:.15e} s: contact force touched zero (no release)"
                 ));
             }
