@@ -1,7 +1,7 @@
 //! The `ViscoElasticJoint` model: parameters, states, the affine system of each source.
 
 use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 use viscoelastic::enums::SOURCE;
 use viscoelastic::{Physical, Source};
@@ -75,8 +75,11 @@ impl ViscoElasticJoint {
         Source::from_i32(self.source).unwrap_or(Source::Velocity)
     }
 
-    /// `x' = A x + b` of the current source with the current input.
-    fn system(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) {
+    /// `x' = A x + b` of the current source with the current input, in fixed-size matrices:
+    /// the derivatives (Model Exchange calls them at every right-hand side) allocate nothing.
+    fn system(&self) -> (Matrix4<f64>, Vector4<f64>) {
+        let mut a = Matrix4::zeros();
+        let mut b = Vector4::zeros();
         let (m, bm, k, d) = (self.m, self.b, self.k_j, self.d_j);
         let u = self.u;
         // q' = q'
@@ -106,6 +109,7 @@ impl ViscoElasticJoint {
                 b[3] = u / bm;
             }
         }
+        (a, b)
     }
 
     /// `d b / d u` of [`Self::system`]: the input column of the current source.
@@ -265,16 +269,16 @@ impl Model for ViscoElasticJoint {
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
-        let mut a = DMatrix::zeros(4, 4);
-        let mut b = DVector::zeros(4);
-        self.system(&mut a, &mut b);
+        let (a, b) = self.system();
         for (i, d) in dx.iter_mut().enumerate() {
             *d = b[i] + (0..4).map(|j| a[(i, j)] * x[j]).sum::<f64>();
         }
     }
 
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
-        self.system(a, b);
+        let (a4, b4) = self.system();
+        a.copy_from(&a4);
+        b.copy_from(&b4);
         true
     }
 
@@ -285,8 +289,7 @@ impl Model for ViscoElasticJoint {
         dfdx: &mut DMatrix<f64>,
         dfdu: &mut DMatrix<f64>,
     ) -> bool {
-        let mut b = DVector::zeros(4);
-        self.system(dfdx, &mut b);
+        dfdx.copy_from(&self.system().0);
         for (i, v) in self.input_column().into_iter().enumerate() {
             dfdu[(i, 0)] = v;
         }
