@@ -8,7 +8,7 @@
 //! `(dW/dq_i) z`, so the closed loop `M (I - J) q'' = W^-T u_z + gamma_0 - D_d q' - K_d q~` is
 //! solved exactly.
 
-use crate::modal::{ModalBasis, ModalRate, modal_basis, modal_rate, modal_second_rate};
+use crate::modal::{ModalBasis, ModalExpansion, ModalRate, modal_basis};
 use crate::rigid::{ArmParams, solve2};
 use crate::scalar::Real;
 use nalgebra::{Matrix2, Vector2};
@@ -149,26 +149,65 @@ impl ModalController {
         dq: &Vector2<T>,
         u_ext: &Vector2<T>,
     ) -> Result<ClosedLoop<T>, String> {
+        self.evaluate_parts(arm, q, dq, u_ext, true)
+    }
+
+    /// The link accelerations of [`ModalController::evaluate`] alone (the same bits), without
+    /// the torque (2) and the modal accelerations: what a simulation of the closed loop needs
+    /// at every stage (gravity, cancelled by (2), never enters them).
+    pub fn accelerations<T: Real>(
+        &self,
+        arm: &ArmParams,
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        u_ext: &Vector2<T>,
+    ) -> Result<Vector2<T>, String> {
+        Ok(self.evaluate_parts(arm, q, dq, u_ext, false)?.ddq)
+    }
+
+    /// [`ModalController::evaluate`]; with `full` false, `tau`, `ddz` and `gamma` are left zero.
+    fn evaluate_parts<T: Real>(
+        &self,
+        arm: &ArmParams,
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        u_ext: &Vector2<T>,
+        full: bool,
+    ) -> Result<ClosedLoop<T>, String> {
         let k = Matrix2::from_diagonal(&self.kd.map(T::c));
-        let zero = Matrix2::zeros();
-        let m = arm.mass_matrix(q);
-        let mq = arm.mass_matrix_partials(q);
-        let mqq = arm.mass_matrix_second_partials(q);
+        // M depends on q2 only: one sine and cosine give M, dM/dq2, d2M/dq2^2 and C(q, q').
+        let inertia = arm.inertia(q);
+        let m = inertia.m;
         let basis = modal_basis(&k, &m)?;
         let w = basis.w;
         let w_inv_t = m * w; // W^-T = M W, from W^T M W = I
-        let dm = mq[0] * dq[0] + mq[1] * dq[1];
-        let rate = modal_rate(&k, &m, &basis, &zero, &dm);
+        // dW/dq2 (the closed form is linear in M'), and W' = (dW/dq2) q2'.
+        let partial = ModalExpansion::new(&basis, &inertia.m_q2);
+        let expansion = partial.scaled(dq[1]);
+        let rate = expansion.rate;
         let q_err = q - self.q_d.map(T::c);
-        let z = w.transpose() * m * q_err;
-        let dz = w.transpose() * m * (dq - rate.w * z);
+        // W^-1 = W^T M = (W^-T)^T
+        let w_inv = w_inv_t.transpose();
+        let z = w_inv * q_err;
+        let dz = w_inv * (dq - rate.w * z);
         let xi = self.effective_xi();
-        let zeta = Vector2::new(
-            T::c(2.0 * xi[0]) * basis.lambda[0].sqrt(),
-            T::c(2.0 * xi[1]) * basis.lambda[1].sqrt(),
-        );
-        // (10): D_d = W^-T diag(2 xi sqrt(lambda)) W^-1
-        let d = w_inv_t * Matrix2::from_diagonal(&zeta) * w_inv_t.transpose();
+        // An undamped mode needs no square root (2 * 0 * sqrt(lambda) is 0 anyway).
+        let zeta_of = |i: usize| {
+            if xi[i] == 0.0 {
+                T::zero()
+            } else {
+                T::c(2.0 * xi[i]) * basis.lambda[i].sqrt()
+            }
+        };
+        let zeta = Vector2::new(zeta_of(0), zeta_of(1));
+        // (10): D_d = W^-T diag(2 xi sqrt(lambda)) W^-1, a sum of the modes' outer products
+        let mut d = Matrix2::zeros();
+        for i in 0..2 {
+            if xi[i] != 0.0 {
+                let c = w_inv_t.column(i);
+                d += c * c.transpose() * zeta[i];
+            }
+        }
 
         let mode = self.mode.min(1);
         let mut u_z = *u_ext;
@@ -177,24 +216,19 @@ impl ModalController {
                 limit_cycle_input(ec, basis.lambda[mode], rate.lambda[mode], z[mode], dz[mode]);
         }
 
-        // W'' = sum_i (dW/dq_i) q_i'' + W''_0, W''_0 being the second derivative with q'' = 0.
-        let mut ddm0 = Matrix2::zeros();
-        for i in 0..2 {
-            for j in 0..2 {
-                ddm0 += mqq[i][j] * (dq[i] * dq[j]);
-            }
-        }
-        let rate2_0 = modal_second_rate(&k, &m, &basis, &rate, &zero, &dm, &zero, &ddm0);
-        let mut jac = Matrix2::zeros();
-        for (i, mqi) in mq.iter().enumerate() {
-            let wq = modal_rate(&k, &m, &basis, &zero, mqi).w;
-            jac.set_column(i, &(wq * z));
-        }
-        let gamma0 = (m * rate2_0.w + d * rate.w) * z + m * T::c(2.0) * rate.w * dz;
+        // W'' = (dW/dq2) q2'' + W''_0, W''_0 being the second derivative with q'' = 0, where
+        // M'' = (d2M/dq2^2) q2'^2.
+        let rate2_0 = expansion.second_rate(&basis, &(inertia.m_q2q2 * (dq[1] * dq[1])));
+        // J = [0, (dW/dq2) z] (dW/dq1 = 0)
+        let j1 = partial.rate.w * z;
+        let gamma0 = m * (rate2_0.w * z + rate.w * (dz * T::c(2.0))) + d * (rate.w * z);
 
         let base = w_inv_t * u_z - d * dq - k * q_err;
         let ddq = if self.compensate_gamma {
-            solve2(&(m * (Matrix2::identity() - jac)), &(base + gamma0))
+            // M (I - J) = [M e1, M (e2 - J e2)]
+            let e2_j = Vector2::new(-j1[0], T::one() - j1[1]);
+            let m_loop = Matrix2::from_columns(&[m.column(0).into(), m * e2_j]);
+            solve2(&m_loop, &(base + gamma0))
         } else {
             solve2(&m, &base)
         };
@@ -205,14 +239,29 @@ impl ModalController {
                 q[1].value()
             ));
         }
-        let gamma = gamma0 + m * jac * ddq;
+        let energy = modal_energy(basis.lambda[mode], z[mode], dz[mode]);
+        if !full {
+            return Ok(ClosedLoop {
+                ddq,
+                tau: Vector2::zeros(),
+                z,
+                dz,
+                ddz: Vector2::zeros(),
+                basis,
+                rate,
+                u_z,
+                gamma: Vector2::zeros(),
+                energy,
+            });
+        }
+        let gamma = gamma0 + m * (j1 * ddq[1]);
         let u_q = if self.compensate_gamma {
             w_inv_t * u_z + gamma
         } else {
             w_inv_t * u_z
         };
         // (2) with q_d constant
-        let tau = u_q + arm.coriolis(q, dq) + arm.gravity(q) - d * dq - k * q_err;
+        let tau = u_q + arm.coriolis_at(inertia.sin_q2, dq) + arm.gravity(q) - d * dq - k * q_err;
         // (11): z'' = W^T (u_q - gamma) - 2 xi sqrt(lambda) z' - lambda z
         let ddz = w.transpose() * (u_q - gamma)
             - zeta.component_mul(&dz)
@@ -227,7 +276,7 @@ impl ModalController {
             rate,
             u_z,
             gamma,
-            energy: modal_energy(basis.lambda[mode], z[mode], dz[mode]),
+            energy,
         })
     }
 }

@@ -29,22 +29,36 @@ pub struct ModalRate<T: Real = f64> {
 const MIN_RELATIVE_GAP: f64 = 1e-9;
 
 /// Solves `K w = lambda M w`, `W^T M W = I` for symmetric `K` and symmetric positive definite
-/// `M`, with the conventions of this module. The branch decisions (sign rule, gap check) take
-/// the values only: with dual numbers the result is the derivative of the same smooth branch.
+/// `M`, with the conventions of this module, in closed form: the Cholesky factor `L` of `M`
+/// written out, the symmetric `A = L^-1 K L^-T` solved by the quadratic formula, its eigenvector
+/// of the larger eigenvalue taken from the row of `A - lambda_2 I` without cancellation, and
+/// `W = L^-T V`. No trigonometric function, no general factorization. The branch decisions
+/// (row choice, sign rule, gap check) take the values only: with dual numbers the result is the
+/// derivative of the same smooth branch.
 pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis<T>, String> {
-    let chol = m
-        .cholesky()
-        .ok_or_else(|| format!("inertia matrix {m} is not positive definite"))?;
-    let l = chol.l();
-    let l_inv = l
-        .try_inverse()
-        .ok_or_else(|| "singular Cholesky factor".to_string())?;
-    // A = L^-1 K L^-T is symmetric; its eigenvectors V give W = L^-T V.
-    let a = l_inv * k * l_inv.transpose();
+    let not_definite = || format!("inertia matrix {m} is not positive definite");
+    if m[(0, 0)].value().is_nan() || m[(0, 0)].value() <= 0.0 {
+        return Err(not_definite());
+    }
+    let l00 = m[(0, 0)].sqrt();
+    let l10 = m[(1, 0)] / l00;
+    let d11 = m[(1, 1)] - l10 * l10;
+    if d11.value().is_nan() || d11.value() <= 0.0 {
+        return Err(not_definite());
+    }
+    let l11 = d11.sqrt();
+    // L^-1 = [[i00, 0], [i10, i11]]
+    let (i00, i11) = (T::one() / l00, T::one() / l11);
+    let i10 = -l10 * i00 * i11;
     let half = T::c(0.5);
-    let (p, b, c) = (a[(0, 0)], half * (a[(0, 1)] + a[(1, 0)]), a[(1, 1)]);
+    let k01 = half * (k[(0, 1)] + k[(1, 0)]);
+    // A = L^-1 K L^-T
+    let p = i00 * i00 * k[(0, 0)];
+    let b = i00 * (i10 * k[(0, 0)] + i11 * k01);
+    let c = i10 * i10 * k[(0, 0)] + T::c(2.0) * i10 * i11 * k01 + i11 * i11 * k[(1, 1)];
     let mean = half * (p + c);
-    let radius = (half * (p - c)).hypot_p(b);
+    let h = half * (p - c);
+    let radius = h.hypot_p(b);
     let lambda = Vector2::new(mean - radius, mean + radius);
     if radius.value().is_nan() || radius.value() <= MIN_RELATIVE_GAP * lambda[1].value().abs() {
         return Err(format!(
@@ -53,11 +67,16 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
             lambda[1].value()
         ));
     }
-    // Rotation angle of the eigenvector of the larger eigenvalue.
-    let theta = half * (T::c(2.0) * b).atan2_p(p - c);
-    let (s, co) = (theta.sin_p(), theta.cos_p());
-    let v = Matrix2::new(-s, co, co, s);
-    let mut w = l_inv.transpose() * v;
+    // (A - lambda_2 I) v = 0: v = (h + r, b) or (b, r - h), whichever adds two terms of one sign.
+    let (v0, v1) = if h.value() >= 0.0 {
+        (h + radius, b)
+    } else {
+        (b, radius - h)
+    };
+    let norm = (v0 * v0 + v1 * v1).sqrt();
+    let (co, s) = (v0 / norm, v1 / norm);
+    // V = [v_1 v_2] with v_1 = (-s, co) (a rotation), W = L^-T V.
+    let mut w = Matrix2::new(-s * i00 + co * i10, co * i00 + s * i10, co * i11, s * i11);
     if w[(0, 0)].value() < 0.0 {
         w.set_column(0, &(-w.column(0)));
     }
@@ -65,6 +84,87 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
         w.set_column(1, &(-w.column(1)));
     }
     Ok(ModalBasis { lambda, w })
+}
+
+/// The first time derivative of a [`ModalBasis`] for constant `K`, in the closed form of the
+/// modal expansion (exact for two simple modes), with what its second derivative needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModalExpansion<T: Real = f64> {
+    pub rate: ModalRate<T>,
+    /// `D = W^T M' W`.
+    d: Matrix2<T>,
+    /// `C` with `W' = W C`.
+    c: Matrix2<T>,
+}
+
+impl<T: Real> ModalExpansion<T> {
+    /// From `M'`: with `D = W^T M' W`, `lambda_i' = -lambda_i D_ii` and `W' = W C`,
+    /// `C_ii = -D_ii / 2`, `C_ji = -lambda_i D_ji / (lambda_i - lambda_j)`. Equal to
+    /// [`modal_rate`] with `K' = 0` up to rounding, in a few dozen flops.
+    pub fn new(basis: &ModalBasis<T>, dm: &Matrix2<T>) -> Self {
+        let w = &basis.w;
+        let l = &basis.lambda;
+        let d = w.transpose() * dm * w;
+        let half = T::c(0.5);
+        let gap = l[1] - l[0];
+        let c = Matrix2::new(
+            -half * d[(0, 0)],
+            -l[1] * d[(0, 1)] / gap,
+            l[0] * d[(1, 0)] / gap,
+            -half * d[(1, 1)],
+        );
+        let dlambda = Vector2::new(-l[0] * d[(0, 0)], -l[1] * d[(1, 1)]);
+        ModalExpansion {
+            rate: ModalRate {
+                lambda: dlambda,
+                w: w * c,
+            },
+            d,
+            c,
+        }
+    }
+
+    /// The same for `M'` multiplied by `s` (the derivative is linear in `M'`): a partial
+    /// derivative turned into a time derivative.
+    pub fn scaled(&self, s: T) -> Self {
+        ModalExpansion {
+            rate: ModalRate {
+                lambda: self.rate.lambda * s,
+                w: self.rate.w * s,
+            },
+            d: self.d * s,
+            c: self.c * s,
+        }
+    }
+
+    /// The second time derivative given `M''`: `D' = C^T D + W^T M'' W + D C`,
+    /// `lambda_i'' = -lambda_i' D_ii - lambda_i D'_ii`, and `W'' = W (C C + C')` with `C'` from
+    /// differentiating the entries of `C`. Equal to [`modal_second_rate`] with `K' = K'' = 0` up
+    /// to rounding.
+    pub fn second_rate(&self, basis: &ModalBasis<T>, ddm: &Matrix2<T>) -> ModalRate<T> {
+        let w = &basis.w;
+        let l = &basis.lambda;
+        let dl = &self.rate.lambda;
+        let (d, c) = (&self.d, &self.c);
+        let dd = c.transpose() * d + w.transpose() * ddm * w + d * c;
+        let half = T::c(0.5);
+        let gap = l[1] - l[0];
+        let dgap = dl[1] - dl[0];
+        // C_01 = -lambda_1 D_01 / gap, C_10 = lambda_0 D_10 / gap
+        let dc = Matrix2::new(
+            -half * dd[(0, 0)],
+            (-(dl[1] * d[(0, 1)] + l[1] * dd[(0, 1)]) - c[(0, 1)] * dgap) / gap,
+            (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) / gap,
+            -half * dd[(1, 1)],
+        );
+        ModalRate {
+            lambda: Vector2::new(
+                -dl[0] * d[(0, 0)] - l[0] * dd[(0, 0)],
+                -dl[1] * d[(1, 1)] - l[1] * dd[(1, 1)],
+            ),
+            w: w * (c * c + dc),
+        }
+    }
 }
 
 /// Solves the singular system `(K - lambda M) x = rhs`, completed by `n^T x = c`, by replacing
@@ -311,6 +411,91 @@ mod tests {
                 + wj * (wj.dot(&(-dm * b.lambda[kk] * wk)) / (b.lambda[kk] - b.lambda[j]));
             let got: Vector2<f64> = rate.w.column(kk).into();
             assert!((expect - got).norm() < 1e-12 * expect.norm().max(1.0));
+        }
+    }
+
+    /// The basis as it was computed with a general factorization and the rotation angle of the
+    /// symmetric problem (nalgebra's Cholesky, `atan2`, `sin`, `cos`): an independent route.
+    fn basis_by_rotation(k: &Matrix2<f64>, m: &Matrix2<f64>) -> ModalBasis<f64> {
+        let l_inv = m.cholesky().unwrap().l().try_inverse().unwrap();
+        let a = l_inv * k * l_inv.transpose();
+        let (p, b, c) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
+        let radius = (0.5 * (p - c)).hypot(b);
+        let lambda = Vector2::new(0.5 * (p + c) - radius, 0.5 * (p + c) + radius);
+        let theta = 0.5 * (2.0 * b).atan2(p - c);
+        let v = Matrix2::new(-theta.sin(), theta.cos(), theta.cos(), theta.sin());
+        let mut w = l_inv.transpose() * v;
+        for j in 0..2 {
+            if w[(j, j)] < 0.0 {
+                w.set_column(j, &(-w.column(j)));
+            }
+        }
+        ModalBasis { lambda, w }
+    }
+
+    /// The closed forms against the numerics: the basis against the rotation-angle route, the
+    /// first and second derivatives against Appendix A's row-replaced solves, at random
+    /// configurations, rates and stiffnesses (also non-diagonal `K`).
+    #[test]
+    fn closed_forms_match_the_numerics() {
+        let p = ArmParams::default();
+        let mut r = rand_seq(0x2545_f491_4f6c_dd1d);
+        let z = Matrix2::zeros();
+        let mut worst = [0.0f64; 3];
+        for i in 0..2000 {
+            let q = Vector2::new(4.0 * r(), 4.0 * r());
+            let k = if i % 2 == 0 {
+                kd()
+            } else {
+                let off = 3.0 * r();
+                Matrix2::new(20.0 + 10.0 * r(), off, off, 10.0 + 5.0 * r())
+            };
+            let inertia = p.inertia(&q);
+            let m = inertia.m;
+            let b = modal_basis(&k, &m).unwrap();
+            let reference = basis_by_rotation(&k, &m);
+            let rel = |a: f64, s: f64| a / s.max(1.0);
+            worst[0] = worst[0].max(rel(
+                (b.w - reference.w).abs().max() + (b.lambda - reference.lambda).abs().max(),
+                reference.lambda[1],
+            ));
+            let (dq2, ddq2) = (5.0 * r(), 20.0 * r());
+            let dm = inertia.m_q2 * dq2;
+            let ddm = inertia.m_q2q2 * (dq2 * dq2) + inertia.m_q2 * ddq2;
+            let closed = ModalExpansion::new(&b, &inertia.m_q2).scaled(dq2);
+            let numeric = modal_rate(&k, &m, &b, &z, &dm);
+            let scale = numeric.w.abs().max() + numeric.lambda.abs().max();
+            worst[1] = worst[1].max(rel(
+                (closed.rate.w - numeric.w).abs().max()
+                    + (closed.rate.lambda - numeric.lambda).abs().max(),
+                scale,
+            ));
+            let closed2 = closed.second_rate(&b, &ddm);
+            let numeric2 = modal_second_rate(&k, &m, &b, &numeric, &z, &dm, &z, &ddm);
+            let scale2 = numeric2.w.abs().max() + numeric2.lambda.abs().max();
+            worst[2] = worst[2].max(rel(
+                (closed2.w - numeric2.w).abs().max()
+                    + (closed2.lambda - numeric2.lambda).abs().max(),
+                scale2,
+            ));
+        }
+        eprintln!(
+            "closed forms vs numerics (basis, rate, second rate): {:.2e} {:.2e} {:.2e}",
+            worst[0], worst[1], worst[2]
+        );
+        assert!(worst.iter().all(|&e| e < 1e-12), "{worst:?}");
+    }
+
+    /// A non-positive-definite inertia matrix is an error, not NaN.
+    #[test]
+    fn indefinite_inertia_is_an_error() {
+        for m in [
+            Matrix2::new(-1.0, 0.0, 0.0, 1.0),
+            Matrix2::new(1.0, 2.0, 2.0, 1.0),
+            Matrix2::new(f64::NAN, 0.0, 0.0, 1.0),
+        ] {
+            let e = modal_basis(&kd(), &m).unwrap_err();
+            assert!(e.contains("not positive definite"), "{e}");
         }
     }
 }

@@ -67,39 +67,45 @@ impl ArmParams {
 
     /// Inertia matrix `M(q)`.
     pub fn mass_matrix<T: Real>(&self, q: &Vector2<T>) -> Matrix2<T> {
-        let (a, b, d) = self.coefficients();
-        let c = q[1].cos_p();
-        let m12 = T::c(d) + T::c(b) * c;
-        Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d))
+        self.inertia(q).m
     }
 
     /// Partial derivatives `dM/dq_i` (`M` depends on `q2` only).
     pub fn mass_matrix_partials<T: Real>(&self, q: &Vector2<T>) -> [Matrix2<T>; 2] {
-        let (_, b, _) = self.coefficients();
-        let s = q[1].sin_p();
-        let m12 = T::c(-b) * s;
-        [
-            Matrix2::zeros(),
-            Matrix2::new(T::c(-2.0 * b) * s, m12, m12, T::zero()),
-        ]
+        [Matrix2::zeros(), self.inertia(q).m_q2]
     }
 
     /// Second partial derivatives `d^2 M/(dq_i dq_j)`.
     pub fn mass_matrix_second_partials<T: Real>(&self, q: &Vector2<T>) -> [[Matrix2<T>; 2]; 2] {
-        let (_, b, _) = self.coefficients();
-        let c = q[1].cos_p();
         let z = Matrix2::zeros();
-        let m12 = T::c(-b) * c;
-        [
-            [z, z],
-            [z, Matrix2::new(T::c(-2.0 * b) * c, m12, m12, T::zero())],
-        ]
+        [[z, z], [z, self.inertia(q).m_q2q2]]
+    }
+
+    /// `M`, its derivatives in `q2` (the only coordinate it depends on) and `sin q2`, from one
+    /// evaluation of `sin` and `cos`: what the modal controller needs at every state.
+    pub fn inertia<T: Real>(&self, q: &Vector2<T>) -> Inertia<T> {
+        let (a, b, d) = self.coefficients();
+        let (s, c) = q[1].sin_cos_p();
+        let m12 = T::c(d) + T::c(b) * c;
+        let m12_q2 = T::c(-b) * s;
+        let m12_q2q2 = T::c(-b) * c;
+        Inertia {
+            m: Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d)),
+            m_q2: Matrix2::new(T::c(-2.0 * b) * s, m12_q2, m12_q2, T::zero()),
+            m_q2q2: Matrix2::new(T::c(-2.0 * b) * c, m12_q2q2, m12_q2q2, T::zero()),
+            sin_q2: s,
+        }
     }
 
     /// Coriolis/centrifugal torques `C(q, q') q'`.
     pub fn coriolis<T: Real>(&self, q: &Vector2<T>, dq: &Vector2<T>) -> Vector2<T> {
+        self.coriolis_at(q[1].sin_p(), dq)
+    }
+
+    /// [`ArmParams::coriolis`] given `sin q2` (the only way it depends on `q`).
+    pub fn coriolis_at<T: Real>(&self, sin_q2: T, dq: &Vector2<T>) -> Vector2<T> {
         let (_, b, _) = self.coefficients();
-        let s = q[1].sin_p();
+        let s = sin_q2;
         Vector2::new(
             T::c(-b) * s * (T::c(2.0) * dq[0] * dq[1] + dq[1] * dq[1]),
             T::c(b) * s * dq[0] * dq[0],
@@ -138,9 +144,21 @@ impl ArmParams {
         dq: &Vector2<T>,
         tau: &Vector2<T>,
     ) -> Vector2<T> {
-        let rhs = tau - self.coriolis(q, dq) - self.gravity(q);
-        solve2(&self.mass_matrix(q), &rhs)
+        let inertia = self.inertia(q);
+        let rhs = tau - self.coriolis_at(inertia.sin_q2, dq) - self.gravity(q);
+        solve2(&inertia.m, &rhs)
     }
+}
+
+/// The inertia matrix at one configuration with its `q2` derivatives ([`ArmParams::inertia`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia<T: Real = f64> {
+    pub m: Matrix2<T>,
+    /// `dM/dq2` (`dM/dq1 = 0`).
+    pub m_q2: Matrix2<T>,
+    /// `d^2 M/dq2^2` (the other second partials are zero).
+    pub m_q2q2: Matrix2<T>,
+    pub sin_q2: T,
 }
 
 /// Solves the 2x2 system `a x = b` by Cramer's rule (NaN if `a` is singular).

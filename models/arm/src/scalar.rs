@@ -23,6 +23,9 @@ pub trait Real: RealField + Copy {
     fn sin_p(self) -> Self;
     /// `cos`, the same on every platform.
     fn cos_p(self) -> Self;
+    /// `(sin, cos)` in one argument reduction, the same bits as [`Real::sin_p`] and
+    /// [`Real::cos_p`].
+    fn sin_cos_p(self) -> (Self, Self);
     /// `atan2(self, x)`, the same on every platform.
     fn atan2_p(self, x: Self) -> Self;
     /// `hypot(self, y)`, the same on every platform.
@@ -45,6 +48,10 @@ impl Real for f64 {
     #[inline]
     fn cos_p(self) -> Self {
         libm::cos(self)
+    }
+    #[inline]
+    fn sin_cos_p(self) -> (Self, Self) {
+        libm::sincos(self)
     }
     #[inline]
     fn atan2_p(self, x: Self) -> Self {
@@ -72,6 +79,11 @@ impl Real for Dual64 {
     #[inline]
     fn cos_p(self) -> Self {
         Dual64::new(libm::cos(self.re), -self.eps * libm::sin(self.re))
+    }
+    #[inline]
+    fn sin_cos_p(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self.re);
+        (Dual64::new(s, self.eps * c), Dual64::new(c, -self.eps * s))
     }
     #[inline]
     fn atan2_p(self, x: Self) -> Self {
@@ -131,6 +143,24 @@ mod tests {
             assert_eq!(d.cos_p().eps, -libm::sin(x));
             assert_eq!(d.sin_p().re, x.sin_p());
         }
+    }
+
+    /// One argument reduction for both gives the bits of the separate functions, across the
+    /// reduction's ranges (small, medium, large arguments).
+    #[test]
+    fn sin_cos_matches_sin_and_cos_bit_for_bit() {
+        let mut x = 1e-9;
+        while x < 1e7 {
+            for v in [x, -x, x * 1.000_000_7] {
+                let (s, c) = v.sin_cos_p();
+                assert_eq!(s.to_bits(), v.sin_p().to_bits(), "sin {v}");
+                assert_eq!(c.to_bits(), v.cos_p().to_bits(), "cos {v}");
+            }
+            x *= 1.01;
+        }
+        let (s, c) = Dual64::new(0.7, 2.0).sin_cos_p();
+        assert_eq!((s.re, s.eps), (libm::sin(0.7), 2.0 * libm::cos(0.7)));
+        assert_eq!((c.re, c.eps), (libm::cos(0.7), -2.0 * libm::sin(0.7)));
     }
 
     /// A function with every kind of operation the physics uses, against its hand derivative.
