@@ -11,11 +11,13 @@
 //!   energy-based limit cycle (26, corrected);
 //! - [`spring`], [`torque_control`], [`vsa`]: the VSA joints (33)-(34) and the torque
 //!   controller (37)-(39);
+//! - [`memo`]: a one-entry memo of an evaluation the FMUs ask for twice in a row;
 //! - [`rk4`]: a fixed-step reference integrator used to verify the models;
 //! - [`scalar`]: the scalar type all of the above is generic over (`f64`, or a dual number for
 //!   the exact Jacobians of the models).
 
 pub mod control;
+pub mod memo;
 pub mod modal;
 pub mod rigid;
 pub mod rk4;

@@ -1,6 +1,7 @@
 //! Variables of the `ModalArm` FMU and their mapping onto the `arm` physics.
 
 use arm::control::{ClosedLoop, EnergyControl, ModalController};
+use arm::memo::Memo;
 use arm::rigid::ArmParams;
 use arm::scalar::{self, Real};
 use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
@@ -45,7 +46,14 @@ pub struct ModalArm {
     pub h: f64,
     pub tau: [f64; 2],
     pub uz_total: [f64; 2],
+    /// The accelerations last computed by `derivatives`: the first stage of a communication
+    /// step is the last stage of the step before.
+    #[serde(skip)]
+    pub memo: Memo<MEMO_KEY, [f64; 2]>,
 }
+
+/// States, inputs and parameters: everything the accelerations depend on.
+const MEMO_KEY: usize = 4 + 2 + 16;
 
 impl Default for ModalArm {
     /// Sec. V.A of the paper; at rest at the desired configuration (0, 0).
@@ -82,6 +90,7 @@ impl Default for ModalArm {
             h: 0.0,
             tau: [0.0; 2],
             uz_total: [0.0; 2],
+            memo: Memo::default(),
         }
     }
 }
@@ -122,15 +131,44 @@ impl ModalArm {
             .evaluate(&self.arm(), &q, &dq, &Vector2::new(self.uz1, self.uz2))
     }
 
+    /// The key of [`ModalArm::memo`] at states `x`.
+    fn memo_key(&self, x: &[f64]) -> [f64; MEMO_KEY] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        [
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            self.uz1,
+            self.uz2,
+            self.l1,
+            self.l2,
+            self.m1,
+            self.m2,
+            self.k1,
+            self.k2,
+            self.xi1,
+            self.xi2,
+            self.q1_des,
+            self.q2_des,
+            flag(self.compensate_gamma),
+            flag(self.limit_cycle),
+            f64::from(self.mode),
+            self.h_d,
+            self.k_v,
+            self.g,
+        ]
+    }
+
     /// `x' = (q', q'')` of the closed loop at state `x` with modal inputs `u`, in any scalar
     /// (dual numbers give the Jacobian).
     fn rhs<T: Real>(&self, x: &[T], u: &[T; 2]) -> Result<[T; 4], String> {
         let q = Vector2::new(x[0], x[1]);
         let dq = Vector2::new(x[2], x[3]);
-        let cl = self
-            .controller()
-            .evaluate(&self.arm(), &q, &dq, &Vector2::new(u[0], u[1]))?;
-        Ok([x[2], x[3], cl.ddq[0], cl.ddq[1]])
+        let ddq =
+            self.controller()
+                .accelerations(&self.arm(), &q, &dq, &Vector2::new(u[0], u[1]))?;
+        Ok([x[2], x[3], ddq[0], ddq[1]])
     }
 }
 
@@ -400,8 +438,11 @@ impl Model for ModalArm {
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
-        match self.rhs(x, &[self.uz1, self.uz2]) {
-            Ok(f) => dx.copy_from_slice(&f),
+        let ddq = self.memo.get_or(&self.memo_key(x), || {
+            self.rhs(x, &[self.uz1, self.uz2]).map(|f| [f[2], f[3]])
+        });
+        match ddq {
+            Ok(a) => dx.copy_from_slice(&[x[2], x[3], a[0], a[1]]),
             // No error channel here: NaN makes the integrator reject the step.
             Err(_) => dx.fill(f64::NAN),
         }

@@ -314,3 +314,45 @@ fn an_endless_step_is_discarded_at_the_work_budget() {
     assert_eq!(i.get(&[vr("q1")], &mut q), Status::Ok);
     assert!(q[0].is_finite());
 }
+
+/// The memo of the accelerations never changes a result: after a change of a state, an input
+/// or a parameter the derivatives are those of a model that never evaluated anything.
+#[test]
+fn memoized_derivatives_follow_every_change() {
+    let fresh = |m: &ModalArm, x: &[f64; 4]| {
+        let mut dx = [0.0; 4];
+        let m = ModalArm {
+            memo: Default::default(),
+            ..m.clone()
+        };
+        m.derivatives(0.0, x, &mut dx);
+        dx
+    };
+    let mut m = ModalArm::default();
+    let x = [0.3, -0.4, 1.2, 0.7];
+    let mut dx = [0.0; 4];
+    let mut seen = Vec::new();
+    let changes: [fn(&mut ModalArm); 5] = [
+        |_| {},
+        |m| m.uz1 = 3.0,
+        |m| m.k1 = 25.0,
+        |m| m.compensate_gamma = false,
+        |m| m.q2_des = -0.0,
+    ];
+    for change in changes {
+        change(&mut m);
+        for _ in 0..2 {
+            m.derivatives(0.0, &x, &mut dx);
+            assert_eq!(dx.map(f64::to_bits), fresh(&m, &x).map(f64::to_bits));
+        }
+        seen.push(dx);
+    }
+    // Each change (but the sign of a zero) moved the accelerations.
+    for i in 1..4 {
+        assert_ne!(seen[i], seen[i - 1], "change {i}");
+    }
+    let x2 = [0.3, -0.4, 1.2, 0.8];
+    m.derivatives(0.0, &x2, &mut dx);
+    assert_eq!(dx, fresh(&m, &x2));
+    assert_ne!(dx, seen[4]);
+}

@@ -1,6 +1,7 @@
 //! Variables of the `ModalLimitCycleController` FMU and their mapping onto `arm::vsa`.
 
 use arm::control::{EnergyControl, ModalController};
+use arm::memo::Memo;
 use arm::rigid::ArmParams;
 use arm::spring::Spring;
 use arm::torque_control::TorqueGains;
@@ -53,7 +54,14 @@ pub struct ModalLimitCycleController {
     pub inp: [f64; 14],
     // outputs: tau_m, tau_d, e_tau, z, dz (2 each), H
     pub out: [f64; 11],
+    /// The outputs last computed: a step's sample and the outputs read after it are one
+    /// evaluation of the law.
+    #[serde(skip)]
+    pub memo: Memo<MEMO_KEY, [f64; 11]>,
 }
+
+/// Inputs and the parameters of the law: everything the outputs depend on.
+const MEMO_KEY: usize = 14 + 25;
 
 impl Default for ModalLimitCycleController {
     fn default() -> Self {
@@ -80,6 +88,7 @@ impl Default for ModalLimitCycleController {
             period: 1e-3,
             inp: [0.0; 14],
             out: [0.0; 11],
+            memo: Memo::default(),
         }
     }
 }
@@ -138,6 +147,60 @@ impl ModalLimitCycleController {
     pub fn command(&self) -> Result<VsaCommand, String> {
         let u = Vector2::new(self.inp[12], self.inp[13]);
         self.controller().command(&self.measurement(), &u)
+    }
+
+    /// The outputs, in the order of [`ModalLimitCycleController::out`], from the current inputs.
+    pub fn output_values(&self) -> Result<[f64; 11], String> {
+        self.memo.get_or(&self.memo_key(), || {
+            let c = self.command()?;
+            let e = self.measurement().tau - c.demand.tau_d;
+            Ok([
+                c.tau_m[0],
+                c.tau_m[1],
+                c.demand.tau_d[0],
+                c.demand.tau_d[1],
+                e[0],
+                e[1],
+                c.modal.z[0],
+                c.modal.z[1],
+                c.modal.dz[0],
+                c.modal.dz[1],
+                c.modal.energy,
+            ])
+        })
+    }
+
+    /// The key of [`ModalLimitCycleController::memo`].
+    fn memo_key(&self) -> [f64; MEMO_KEY] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let params = [
+            self.l1,
+            self.l2,
+            self.m1,
+            self.m2,
+            self.g,
+            self.b[0],
+            self.b[1],
+            self.k_psi[0],
+            self.k_psi[1],
+            self.phi0,
+            self.kd[0],
+            self.kd[1],
+            self.xi[0],
+            self.xi[1],
+            self.q_des[0],
+            self.q_des[1],
+            flag(self.compensate_gamma),
+            flag(self.limit_cycle),
+            f64::from(self.mode),
+            self.h_d,
+            self.k_v,
+            self.k_tau[0],
+            self.k_tau[1],
+            self.xi_tau,
+            flag(self.use_ddtau_d),
+        ];
+        std::array::from_fn(|i| if i < 14 { self.inp[i] } else { params[i - 14] })
     }
 }
 
@@ -410,30 +473,11 @@ impl Model for ModalLimitCycleController {
                 self.period
             ));
         }
-        self.command().map(|_| ())
+        self.output_values().map(|_| ())
     }
 
     /// A static function of the current (sampled) inputs: the master holds them over a step.
     fn outputs(&mut self, _t: f64) {
-        match self.command() {
-            Ok(c) => {
-                let m = self.measurement();
-                let e = m.tau - c.demand.tau_d;
-                self.out = [
-                    c.tau_m[0],
-                    c.tau_m[1],
-                    c.demand.tau_d[0],
-                    c.demand.tau_d[1],
-                    e[0],
-                    e[1],
-                    c.modal.z[0],
-                    c.modal.z[1],
-                    c.modal.dz[0],
-                    c.modal.dz[1],
-                    c.modal.energy,
-                ];
-            }
-            Err(_) => self.out = [f64::NAN; 11],
-        }
+        self.out = self.output_values().unwrap_or([f64::NAN; 11]);
     }
 }

@@ -212,3 +212,38 @@ fn overflowing_torques_are_never_returned_with_ok() {
     }
     println!("K_psi2 = 5e-324: init {init:?}, {ok_steps} OK steps");
 }
+
+/// The memo of the outputs never changes a result: after a change of an input or a parameter
+/// the outputs are those of a controller that never evaluated anything.
+#[test]
+fn memoized_outputs_follow_every_change() {
+    let fresh = |m: &ModalLimitCycleController| {
+        let mut m = ModalLimitCycleController {
+            memo: Default::default(),
+            ..m.clone()
+        };
+        m.outputs(0.0);
+        m.out
+    };
+    let mut m = ModalLimitCycleController::default();
+    m.inp[..4].copy_from_slice(&[0.2, 0.1, 0.5, -0.3]);
+    let changes: [fn(&mut ModalLimitCycleController); 5] = [
+        |_| {},
+        |m| m.inp[3] = 0.4,
+        |m| m.inp[13] = 2.0,
+        |m| m.k_tau[1] = 7.0,
+        |m| m.use_ddtau_d = false,
+    ];
+    let mut last: Option<[f64; 11]> = None;
+    for (i, change) in changes.into_iter().enumerate() {
+        change(&mut m);
+        let mut ctx = Context::discard();
+        m.step_begin(0.0, m.period, &mut ctx).unwrap();
+        m.outputs(0.0);
+        assert_eq!(m.out.map(f64::to_bits), fresh(&m).map(f64::to_bits));
+        if let Some(prev) = last {
+            assert_ne!(m.out, prev, "change {i}");
+        }
+        last = Some(m.out);
+    }
+}
