@@ -93,51 +93,60 @@ impl Stages {
         tol: f64,
     ) -> f64 {
         let n = y.len();
+        // Every vector cut to `n` once, so that the loops below carry no bounds checks.
+        let Stages {
+            k1,
+            k2,
+            k3,
+            k4,
+            k5,
+            k6,
+            k7,
+            tmp,
+            y_new,
+        } = self;
+        let (k1, k2, k3, k4, k5, k6, k7, tmp, y_new) = (
+            &mut k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut k5[..n],
+            &mut k6[..n],
+            &mut k7[..n],
+            &mut tmp[..n],
+            &mut y_new[..n],
+        );
         for i in 0..n {
-            self.tmp[i] = y[i] + h * A21 * self.k1[i];
+            tmp[i] = y[i] + h * A21 * k1[i];
         }
-        f(t + C2 * h, &self.tmp, &mut self.k2);
+        f(t + C2 * h, tmp, k2);
         for i in 0..n {
-            self.tmp[i] = y[i] + h * (A31 * self.k1[i] + A32 * self.k2[i]);
+            tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        f(t + C3 * h, &self.tmp, &mut self.k3);
+        f(t + C3 * h, tmp, k3);
         for i in 0..n {
-            self.tmp[i] = y[i] + h * (A41 * self.k1[i] + A42 * self.k2[i] + A43 * self.k3[i]);
+            tmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        f(t + C4 * h, &self.tmp, &mut self.k4);
+        f(t + C4 * h, tmp, k4);
         for i in 0..n {
-            self.tmp[i] = y[i]
-                + h * (A51 * self.k1[i] + A52 * self.k2[i] + A53 * self.k3[i] + A54 * self.k4[i]);
+            tmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        f(t + C5 * h, &self.tmp, &mut self.k5);
+        f(t + C5 * h, tmp, k5);
         for i in 0..n {
-            self.tmp[i] = y[i]
-                + h * (A61 * self.k1[i]
-                    + A62 * self.k2[i]
-                    + A63 * self.k3[i]
-                    + A64 * self.k4[i]
-                    + A65 * self.k5[i]);
+            tmp[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        f(t_new, &self.tmp, &mut self.k6);
+        f(t_new, tmp, k6);
         for i in 0..n {
-            self.y_new[i] = y[i]
-                + h * (A71 * self.k1[i]
-                    + A73 * self.k3[i]
-                    + A74 * self.k4[i]
-                    + A75 * self.k5[i]
-                    + A76 * self.k6[i]);
+            y_new[i] =
+                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
-        f(t_new, &self.y_new, &mut self.k7);
+        f(t_new, y_new, k7);
         let mut sum = 0.0;
         for i in 0..n {
-            let e = h
-                * (E1 * self.k1[i]
-                    + E3 * self.k3[i]
-                    + E4 * self.k4[i]
-                    + E5 * self.k5[i]
-                    + E6 * self.k6[i]
-                    + E7 * self.k7[i]);
-            let sc = tol * (1.0 + y[i].abs().max(self.y_new[i].abs()));
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let sc = tol * (1.0 + y[i].abs().max(y_new[i].abs()));
             sum += (e / sc) * (e / sc);
         }
         if n == 0 {
