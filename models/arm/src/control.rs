@@ -261,7 +261,11 @@ impl ModalController {
             w_inv_t * u_z
         };
         // (2) with q_d constant
-        let tau = u_q + arm.coriolis_at(inertia.sin_q2, dq) + arm.gravity(q) - d * dq - k * q_err;
+        let tau = u_q
+            + arm.coriolis_at(inertia.sin_q2, dq)
+            + arm.gravity_at(q[0], inertia.sin_q2, inertia.cos_q2)
+            - d * dq
+            - k * q_err;
         // (11): z'' = W^T (u_q - gamma) - 2 xi sqrt(lambda) z' - lambda z
         let ddz = w.transpose() * (u_q - gamma)
             - zeta.component_mul(&dz)

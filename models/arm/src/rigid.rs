@@ -81,8 +81,8 @@ impl ArmParams {
         [[z, z], [z, self.inertia(q).m_q2q2]]
     }
 
-    /// `M`, its derivatives in `q2` (the only coordinate it depends on) and `sin q2`, from one
-    /// evaluation of `sin` and `cos`: what the modal controller needs at every state.
+    /// `M`, its derivatives in `q2` (the only coordinate it depends on), `sin q2` and `cos q2`,
+    /// from one evaluation of `sin` and `cos`: what the modal controller needs at every state.
     pub fn inertia<T: Real>(&self, q: &Vector2<T>) -> Inertia<T> {
         let (a, b, d) = self.coefficients();
         let (s, c) = q[1].sin_cos_p();
@@ -94,6 +94,7 @@ impl ArmParams {
             m_q2: Matrix2::new(T::c(-2.0 * b) * s, m12_q2, m12_q2, T::zero()),
             m_q2q2: Matrix2::new(T::c(-2.0 * b) * c, m12_q2q2, m12_q2q2, T::zero()),
             sin_q2: s,
+            cos_q2: c,
         }
     }
 
@@ -114,8 +115,15 @@ impl ArmParams {
 
     /// Gravity torques `g(q) = dU/dq`.
     pub fn gravity<T: Real>(&self, q: &Vector2<T>) -> Vector2<T> {
-        let c1 = q[0].cos_p();
-        let c12 = (q[0] + q[1]).cos_p();
+        let (s2, c2) = q[1].sin_cos_p();
+        self.gravity_at(q[0], s2, c2)
+    }
+
+    /// [`ArmParams::gravity`] given `sin q2` and `cos q2`: `cos(q1 + q2)` by the angle sum, so
+    /// that one more sine and cosine (of `q1`) suffice.
+    pub fn gravity_at<T: Real>(&self, q1: T, sin_q2: T, cos_q2: T) -> Vector2<T> {
+        let (s1, c1) = q1.sin_cos_p();
+        let c12 = c1 * cos_q2 - s1 * sin_q2;
         let t2 = T::c(self.m2 * self.g * 0.5 * self.l2) * c12;
         Vector2::new(
             T::c(self.m1 * self.g * 0.5 * self.l1) * c1
@@ -145,7 +153,9 @@ impl ArmParams {
         tau: &Vector2<T>,
     ) -> Vector2<T> {
         let inertia = self.inertia(q);
-        let rhs = tau - self.coriolis_at(inertia.sin_q2, dq) - self.gravity(q);
+        let rhs = tau
+            - self.coriolis_at(inertia.sin_q2, dq)
+            - self.gravity_at(q[0], inertia.sin_q2, inertia.cos_q2);
         solve2(&inertia.m, &rhs)
     }
 }
@@ -159,6 +169,7 @@ pub struct Inertia<T: Real = f64> {
     /// `d^2 M/dq2^2` (the other second partials are zero).
     pub m_q2q2: Matrix2<T>,
     pub sin_q2: T,
+    pub cos_q2: T,
 }
 
 /// Solves the 2x2 system `a x = b` by Cramer's rule (NaN if `a` is singular).
