@@ -67,39 +67,46 @@ impl ArmParams {
 
     /// Inertia matrix `M(q)`.
     pub fn mass_matrix<T: Real>(&self, q: &Vector2<T>) -> Matrix2<T> {
-        let (a, b, d) = self.coefficients();
-        let c = q[1].cos_p();
-        let m12 = T::c(d) + T::c(b) * c;
-        Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d))
+        self.inertia(q).m
     }
 
     /// Partial derivatives `dM/dq_i` (`M` depends on `q2` only).
     pub fn mass_matrix_partials<T: Real>(&self, q: &Vector2<T>) -> [Matrix2<T>; 2] {
-        let (_, b, _) = self.coefficients();
-        let s = q[1].sin_p();
-        let m12 = T::c(-b) * s;
-        [
-            Matrix2::zeros(),
-            Matrix2::new(T::c(-2.0 * b) * s, m12, m12, T::zero()),
-        ]
+        [Matrix2::zeros(), self.inertia(q).m_q2]
     }
 
     /// Second partial derivatives `d^2 M/(dq_i dq_j)`.
     pub fn mass_matrix_second_partials<T: Real>(&self, q: &Vector2<T>) -> [[Matrix2<T>; 2]; 2] {
-        let (_, b, _) = self.coefficients();
-        let c = q[1].cos_p();
         let z = Matrix2::zeros();
-        let m12 = T::c(-b) * c;
-        [
-            [z, z],
-            [z, Matrix2::new(T::c(-2.0 * b) * c, m12, m12, T::zero())],
-        ]
+        [[z, z], [z, self.inertia(q).m_q2q2]]
+    }
+
+    /// `M`, its derivatives in `q2` (the only coordinate it depends on), `sin q2` and `cos q2`,
+    /// from one evaluation of `sin` and `cos`: what the modal controller needs at every state.
+    pub fn inertia<T: Real>(&self, q: &Vector2<T>) -> Inertia<T> {
+        let (a, b, d) = self.coefficients();
+        let (s, c) = q[1].sin_cos_p();
+        let m12 = T::c(d) + T::c(b) * c;
+        let m12_q2 = T::c(-b) * s;
+        let m12_q2q2 = T::c(-b) * c;
+        Inertia {
+            m: Matrix2::new(T::c(a) + T::c(2.0 * b) * c, m12, m12, T::c(d)),
+            m_q2: Matrix2::new(T::c(-2.0 * b) * s, m12_q2, m12_q2, T::zero()),
+            m_q2q2: Matrix2::new(T::c(-2.0 * b) * c, m12_q2q2, m12_q2q2, T::zero()),
+            sin_q2: s,
+            cos_q2: c,
+        }
     }
 
     /// Coriolis/centrifugal torques `C(q, q') q'`.
     pub fn coriolis<T: Real>(&self, q: &Vector2<T>, dq: &Vector2<T>) -> Vector2<T> {
+        self.coriolis_at(q[1].sin_p(), dq)
+    }
+
+    /// [`ArmParams::coriolis`] given `sin q2` (the only way it depends on `q`).
+    pub fn coriolis_at<T: Real>(&self, sin_q2: T, dq: &Vector2<T>) -> Vector2<T> {
         let (_, b, _) = self.coefficients();
-        let s = q[1].sin_p();
+        let s = sin_q2;
         Vector2::new(
             T::c(-b) * s * (T::c(2.0) * dq[0] * dq[1] + dq[1] * dq[1]),
             T::c(b) * s * dq[0] * dq[0],
@@ -108,8 +115,15 @@ impl ArmParams {
 
     /// Gravity torques `g(q) = dU/dq`.
     pub fn gravity<T: Real>(&self, q: &Vector2<T>) -> Vector2<T> {
-        let c1 = q[0].cos_p();
-        let c12 = (q[0] + q[1]).cos_p();
+        let (s2, c2) = q[1].sin_cos_p();
+        self.gravity_at(q[0], s2, c2)
+    }
+
+    /// [`ArmParams::gravity`] given `sin q2` and `cos q2`: `cos(q1 + q2)` by the angle sum, so
+    /// that one more sine and cosine (of `q1`) suffice.
+    pub fn gravity_at<T: Real>(&self, q1: T, sin_q2: T, cos_q2: T) -> Vector2<T> {
+        let (s1, c1) = q1.sin_cos_p();
+        let c12 = c1 * cos_q2 - s1 * sin_q2;
         let t2 = T::c(self.m2 * self.g * 0.5 * self.l2) * c12;
         Vector2::new(
             T::c(self.m1 * self.g * 0.5 * self.l1) * c1
@@ -138,9 +152,24 @@ impl ArmParams {
         dq: &Vector2<T>,
         tau: &Vector2<T>,
     ) -> Vector2<T> {
-        let rhs = tau - self.coriolis(q, dq) - self.gravity(q);
-        solve2(&self.mass_matrix(q), &rhs)
+        let inertia = self.inertia(q);
+        let rhs = tau
+            - self.coriolis_at(inertia.sin_q2, dq)
+            - self.gravity_at(q[0], inertia.sin_q2, inertia.cos_q2);
+        solve2(&inertia.m, &rhs)
     }
+}
+
+/// The inertia matrix at one configuration with its `q2` derivatives ([`ArmParams::inertia`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia<T: Real = f64> {
+    pub m: Matrix2<T>,
+    /// `dM/dq2` (`dM/dq1 = 0`).
+    pub m_q2: Matrix2<T>,
+    /// `d^2 M/dq2^2` (the other second partials are zero).
+    pub m_q2q2: Matrix2<T>,
+    pub sin_q2: T,
+    pub cos_q2: T,
 }
 
 /// Solves the 2x2 system `a x = b` by Cramer's rule (NaN if `a` is singular).
