@@ -43,7 +43,8 @@ pub struct Tools {
 
 /// Compiles the C host and the anchor FMU into `dir` with the system C compiler.
 pub fn build_tools(dir: &Path) -> Result<Tools, String> {
-    let host = crate::c_fmu::compile_program(dir, "bench_host.c", HOST_C, "bench_host", &["-ldl"])?;
+    let host =
+        crate::c_fmu::compile_program(dir, "bench_host.c", HOST_C, "bench_host", &["-ldl", "-lm"])?;
     let anchor = crate::c_fmu::build_viscoelastic_joint_c(dir, "ViscoElasticJointC.fmu")?;
     Ok(Tools { host, anchor })
 }
@@ -98,16 +99,69 @@ fn steps_per_run(fmu: &Fmu, h: f64, fallback: usize) -> usize {
 /// ns per fmi2DoStep of the FMU at `path` at step `h` from the C host: the median of
 /// [`ROUNDS`] rounds of `steps / ROUNDS` calls (the thread's CPU time).
 pub fn host_steps(tools: &Tools, path: &Path, h: f64, steps: usize) -> Result<f64, String> {
+    host_steps_excited(tools, path, h, steps, &[])
+}
+
+/// How a model is set in motion for its second row of figures: at its defaults the arm rests
+/// and the controller's inputs never change, so their one-entry caches answer nearly every
+/// evaluation, which is not what a host driving them sees.
+#[derive(Debug, Clone, Copy)]
+pub enum Excite {
+    /// A start value or input set before every initialization.
+    Set(&'static str, f64),
+    /// An input set to `amplitude · sin(2π t)` before every step (the call is timed too).
+    Moving(&'static str, f64),
+}
+
+/// The models benchmarked a second time in motion, with the row's label.
+pub const EXCITED: &[(&str, &str, &[Excite])] = &[
+    (
+        "ModalArm",
+        "ModalArm (uz1 = 100)",
+        &[Excite::Set("uz1", 100.0)],
+    ),
+    (
+        "VsaArm",
+        "VsaArm (tau_m = 3, -1)",
+        &[Excite::Set("tau_m1", 3.0), Excite::Set("tau_m2", -1.0)],
+    ),
+    (
+        "ModalLimitCycleController",
+        "Controller (q1 moving)",
+        &[Excite::Moving("q1", 0.1)],
+    ),
+];
+
+/// [`host_steps`] with the model excited as `excite` says.
+pub fn host_steps_excited(
+    tools: &Tools,
+    path: &Path,
+    h: f64,
+    steps: usize,
+    excite: &[Excite],
+) -> Result<f64, String> {
     let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
     let round = (steps / ROUNDS).max(1);
     let per_run = steps_per_run(&fmu, h, round);
-    let args = [
+    let mut args = vec![
         "steps".to_string(),
         format!("{h:?}"),
         round.to_string(),
         ROUNDS.to_string(),
         per_run.to_string(),
     ];
+    for x in excite {
+        let (name, value, prefix) = match *x {
+            Excite::Set(name, value) => (name, value, ""),
+            Excite::Moving(name, amplitude) => (name, amplitude, "~"),
+        };
+        let vr = fmu
+            .description()
+            .variable(name)
+            .ok_or_else(|| format!("{} has no variable {name}", path.display()))?
+            .value_reference;
+        args.push(format!("{prefix}{vr}={value:?}"));
+    }
     Ok(median(&run_host(&tools.host, Some(&fmu), &args)?))
 }
 
@@ -273,7 +327,8 @@ pub struct Row {
     pub model: String,
     pub h: f64,
     pub host: Result<f64, String>,
-    pub importer: Result<f64, String>,
+    /// `None` for the excited rows (timed from the C host only).
+    pub importer: Option<Result<f64, String>>,
     pub fmpy: Option<Result<f64, String>>,
 }
 
@@ -329,9 +384,23 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
                 model: model.clone(),
                 h,
                 host,
-                importer,
+                importer: Some(importer),
                 fmpy,
             });
+        }
+        for (name, label, excite) in EXCITED {
+            if name != model {
+                continue;
+            }
+            for h in STEPS {
+                rows.push(Row {
+                    model: label.to_string(),
+                    h,
+                    host: host_steps_excited(&tools, path, h, options.steps, excite),
+                    importer: None,
+                    fmpy: None,
+                });
+            }
         }
     }
     let anchor = |h: f64| {
@@ -342,7 +411,7 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
     let mut notes = Vec::new();
     for r in &rows {
         let plus = match (&r.importer, &r.host) {
-            (Ok(i), Ok(c)) => format!("{:+.1}", i - c),
+            (Some(Ok(i)), Ok(c)) => format!("{:+.1}", i - c),
             _ => "-".to_string(),
         };
         let (py, py_ratio) = match &r.fmpy {
@@ -354,7 +423,7 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
             r.model,
             format!("{:?}", r.h),
             cell(&r.host),
-            cell(&r.importer),
+            r.importer.as_ref().map_or("-".to_string(), cell),
             plus,
             py,
             py_ratio,
@@ -362,7 +431,7 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
         ));
         for (what, v) in [
             ("C host", Some(&r.host)),
-            ("importer", Some(&r.importer)),
+            ("importer", r.importer.as_ref()),
             ("fmpy", r.fmpy.as_ref()),
         ] {
             if let Some(Err(e)) = v {

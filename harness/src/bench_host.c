@@ -11,11 +11,17 @@
  *   bench_host - - - loop 0 STEPS_PER_ROUND ROUNDS 0
  *       the host's own cost per call: the same loop calling an empty function through the same
  *       function pointer type, no FMU.
+ * Optional trailing arguments excite the model, so that figures are not those of a model at
+ * rest (whose caches answer every evaluation):
+ *   VR=VALUE   fmi2SetReal(VR, VALUE) before every initialization (a start value or an input);
+ *   ~VR=AMP    fmi2SetReal(VR, AMP sin(2 pi t)) before every fmi2DoStep (a moving input; the
+ *              call is part of the timed loop).
  * Times are the thread's CPU time (CLOCK_THREAD_CPUTIME_ID): on a shared machine the time the
  * process waits for a core is not counted. Exits 1 with a message on stderr when a call fails.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,6 +43,7 @@ typedef fmi2Status (*Setup)(fmi2Component, int, double, double, int, double);
 typedef fmi2Status (*Plain)(fmi2Component);
 typedef fmi2Status (*DoStep)(fmi2Component, double, double, int);
 typedef void (*Free)(fmi2Component);
+typedef fmi2Status (*SetReal)(fmi2Component, const unsigned int *, size_t, const double *);
 
 static void logger(void *env, const char *name, fmi2Status s, const char *cat, const char *msg, ...) {
     va_list ap;
@@ -73,6 +80,16 @@ static void *sym(void *lib, const char *name) {
 
 static Setup setup;
 static Plain enter, leave, terminate, reset;
+static SetReal set_real;
+
+/* The excitation of the trailing arguments. */
+#define MAX_SETS 16
+static unsigned int set_vr[MAX_SETS];
+static double set_value[MAX_SETS];
+static int n_sets = 0;
+static unsigned int vary_vr;
+static double vary_amp;
+static int varies = 0;
 
 static void check(fmi2Status s, const char *what) {
     if (s > 1) {
@@ -87,6 +104,7 @@ static void start(fmi2Component c, int first) {
         check(terminate(c), "fmi2Terminate");
         check(reset(c), "fmi2Reset");
     }
+    if (n_sets > 0) check(set_real(c, set_vr, (size_t)n_sets, set_value), "fmi2SetReal");
     check(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
     check(enter(c), "fmi2EnterInitializationMode");
     check(leave(c), "fmi2ExitInitializationMode");
@@ -99,9 +117,29 @@ int main(int argc, char **argv) {
     DoStep step = empty_step;
     double h, t = 0.0;
     long per_round, rounds, per_run, r, k, in_run = 0;
-    if (argc != 9) {
+    if (argc < 9) {
         fprintf(stderr, "usage: bench_host BINARY GUID RESOURCE_URI steps|once|loop H|T ... (see the source)\n");
         return 2;
+    }
+    for (k = 9; k < argc; k++) {
+        const char *a = argv[k];
+        char *end;
+        int vary = a[0] == '~';
+        unsigned long vr = strtoul(a + vary, &end, 10);
+        double v;
+        if (*end != '=') {
+            fprintf(stderr, "bad excitation %s (VR=VALUE or ~VR=AMP)\n", a);
+            return 2;
+        }
+        v = atof(end + 1);
+        if (vary) {
+            vary_vr = (unsigned int)vr;
+            vary_amp = v;
+            varies = 1;
+        } else if (n_sets < MAX_SETS) {
+            set_vr[n_sets] = (unsigned int)vr;
+            set_value[n_sets++] = v;
+        }
     }
     per_round = atol(argv[6]);
     rounds = atol(argv[7]);
@@ -129,6 +167,7 @@ int main(int argc, char **argv) {
     terminate = (Plain)sym(lib, "fmi2Terminate");
     reset = (Plain)sym(lib, "fmi2Reset");
     step = (DoStep)sym(lib, "fmi2DoStep");
+    set_real = (SetReal)sym(lib, "fmi2SetReal");
     c = ((Instantiate)sym(lib, "fmi2Instantiate"))("bench", 1, argv[2], argv[3], &cb, 0, 0);
     if (!c) {
         fprintf(stderr, "fmi2Instantiate returned NULL\n");
@@ -167,6 +206,10 @@ int main(int argc, char **argv) {
                 if (n > per_run - in_run) n = per_run - in_run;
                 begin = now_ns();
                 for (i = 0; i < n; i++) {
+                    if (varies) {
+                        double u = vary_amp * sin(6.283185307179586 * t);
+                        check(set_real(c, &vary_vr, 1, &u), "fmi2SetReal");
+                    }
                     check(step(c, t, h, 1), "fmi2DoStep");
                     in_run++;
                     t = (double)in_run * h;

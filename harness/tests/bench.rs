@@ -175,3 +175,21 @@ fn a_tiny_bench_run_reports_every_row_and_ratio() {
         "{report}"
     );
 }
+
+/// The excitation reaches the FMU: a finite start value or moving input runs, a NaN one is
+/// refused by the FMU (so the host fails), and an unknown variable is named.
+#[test]
+fn excitations_reach_the_fmu() {
+    use harness::bench::{Excite, host_steps_excited};
+    let (rust, _) = fmus();
+    let tools = bench::build_tools(&common::scratch("bench", "excite")).unwrap();
+    let run = |x: &[Excite]| host_steps_excited(&tools, rust, 1e-3, 50, x);
+    assert!(run(&[Excite::Set("u", 1.0)]).is_ok_and(|ns| ns > 0.0));
+    assert!(run(&[Excite::Moving("u", 1.0)]).is_ok_and(|ns| ns > 0.0));
+    let refused = run(&[Excite::Set("u", f64::NAN)]).unwrap_err();
+    assert!(refused.contains("fmi2SetReal"), "{refused}");
+    let moving = run(&[Excite::Moving("u", f64::NAN)]).unwrap_err();
+    assert!(moving.contains("fmi2SetReal"), "{moving}");
+    let unknown = run(&[Excite::Set("no_such_input", 1.0)]).unwrap_err();
+    assert!(unknown.contains("no_such_input"), "{unknown}");
+}
