@@ -403,7 +403,7 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
 }
 
 /// Throughput of the thrower's stiffness sweep: whole throws through the importer, each a fresh
-/// instance stepped at [`SWEEP_STEP`](crate::reproduce::thrower::SWEEP_STEP) until `released`.
+/// instance stepped at [`SWEEP_STEP`](crate::registry::thrower::runs::SWEEP_STEP) until `released`.
 #[derive(Debug, Clone)]
 pub struct SweepBench {
     pub runs: usize,
@@ -431,7 +431,7 @@ pub fn bench_thrower_sweep(
     points: usize,
     threads: usize,
 ) -> Result<SweepBench, String> {
-    use crate::reproduce::thrower::{K_HI, K_LO, SWEEP_STEP, Setup, ThrowerRun, sweep_fmu};
+    use crate::registry::thrower::runs::{K_HI, K_LO, SWEEP_STEP, Setup, ThrowerRun, sweep_fmu};
     let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
     let setups: Vec<Setup> = thrower::sweep::log_grid(K_LO, K_HI, points)
         .into_iter()
@@ -482,7 +482,7 @@ pub fn thrower_sweep_report(root: &Path) -> Result<String, String> {
     let mut out = format!(
         "\nThrower k-sweep: {THROWER_SWEEP_POINTS} throws (fresh instance each, h = {} s until \
          released)\n",
-        crate::reproduce::thrower::SWEEP_STEP
+        crate::registry::thrower::runs::SWEEP_STEP
     );
     for threads in [1, 2] {
         let r = bench_thrower_sweep(&path, THROWER_SWEEP_POINTS, threads)?;

@@ -305,9 +305,9 @@ fn run(command: Command) -> Result<ExitCode, String> {
             }
             let root = package::workspace_root();
             let (entries, exclusive) = if fixtures {
-                (registry::FIXTURES, false)
+                (registry::fixtures(), false)
             } else {
-                (registry::MODELS, true)
+                (registry::models(), true)
             };
             let out = package::output_dir(&root, fixtures);
             let platforms = if all_platforms {
@@ -315,7 +315,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
             } else {
                 package::Platforms::Native
             };
-            let written = package::package_for(&root, entries, &out, exclusive, platforms)?;
+            let written = package::package_for(&root, &entries, &out, exclusive, platforms)?;
             if written.is_empty() {
                 println!("no FMUs registered; {} holds no FMUs", out.display());
             }
@@ -511,11 +511,11 @@ fn run(command: Command) -> Result<ExitCode, String> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce { model } => {
-            let r = harness::reproduce::find(&model)?;
+            let r = registry::find_reproduction(&model)?;
             let root = package::workspace_root();
             package::package(
                 &root,
-                registry::MODELS,
+                &registry::models(),
                 &package::output_dir(&root, false),
                 true,
             )?;
@@ -707,13 +707,13 @@ fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<Exit
     if !no_package {
         package::package(
             &root,
-            registry::MODELS,
+            &registry::models(),
             &package::output_dir(&root, false),
             true,
         )?;
         package::package(
             &root,
-            registry::FIXTURES,
+            &registry::fixtures(),
             &package::output_dir(&root, true),
             false,
         )?;
@@ -728,8 +728,11 @@ fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<Exit
     // The FMI 2.0 and FMI 3.0 halves side by side (separate FMUs, scratch folders and
     // instances); the rows in the same order as run one after the other.
     let (mut rows, rows3) = std::thread::scope(|scope| {
-        let fmi3 = scope.spawn(|| verify::fmi3::run(&ctx));
-        let rows = verify::run(&ctx, verify::SCENARIOS);
+        let fmi3 = scope.spawn(|| {
+            let (models, only3) = (registry::model_scenarios(), registry::fmi3_scenarios());
+            verify::fmi3::run(&ctx, &models, &only3)
+        });
+        let rows = verify::run(&ctx, &registry::scenarios());
         let rows3 = fmi3.join().unwrap_or_else(|_| {
             vec![verify::Row::failure(
                 verify::fmi3::PREFIX.trim(),

@@ -12,7 +12,7 @@ use fmu::package::Binary;
 use fmu::platform::Platform;
 
 use crate::cross::{self, Route};
-use crate::registry::Entry;
+use crate::registry::FmuEntry;
 
 /// The workspace root, found from this crate's manifest directory at compile time.
 pub fn workspace_root() -> PathBuf {
@@ -69,9 +69,9 @@ impl Platforms {
 pub fn build(root: &Path, route: Route) -> Result<PathBuf, String> {
     let mut cmd = route.cargo(root, None)?;
     cmd.arg("--lib");
-    for e in crate::registry::MODELS
-        .iter()
-        .chain(crate::registry::FIXTURES)
+    for e in crate::registry::models()
+        .into_iter()
+        .chain(crate::registry::fixtures())
     {
         cmd.args(["-p", e.package]);
     }
@@ -111,7 +111,7 @@ pub fn run_build(cmd: &mut Command, what: &str) -> Result<(), String> {
 /// paths (FMI 2.0 first).
 pub fn package(
     root: &Path,
-    entries: &[Entry],
+    entries: &[FmuEntry],
     out_dir: &Path,
     exclusive: bool,
 ) -> Result<Vec<PathBuf>, String> {
@@ -121,7 +121,7 @@ pub fn package(
 /// [`package`] for the chosen platforms.
 pub fn package_for(
     root: &Path,
-    entries: &[Entry],
+    entries: &[FmuEntry],
     out_dir: &Path,
     exclusive: bool,
     platforms: Platforms,

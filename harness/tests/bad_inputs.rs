@@ -602,7 +602,7 @@ fn context() -> Context {
     if missing {
         let root = harness::package::workspace_root();
         let out = harness::package::output_dir(&root, false);
-        harness::package::package(&root, harness::registry::MODELS, &out, false).unwrap();
+        harness::package::package(&root, &harness::registry::models(), &out, false).unwrap();
     }
     let mut targets = HashMap::new();
     for m in MODELS {

@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 use harness::bench::{self, ANCHOR, Options};
 use harness::import::{Fmu, InstanceOptions, Value};
 use harness::package::{package, workspace_root};
-use harness::registry::MODELS;
+use harness::registry::models;
 
 mod common;
 
@@ -18,7 +18,7 @@ fn fmus() -> &'static (PathBuf, PathBuf) {
     static DIRS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
     DIRS.get_or_init(|| {
         let dir = common::scratch("bench", "fmus");
-        let entries: Vec<_> = MODELS
+        let entries: Vec<_> = models()
             .iter()
             .filter(|e| e.model == "ViscoElasticJoint")
             .copied()

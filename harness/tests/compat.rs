@@ -18,7 +18,7 @@ fn packaged() -> Vec<PathBuf> {
             let root = harness::package::workspace_root();
             let out = harness::package::output_dir(&root, false);
             let fmi3 = harness::package::fmi3_dir(&out);
-            let paths: Vec<PathBuf> = harness::registry::MODELS
+            let paths: Vec<PathBuf> = harness::registry::models()
                 .iter()
                 .flat_map(|e| {
                     let name = format!("{}.fmu", e.model);
@@ -26,7 +26,8 @@ fn packaged() -> Vec<PathBuf> {
                 })
                 .collect();
             if !paths.iter().all(|p| p.is_file()) {
-                harness::package::package(&root, harness::registry::MODELS, &out, false).unwrap();
+                harness::package::package(&root, &harness::registry::models(), &out, false)
+                    .unwrap();
             }
             paths
         })

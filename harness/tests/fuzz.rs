@@ -19,7 +19,7 @@ fn oscillator() -> &'static (PathBuf, PathBuf) {
         let fmi2 = out.join("Oscillator.fmu");
         let fmi3 = harness::package::fmi3_dir(&out).join("Oscillator.fmu");
         if !fmi2.is_file() || !fmi3.is_file() {
-            harness::package::package(&root, harness::registry::FIXTURES, &out, false).unwrap();
+            harness::package::package(&root, &harness::registry::fixtures(), &out, false).unwrap();
         }
         (fmi2, fmi3)
     })

@@ -57,7 +57,7 @@ fn the_papers_systems_as_packaged_run_bit_for_bit_as_their_toml() {
     // A tree <dir>/docs/examples/*.toml + <dir>/target/fmus/*.fmu, as in the repository.
     let root = harness::package::workspace_root();
     let dir = common::scratch("ssp", "papers");
-    let entries: Vec<_> = harness::registry::MODELS
+    let entries: Vec<_> = harness::registry::models()
         .iter()
         .copied()
         .filter(|e| {

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use harness::import::{Fmu, InstanceOptions, Value};
-use harness::reproduce::thrower::{Sample, Setup, ThrowerRun, throw_until_released};
-use harness::verify::thrower::{cases, floored, reference, run_samples};
+use harness::registry::thrower::runs::{Sample, Setup, ThrowerRun, throw_until_released};
+use harness::registry::thrower::verify::{cases, floored, reference, run_samples};
 use thrower::throw::Event;
 
 /// target/fmus/Thrower.fmu, packaged (Thrower only) if it is missing.
@@ -18,7 +18,7 @@ fn thrower_fmu() -> Fmu {
         let out = harness::package::output_dir(&root, false);
         let path = out.join("Thrower.fmu");
         if !path.is_file() {
-            let entries: Vec<_> = harness::registry::MODELS
+            let entries: Vec<_> = harness::registry::models()
                 .iter()
                 .filter(|e| e.model == "Thrower")
                 .copied()
@@ -227,9 +227,9 @@ fn the_verify_scenario_reports_only_passing_rows() {
         scratch: std::env::temp_dir(),
         root,
     };
-    let scenario: Vec<_> = harness::verify::SCENARIOS
-        .iter()
-        .filter(|s| s.name == harness::verify::thrower::NAME)
+    let scenario: Vec<_> = harness::registry::scenarios()
+        .into_iter()
+        .filter(|s| s.name == harness::registry::thrower::verify::NAME)
         .collect();
     assert_eq!(scenario.len(), 1, "the Thrower scenario is not registered");
     let begin = std::time::Instant::now();

@@ -8,7 +8,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use harness::cosim::{SystemFile, cosimulate};
-use harness::verify::viscoelastic::{DAMPINGS, OMEGA, T_F, configure, system_path};
+use harness::registry::viscoelastic::runs::{DAMPINGS, OMEGA, T_F, configure, system_path};
 use viscoelastic::speed_gain::speed_gain;
 use viscoelastic::switching::switching_instants;
 
@@ -21,7 +21,7 @@ fn tree() -> &'static PathBuf {
         let dir = std::env::temp_dir().join(format!("harness-visco-system-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let fmus = dir.join("target").join("fmus");
-        let entries: Vec<_> = harness::registry::MODELS
+        let entries: Vec<_> = harness::registry::models()
             .iter()
             .copied()
             .filter(|e| e.model == "ViscoElasticJoint" || e.model == "OptimalExcitation")

@@ -7,8 +7,8 @@ use std::sync::OnceLock;
 
 use harness::cosim::cosimulate;
 use harness::package::{package, workspace_root};
-use harness::registry::MODELS;
-use harness::verify::vsa_arm::{
+use harness::registry::models;
+use harness::registry::vsa_arm::runs::{
     H_D, Preset, deviation, energy_deviation, reference_zoh, same_instant_residual, torque_error,
     vsa_system_file,
 };
@@ -19,7 +19,7 @@ fn fmus() -> &'static PathBuf {
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("harness-vsa-system-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let entries: Vec<_> = MODELS
+        let entries: Vec<_> = models()
             .iter()
             .filter(|e| e.model == "VsaArm" || e.model == "ModalLimitCycleController")
             .copied()
@@ -185,7 +185,7 @@ fn the_controller_fmus_take_whole_multiples_of_the_period() {
 fn verify_rows_pass() {
     let dir = std::env::temp_dir().join(format!("harness-vsa-verify-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let entries: Vec<_> = MODELS
+    let entries: Vec<_> = models()
         .iter()
         .filter(|e| ["VsaArm", "ModalLimitCycleController", "ModalArm"].contains(&e.model))
         .copied()
@@ -197,11 +197,11 @@ fn verify_rows_pass() {
         test_fmus: dir.clone(),
         scratch: dir.clone(),
     };
-    let scenario = harness::verify::SCENARIOS
-        .iter()
-        .find(|s| s.name == harness::verify::vsa_arm::NAME)
+    let scenario = harness::registry::scenarios()
+        .into_iter()
+        .find(|s| s.name == harness::registry::vsa_arm::verify::NAME)
         .expect("the scenario is registered");
-    let rows = harness::verify::run(&ctx, std::slice::from_ref(scenario));
+    let rows = harness::verify::run(&ctx, &[scenario]);
     eprint!("{}", harness::verify::table(&rows));
     assert!(rows.len() >= 15, "{} rows", rows.len());
     assert!(rows.iter().all(|r| r.pass));

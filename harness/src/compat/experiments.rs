@@ -160,7 +160,7 @@ fn no_input() -> Option<ResultTable> {
     None
 }
 
-/// Every model's experiment, in the order of [`crate::registry::MODELS`].
+/// Every model's experiment (one per FMU of [`crate::registry::models`]).
 pub const EXPERIMENTS: &[Experiment] = &[
     Experiment {
         model: "Thrower",
@@ -267,10 +267,11 @@ mod tests {
 
     #[test]
     fn every_registered_model_has_an_experiment() {
-        for e in crate::registry::MODELS {
+        let models = crate::registry::models();
+        for e in &models {
             assert!(find(e.model).is_some(), "{} has no experiment", e.model);
         }
-        assert_eq!(EXPERIMENTS.len(), crate::registry::MODELS.len());
+        assert_eq!(EXPERIMENTS.len(), models.len());
     }
 
     #[test]

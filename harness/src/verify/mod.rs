@@ -1,13 +1,12 @@
 //! `harness verify`: every scenario compares FMU results with an independent reference (a
-//! closed form or an exact recurrence) and reports one row per compared quantity.
+//! closed form or an exact recurrence) and reports one row per compared quantity. The models'
+//! scenarios come from their entries in [`crate::registry`]; this module has the row type, the
+//! runner, the report formats and the harness's own scenarios (importer and master, on C test
+//! FMUs).
 
 pub mod fmi3;
 mod importer;
 mod master;
-mod oscillator;
-pub mod thrower;
-pub mod viscoelastic;
-pub mod vsa_arm;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -94,8 +93,9 @@ pub struct Scenario {
     pub run: fn(&Context) -> Result<Vec<Row>, String>,
 }
 
-/// Every scenario `harness verify` runs. Each model adds its own here.
-pub const SCENARIOS: &[Scenario] = &[
+/// The harness's own scenarios, run before the models' (the FMI 2.0 importer and the master
+/// on C test FMUs).
+pub const HARNESS_SCENARIOS: &[Scenario] = &[
     Scenario {
         name: importer::NAME,
         run: importer::run,
@@ -104,27 +104,10 @@ pub const SCENARIOS: &[Scenario] = &[
         name: master::NAME,
         run: master::run,
     },
-    Scenario {
-        name: oscillator::NAME,
-        run: oscillator::run,
-    },
-    Scenario {
-        name: viscoelastic::NAME,
-        run: viscoelastic::run,
-    },
-    Scenario {
-        name: thrower::NAME,
-        run: thrower::run,
-    },
-    Scenario {
-        name: vsa_arm::NAME,
-        run: vsa_arm::run,
-    },
-    // --- model scenarios go here ---
 ];
 
 /// Runs `scenarios`; a scenario that fails to run contributes one failed row.
-pub fn run(ctx: &Context, scenarios: &[Scenario]) -> Vec<Row> {
+pub fn run(ctx: &Context, scenarios: &[&Scenario]) -> Vec<Row> {
     let mut rows = Vec::new();
     for s in scenarios {
         match (s.run)(ctx) {
@@ -311,7 +294,7 @@ mod tests {
         };
         let rows = run(
             &ctx,
-            &[Scenario {
+            &[&Scenario {
                 name: "broken",
                 run: broken,
             }],

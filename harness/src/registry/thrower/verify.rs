@@ -2,14 +2,23 @@
 //! closed forms: the whole throw chained phase by phase in closed form, its phase changes
 //! refined by plain bisection (independent of the FMU's event location).
 
-use super::{Context, Row};
-use crate::import::Fmu;
-use crate::reproduce::thrower::{Sample, Setup, ThrowerRun};
+use super::runs::{Sample, Setup, ThrowerRun};
+use crate::import::{CoSimulationOptions, Fmu, InstanceOptions};
+use crate::verify::{Context, Row, Scenario};
 use thrower::analytic::State;
 use thrower::roots::Refine;
 use thrower::throw::{Throw, default_horizon};
 
 pub const NAME: &str = "Thrower: throws vs closed form";
+
+/// The scenario run on the FMI 2.0 and on the FMI 3.0 FMU.
+pub const SCENARIO: Scenario = Scenario { name: NAME, run };
+
+/// The scenario only FMI 3.0 has.
+pub const EARLY_RETURN_SCENARIO: Scenario = Scenario {
+    name: EARLY_RETURN,
+    run: early_return,
+};
 
 /// Communication steps; the smallest one runs over a short horizon only.
 const STEPS: [f64; 3] = [1e-4, 1e-3, 1e-2];
@@ -210,6 +219,71 @@ pub fn run(ctx: &Context) -> Result<Vec<Row>, String> {
                     &e,
                 )),
             }
+        }
+    }
+    Ok(rows)
+}
+
+/// Name of the scenario that only FMI 3.0 has.
+pub const EARLY_RETURN: &str = "fmi3 Thrower: early return at the events";
+
+/// The thrower through FMI 3.0 Co-Simulation with early return allowed, one `fmi3DoStep` of
+/// 1 s after another: the FMU comes back at each located event, so the stroke end and the
+/// release are `lastSuccessfulTime`s, against the closed-form throw. `ctx` holds the FMI 3.0
+/// FMUs.
+fn early_return(ctx: &Context) -> Result<Vec<Row>, String> {
+    let fmu = Fmu::open(ctx.fmus.join("Thrower.fmu")).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for (event_mode, how) in [(false, "early return"), (true, "early return + event mode")] {
+        for (k, b, name) in cases() {
+            let setup = Setup::paper(k, b);
+            let th = reference(&setup);
+            let (Some(t_stroke), Some(t_release)) = (th.t_stroke, th.t_release) else {
+                return Err(format!(
+                    "{name}: the closed-form throw has no stroke end or release"
+                ));
+            };
+            let options = CoSimulationOptions {
+                event_mode_used: event_mode,
+                early_return_allowed: true,
+            };
+            let mut inst = fmu
+                .instantiate_with("early", InstanceOptions::default(), options)
+                .map_err(|e| e.to_string())?;
+            ThrowerRun::initialize(&mut inst, &setup)?;
+            let mut returns = Vec::new();
+            let mut t = 0.0;
+            while t < 1.0 && returns.len() < 50 {
+                let out = inst
+                    .do_step_reporting(t, 1.0 - t, true)
+                    .map_err(|e| format!("{name}: step from t = {t}: {e}"))?;
+                t = out.last_successful_time;
+                if out.early_return {
+                    returns.push(t);
+                }
+            }
+            let nearest = |target: f64| {
+                returns
+                    .iter()
+                    .copied()
+                    .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+                    .unwrap_or(f64::NAN)
+            };
+            let tag = format!("{EARLY_RETURN} ({how}, {name}: k = {k}, B = {b:.4})");
+            rows.push(Row::absolute(
+                &tag,
+                "lastSuccessfulTime at the stroke end [s]",
+                nearest(t_stroke),
+                t_stroke,
+                1e-11,
+            ));
+            rows.push(Row::absolute(
+                &tag,
+                "lastSuccessfulTime at the release [s]",
+                nearest(t_release),
+                t_release,
+                1e-11,
+            ));
         }
     }
     Ok(rows)

@@ -1,12 +1,15 @@
 //! The exporter's test model (tests/fixtures/oscillator) against the closed-form free response
 //! of an underdamped oscillator.
 
-use super::{Context, Row};
 use crate::import::{Fmu, ImportError, InstanceOptions, Status, Value};
 use crate::simulate::{SimulationOptions, simulate};
+use crate::verify::{Context, Row, Scenario};
 use fmu::math::PortableMath as _;
 
 pub const NAME: &str = "fixture: Oscillator free response";
+
+/// The scenario run on the FMI 2.0 and on the FMI 3.0 FMU.
+pub const SCENARIO: Scenario = Scenario { name: NAME, run };
 
 /// x(t) of m x'' + c x' + k x = 0, underdamped, from x(0) = x0, x'(0) = v0.
 pub fn free_response(m: f64, c: f64, k: f64, x0: f64, v0: f64, t: f64) -> f64 {

@@ -7,21 +7,25 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::Context;
-use crate::figures::{Figure, Series, write_csv, write_png};
-use crate::import::Fmu;
-use crate::input::InputTable;
-use crate::simulate::{SimulationOptions, simulate};
-use crate::verify::viscoelastic::{
+use super::runs::{
     DAMPINGS, OMEGA, PRINTED, T_F, connected, joint, joint_input, printed_reference, replay,
     round2, solve_all, source_name, step_input_csv,
 };
+use crate::figures::{Figure, Series, write_csv, write_png};
+use crate::import::Fmu;
+use crate::input::InputTable;
+use crate::reproduce::{Context, Reproduction};
+use crate::simulate::{SimulationOptions, simulate};
 use viscoelastic::Source;
 use viscoelastic::speed_gain::{Switches, speed_gain, table4, table4_printed_underdamped};
 use viscoelastic::switching::{sigma, zero_tau};
 
-pub const MODEL: &str = "viscoelastic";
-pub const WHAT: &str = "Özparpucu & Haddadin: Tables IV and V, Fig. 2-5";
+/// The reproduction's entry in the registry.
+pub const REPRODUCTION: Reproduction = Reproduction {
+    model: "viscoelastic",
+    what: "Özparpucu & Haddadin: Tables IV and V, Fig. 2-5",
+    run,
+};
 
 /// LP intervals for Table V: every printed digit from N = 250 on; 4000 changes the fourth
 /// decimal by less than 1e-5 against 2000.

@@ -4,15 +4,20 @@
 
 use std::fmt::Write as _;
 
-use super::Context;
-use crate::figures::{Figure, Series, write_csv, write_png};
-use crate::results::ResultTable;
-use crate::verify::vsa_arm::{
+use super::runs::{
     H_D, PUSH_ABOVE, PUSH_BELOW, Preset, Q_D, Q_DEFAULT, alpha, column, decoupling, energy,
     energy_deviation, peak, torque_error, vsa_system, window,
 };
+use crate::figures::{Figure, Series, write_csv, write_png};
+use crate::reproduce::{Context, Reproduction};
+use crate::results::ResultTable;
 
-pub const WHAT: &str = "Fig. 3, energy control, VSA system and power ratio (43) of Lakatos et al.";
+/// The reproduction's entry in the registry.
+pub const REPRODUCTION: Reproduction = Reproduction {
+    model: "vsa_arm",
+    what: "Fig. 3, energy control, VSA system and power ratio (43) of Lakatos et al.",
+    run,
+};
 
 /// Length of the VSA runs (s) and the steady window of `alpha` (s).
 const VSA_STOP: f64 = 20.0;

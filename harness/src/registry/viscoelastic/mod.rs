@@ -1,0 +1,21 @@
+//! The visco-elastic joint of Özparpucu & Haddadin: `ViscoElasticJoint.fmu` and
+//! `OptimalExcitation.fmu`, their responses and Table V against the closed forms and the LP,
+//! and the paper's Tables IV and V and Fig. 2-5.
+
+pub mod reproduce;
+pub mod runs;
+pub mod verify;
+
+use super::{ModelEntry, fmu_entry};
+
+pub const ENTRY: ModelEntry = ModelEntry {
+    name: "viscoelastic",
+    fixture: false,
+    fmus: &[
+        fmu_entry::<::viscoelastic_joint::ViscoElasticJoint>("viscoelastic_joint_fmu"),
+        fmu_entry::<::optimal_excitation::OptimalExcitation>("optimal_excitation_fmu"),
+    ],
+    scenarios: &[verify::SCENARIO],
+    scenarios3: &[],
+    reproductions: &[reproduce::REPRODUCTION],
+};
