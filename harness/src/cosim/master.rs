@@ -3,7 +3,7 @@
 //! communication points at the event instants the FMUs announce.
 
 use super::order::{Link, evaluation_order};
-use super::system::{Algorithm, Interpolation, SystemFile, split_port, value_text};
+use super::system::{Algorithm, Experiment, Interpolation, SystemFile, split_port, value_text};
 use crate::import::{
     BaseType, Causality, Fmu, ImportError, Instance, InstanceOptions, ScalarVariable, VariableType,
 };
@@ -28,6 +28,9 @@ struct Connection {
     base: BaseType,
     label: String,
 }
+
+/// Each member's recorder with its `instance.variable` column names.
+type Recorders = Vec<(Recorder, Vec<String>)>;
 
 struct CsvInput {
     member: usize,
@@ -75,6 +78,31 @@ fn feeds_through(fmu: &Fmu, out: usize, input: usize) -> bool {
 
 /// Runs the system and returns the recorded values at every communication point.
 pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
+    let start = check_experiment(system)?;
+    let members = instantiate(system)?;
+    let mut driven = Vec::new();
+    let (connections, order) = connect(system, &members, &mut driven)?;
+    let inputs = csv_inputs(system, &members, &mut driven)?;
+    let (recorders, table) = recorders(system, &members)?;
+    let mut run = Run {
+        input_instants: input_instants(&inputs),
+        members,
+        connections,
+        order,
+        inputs,
+        recorders,
+        table,
+    };
+    run.initialize(system, start)?;
+    run.step_to_stop(&system.experiment, start)?;
+    for m in run.members.iter_mut() {
+        m.instance.terminate().map_err(err)?;
+    }
+    Ok(run.table)
+}
+
+/// Checks the experiment and the FMU list; returns the start time.
+fn check_experiment(system: &SystemFile) -> Result<f64, String> {
     let e = &system.experiment;
     let start = e.start.unwrap_or(0.0);
     if !(e.step > 0.0 && e.step.is_finite()) {
@@ -89,8 +117,11 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
     if system.fmus.is_empty() {
         return Err("the system has no [[fmu]]".into());
     }
+    Ok(start)
+}
 
-    // Instances.
+/// Opens and instantiates every FMU of the system, with its event outputs looked up.
+fn instantiate(system: &SystemFile) -> Result<Vec<Member>, String> {
     let mut members: Vec<Member> = Vec::new();
     for spec in &system.fmus {
         if spec.name.is_empty() || spec.name.contains('.') {
@@ -128,14 +159,21 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
             events,
         });
     }
+    Ok(members)
+}
 
-    // Connections, checked and ordered.
+/// Checks the connections (output to input, same numeric base type, each input driven once,
+/// adding the driven inputs to `driven`) and returns them with their evaluation order.
+fn connect(
+    system: &SystemFile,
+    members: &[Member],
+    driven: &mut Vec<(usize, usize)>,
+) -> Result<(Vec<Connection>, Vec<usize>), String> {
     let mut connections = Vec::new();
     let mut links = Vec::new();
-    let mut driven: Vec<(usize, usize)> = Vec::new();
     for c in &system.connections {
-        let (fm, fi, fv) = port(&members, &c.from)?;
-        let (tm, ti, tv) = port(&members, &c.to)?;
+        let (fm, fi, fv) = port(members, &c.from)?;
+        let (tm, ti, tv) = port(members, &c.to)?;
         if fv.causality != Causality::Output {
             return Err(format!(
                 "connection {} -> {}: '{}' is not an output",
@@ -177,11 +215,18 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
                 names.join(", ")
             )
         })?;
+    Ok((connections, order))
+}
 
-    // CSV inputs.
+/// Reads the `[[input]]` CSV files of numeric inputs not already in `driven` (adding them).
+fn csv_inputs(
+    system: &SystemFile,
+    members: &[Member],
+    driven: &mut Vec<(usize, usize)>,
+) -> Result<Vec<CsvInput>, String> {
     let mut csv_inputs = Vec::new();
     for i in &system.inputs {
-        let (m, index, v) = port(&members, &i.to)?;
+        let (m, index, v) = port(members, &i.to)?;
         if v.causality != Causality::Input || v.ty == VariableType::String {
             return Err(format!("[[input]] to = '{}' is not a numeric input", i.to));
         }
@@ -210,9 +255,13 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
             interpolation: i.interpolation,
         });
     }
+    Ok(csv_inputs)
+}
 
-    // Instants where a CSV input steps (or, held, changes): each gets a communication point.
-    let mut input_instants: Vec<f64> = csv_inputs
+/// Instants where a CSV input steps (or, held, changes), sorted: each gets a communication
+/// point.
+fn input_instants(inputs: &[CsvInput]) -> Vec<f64> {
+    let mut input_instants: Vec<f64> = inputs
         .iter()
         .flat_map(|i| {
             if i.interpolation == Interpolation::Linear && i.base == BaseType::Real {
@@ -223,9 +272,13 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
         })
         .collect();
     input_instants.sort_by(f64::total_cmp);
+    input_instants
+}
 
-    // Recorded variables.
-    let mut recorders: Vec<(Recorder, Vec<String>)> = Vec::new();
+/// One recorder per member (the system's `record` list, else every non-String output) and the
+/// empty result table with their `instance.variable` columns.
+fn recorders(system: &SystemFile, members: &[Member]) -> Result<(Recorders, ResultTable), String> {
+    let mut recorders: Recorders = Vec::new();
     let mut names = Vec::new();
     let mut kinds = Vec::new();
     for (mi, m) in members.iter().enumerate() {
@@ -238,7 +291,7 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
             Some(list) => {
                 let mut vars = Vec::new();
                 for p in list {
-                    let (pm, _, v) = port(&members, p)?;
+                    let (pm, _, v) = port(members, p)?;
                     if pm == mi {
                         vars.push(v);
                     }
@@ -256,45 +309,79 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
         kinds.extend(rec.kinds.iter().copied());
         recorders.push((rec, labels));
     }
-    let mut table = ResultTable::new(names, kinds);
+    Ok((recorders, ResultTable::new(names, kinds)))
+}
 
-    // Initialization.
-    for (spec, m) in system.fmus.iter().zip(members.iter_mut()) {
-        m.instance
-            .setup_experiment(e.tolerance, start, Some(e.stop))
-            .map_err(err)?;
-        for (name, value) in &spec.parameters {
-            let text = value_text(name, value)?;
+/// The checked system, its instances and what is recorded so far.
+struct Run {
+    members: Vec<Member>,
+    connections: Vec<Connection>,
+    /// Connection indices in evaluation order.
+    order: Vec<usize>,
+    inputs: Vec<CsvInput>,
+    input_instants: Vec<f64>,
+    recorders: Recorders,
+    table: ResultTable,
+}
+
+impl Run {
+    /// Sets up the experiment and parameters, initializes with the inputs and connections
+    /// exchanged, and records the first row at `start`.
+    fn initialize(&mut self, system: &SystemFile, start: f64) -> Result<(), String> {
+        let e = &system.experiment;
+        for (spec, m) in system.fmus.iter().zip(self.members.iter_mut()) {
             m.instance
-                .set_text(name, &text)
-                .map_err(|x| format!("{}.{name} = {text}: {x}", m.name))?;
+                .setup_experiment(e.tolerance, start, Some(e.stop))
+                .map_err(err)?;
+            for (name, value) in &spec.parameters {
+                let text = value_text(name, value)?;
+                m.instance
+                    .set_text(name, &text)
+                    .map_err(|x| format!("{}.{name} = {text}: {x}", m.name))?;
+            }
+            m.instance.enter_initialization_mode().map_err(err)?;
         }
-        m.instance.enter_initialization_mode().map_err(err)?;
+        set_csv_inputs(&mut self.members, &self.inputs, start)?;
+        propagate(&mut self.members, &self.connections, &self.order)?;
+        for m in self.members.iter_mut() {
+            m.instance.exit_initialization_mode().map_err(err)?;
+        }
+        self.exchange_and_record(start)
     }
-    set_csv_inputs(&mut members, &csv_inputs, start)?;
-    propagate(&mut members, &connections, &order)?;
-    for m in members.iter_mut() {
-        m.instance.exit_initialization_mode().map_err(err)?;
-    }
-    propagate(&mut members, &connections, &order)?;
-    record(&mut members, &mut recorders, &mut table, start)?;
 
-    // Stepping.
-    let h = e.step;
-    let mut t = start;
-    let mut grid = 0u64;
-    let end = e.stop - SAME_INSTANT * e.stop.abs().max(1.0);
-    while t < end {
-        let next_grid = (start + (grid + 1) as f64 * h).min(e.stop);
+    /// Steps from `start` to the experiment's stop on the step grid, with extra communication
+    /// points at input steps and announced events.
+    fn step_to_stop(&mut self, e: &Experiment, start: f64) -> Result<(), String> {
+        let h = e.step;
+        let mut t = start;
+        let mut grid = 0u64;
+        let end = e.stop - SAME_INSTANT * e.stop.abs().max(1.0);
+        while t < end {
+            let next_grid = (start + (grid + 1) as f64 * h).min(e.stop);
+            let t_next = self.next_point(t, next_grid)?;
+            self.step(e.algorithm, t, t_next - t)?;
+            if t_next == next_grid {
+                grid += 1;
+            }
+            t = t_next;
+            set_csv_inputs(&mut self.members, &self.inputs, t)?;
+            self.exchange_and_record(t)?;
+        }
+        Ok(())
+    }
+
+    /// The next communication point after `t`: the grid point `next_grid`, or an earlier CSV
+    /// input step or event instant announced by a member.
+    fn next_point(&mut self, t: f64, next_grid: f64) -> Result<f64, String> {
         let mut t_next = next_grid;
         let eps = SAME_INSTANT * t.abs().max(1.0);
-        let first = input_instants.partition_point(|&ti| ti <= t + eps);
-        if let Some(&ti) = input_instants.get(first) {
+        let first = self.input_instants.partition_point(|&ti| ti <= t + eps);
+        if let Some(&ti) = self.input_instants.get(first) {
             if ti < t_next - SAME_INSTANT * ti.abs().max(1.0) {
                 t_next = ti;
             }
         }
-        for m in members.iter_mut() {
+        for m in self.members.iter_mut() {
             if m.events.is_empty() {
                 continue;
             }
@@ -306,42 +393,44 @@ pub fn cosimulate(system: &SystemFile) -> Result<ResultTable, String> {
                 }
             }
         }
-        let dt = t_next - t;
-        match e.algorithm {
+        Ok(t_next)
+    }
+
+    /// One communication step of every member: all on the same inputs (Jacobi), or one after
+    /// the other, each passing its outputs on before the next steps (Gauss-Seidel).
+    fn step(&mut self, algorithm: Algorithm, t: f64, dt: f64) -> Result<(), String> {
+        match algorithm {
             Algorithm::Jacobi => {
-                for m in members.iter_mut() {
+                for m in self.members.iter_mut() {
                     m.instance
                         .do_step(t, dt, true)
                         .map_err(|x| format!("step from t = {t:?}: {x}"))?;
                 }
             }
             Algorithm::GaussSeidel => {
-                for i in 0..members.len() {
-                    members[i]
+                for i in 0..self.members.len() {
+                    self.members[i]
                         .instance
                         .do_step(t, dt, true)
                         .map_err(|x| format!("step from t = {t:?}: {x}"))?;
-                    let from_i: Vec<usize> = order
+                    let from_i: Vec<usize> = self
+                        .order
                         .iter()
                         .copied()
-                        .filter(|&c| connections[c].from.0 == i)
+                        .filter(|&c| self.connections[c].from.0 == i)
                         .collect();
-                    propagate(&mut members, &connections, &from_i)?;
+                    propagate(&mut self.members, &self.connections, &from_i)?;
                 }
             }
         }
-        if t_next == next_grid {
-            grid += 1;
-        }
-        t = t_next;
-        set_csv_inputs(&mut members, &csv_inputs, t)?;
-        propagate(&mut members, &connections, &order)?;
-        record(&mut members, &mut recorders, &mut table, t)?;
+        Ok(())
     }
-    for m in members.iter_mut() {
-        m.instance.terminate().map_err(err)?;
+
+    /// Passes every connection's value on and records a row at `t`.
+    fn exchange_and_record(&mut self, t: f64) -> Result<(), String> {
+        propagate(&mut self.members, &self.connections, &self.order)?;
+        record(&mut self.members, &mut self.recorders, &mut self.table, t)
     }
-    Ok(table)
 }
 
 /// Copies each connection's output to its input, in `order`.
