@@ -1,5 +1,7 @@
-//! The elastic-fmu harness: an FMI 2.0 Co-Simulation importer, simulation of single FMUs,
-//! packaging of the project's models, verification against closed forms and benchmarks.
+//! The elastic-fmu harness: an FMI 2.0 and 3.0 importer (Co-Simulation, and Model Exchange
+//! through a host loop), simulation and co-simulation, packaging of the project's models
+//! (registered in [`registry`]), verification against closed forms, the papers' figures and
+//! benchmarks.
 
 pub mod bench;
 pub mod binary_deps;

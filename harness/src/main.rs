@@ -24,8 +24,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build every model and write target/fmus/<Model>.fmu (with --fixtures: the test FMUs
-    /// into target/test-fmus/).
+    /// Build every model and write its FMI 2.0 and 3.0 FMUs, target/fmus/<Model>.fmu and
+    /// target/fmus/fmi3/<Model>.fmu (with --fixtures: the test FMUs into target/test-fmus/).
     Package {
         #[arg(long)]
         fixtures: bool,
@@ -52,7 +52,7 @@ enum Command {
         /// Start time [s].
         #[arg(long)]
         start: Option<f64>,
-        /// Tolerance passed to fmi2SetupExperiment.
+        /// Tolerance given to the FMU (fmi2SetupExperiment, fmi3EnterInitializationMode).
         #[arg(long)]
         tolerance: Option<f64>,
         /// Set a variable before initialization (repeatable), e.g. --set k=100.
@@ -150,7 +150,8 @@ enum Command {
     },
     /// Regenerate a model's paper figures and tables.
     Reproduce { model: String },
-    /// Time fmi2DoStep through the importer for each FMU (default: all packaged FMUs).
+    /// Time fmi2DoStep of FMI 2.0 FMUs from a C host, through the importer and through fmpy
+    /// (default: every FMU in target/fmus and target/test-fmus).
     Bench {
         fmus: Vec<PathBuf>,
         /// doStep calls per FMU and step size, from the C host and through the importer.
