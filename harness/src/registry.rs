@@ -1,8 +1,9 @@
 //! The one list of what the harness knows about each model: its FMUs (what `harness package`
 //! builds), its verification scenarios (`harness verify`) and its reproductions (`harness
-//! reproduce`). A model's harness code lives in its folder here (`registry/<model>/`): `mod.rs`
-//! with the model's [`ModelEntry`], `verify.rs`, `reproduce.rs`, and `runs.rs` for the FMU runs
-//! both of them use. `verify` and `reproduce` only define the scenario and reproduction types
+//! reproduce`) and its FMUs' compatibility experiments (`harness package --compat`). A model's
+//! harness code lives in its folder here (`registry/<model>/`): `mod.rs` with the model's
+//! [`ModelEntry`], `verify.rs`, `reproduce.rs`, `runs.rs` for the FMU runs both of them use,
+//! and `compat.rs`. `verify` and `reproduce` only define the scenario and reproduction types
 //! and run what they are given.
 //!
 //! To add a model: its crates (`models/<m>/`, `models/<m>/fmu/`), its dependency line in
@@ -19,6 +20,7 @@ use std::path::Path;
 
 use fmu::package::Binary;
 
+use crate::compat::experiments::Experiment;
 use crate::reproduce::Reproduction;
 use crate::verify::Scenario;
 
@@ -36,6 +38,9 @@ pub struct FmuEntry {
     pub write: WriteFmu,
     /// Writes the FMI 3.0 FMU (`target/fmus/fmi3/<model>.fmu`).
     pub write3: WriteFmu,
+    /// The experiment behind its compatibility information (`harness package --compat`);
+    /// every model has one, the fixtures none.
+    pub experiment: Option<&'static Experiment>,
 }
 
 /// The FMU of model `M`, built from cargo package `package`, named after `M`'s declaration.
@@ -45,6 +50,17 @@ pub const fn fmu_entry<M: fmu::Model>(package: &'static str) -> FmuEntry {
         package,
         write: write::<M>,
         write3: write3::<M>,
+        experiment: None,
+    }
+}
+
+impl FmuEntry {
+    /// The entry with its compatibility experiment.
+    pub const fn with_experiment(self, experiment: &'static Experiment) -> FmuEntry {
+        FmuEntry {
+            experiment: Some(experiment),
+            ..self
+        }
     }
 }
 

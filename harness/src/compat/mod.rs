@@ -271,7 +271,7 @@ pub fn write(root: &Path, fmus: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, 
         let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
         let model = fmu.description().model_name.clone();
         let e = experiments::find(&model).ok_or_else(|| {
-            format!("{model} has no compatibility experiment (compat/experiments.rs)")
+            format!("{model} has no compatibility experiment (its entry in harness/src/registry/)")
         })?;
         let f = files(&fmu, e)?;
         let d = fmu.description();
@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn the_experiments_inputs_pass_their_own_checks() {
-        for e in experiments::EXPERIMENTS {
+        for e in experiments::all() {
             if let Some(t) = (e.input)() {
                 let names: Vec<&str> = t.names.iter().map(String::as_str).collect();
                 check_input(&names, e, &t).unwrap();

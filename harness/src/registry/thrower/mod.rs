@@ -1,6 +1,7 @@
 //! The thrower of Vejdani & Hurst: `Thrower.fmu`, its throws against the closed forms, the
 //! FMI 3.0 early return at its events, and the stiffness sweeps of Fig. 5-9.
 
+pub mod compat;
 pub mod reproduce;
 pub mod runs;
 pub mod verify;
@@ -10,7 +11,7 @@ use super::{ModelEntry, fmu_entry};
 pub const ENTRY: ModelEntry = ModelEntry {
     name: "thrower",
     fixture: false,
-    fmus: &[fmu_entry::<::thrower::Thrower>("thrower_fmu")],
+    fmus: &[fmu_entry::<::thrower::Thrower>("thrower_fmu").with_experiment(&compat::EXPERIMENT)],
     scenarios: &[verify::SCENARIO],
     scenarios3: &[verify::EARLY_RETURN_SCENARIO],
     reproductions: &[reproduce::REPRODUCTION],

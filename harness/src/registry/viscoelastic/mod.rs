@@ -2,6 +2,7 @@
 //! `OptimalExcitation.fmu`, their responses and Table V against the closed forms and the LP,
 //! and the paper's Tables IV and V and Fig. 2-5.
 
+pub mod compat;
 pub mod reproduce;
 pub mod runs;
 pub mod verify;
@@ -12,8 +13,10 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "viscoelastic",
     fixture: false,
     fmus: &[
-        fmu_entry::<::viscoelastic_joint::ViscoElasticJoint>("viscoelastic_joint_fmu"),
-        fmu_entry::<::optimal_excitation::OptimalExcitation>("optimal_excitation_fmu"),
+        fmu_entry::<::viscoelastic_joint::ViscoElasticJoint>("viscoelastic_joint_fmu")
+            .with_experiment(&compat::JOINT),
+        fmu_entry::<::optimal_excitation::OptimalExcitation>("optimal_excitation_fmu")
+            .with_experiment(&compat::EXCITATION),
     ],
     scenarios: &[verify::SCENARIO],
     scenarios3: &[],
