@@ -24,8 +24,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build every model and write target/fmus/<Model>.fmu (with --fixtures: the test FMUs
-    /// into target/test-fmus/).
+    /// Build every model and write its FMI 2.0 and 3.0 FMUs, target/fmus/<Model>.fmu and
+    /// target/fmus/fmi3/<Model>.fmu (with --fixtures: the test FMUs into target/test-fmus/).
     Package {
         #[arg(long)]
         fixtures: bool,
@@ -52,7 +52,7 @@ enum Command {
         /// Start time [s].
         #[arg(long)]
         start: Option<f64>,
-        /// Tolerance passed to fmi2SetupExperiment.
+        /// Tolerance given to the FMU (fmi2SetupExperiment, fmi3EnterInitializationMode).
         #[arg(long)]
         tolerance: Option<f64>,
         /// Set a variable before initialization (repeatable), e.g. --set k=100.
@@ -150,7 +150,8 @@ enum Command {
     },
     /// Regenerate a model's paper figures and tables.
     Reproduce { model: String },
-    /// Time fmi2DoStep through the importer for each FMU (default: all packaged FMUs).
+    /// Time fmi2DoStep of FMI 2.0 FMUs from a C host, through the importer and through fmpy
+    /// (default: every FMU in target/fmus and target/test-fmus).
     Bench {
         fmus: Vec<PathBuf>,
         /// doStep calls per FMU and step size, from the C host and through the importer.
@@ -305,9 +306,9 @@ fn run(command: Command) -> Result<ExitCode, String> {
             }
             let root = package::workspace_root();
             let (entries, exclusive) = if fixtures {
-                (registry::FIXTURES, false)
+                (registry::fixtures(), false)
             } else {
-                (registry::MODELS, true)
+                (registry::models(), true)
             };
             let out = package::output_dir(&root, fixtures);
             let platforms = if all_platforms {
@@ -315,7 +316,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
             } else {
                 package::Platforms::Native
             };
-            let written = package::package_for(&root, entries, &out, exclusive, platforms)?;
+            let written = package::package_for(&root, &entries, &out, exclusive, platforms)?;
             if written.is_empty() {
                 println!("no FMUs registered; {} holds no FMUs", out.display());
             }
@@ -511,11 +512,11 @@ fn run(command: Command) -> Result<ExitCode, String> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce { model } => {
-            let r = harness::reproduce::find(&model)?;
+            let r = registry::find_reproduction(&model)?;
             let root = package::workspace_root();
             package::package(
                 &root,
-                registry::MODELS,
+                &registry::models(),
                 &package::output_dir(&root, false),
                 true,
             )?;
@@ -707,13 +708,13 @@ fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<Exit
     if !no_package {
         package::package(
             &root,
-            registry::MODELS,
+            &registry::models(),
             &package::output_dir(&root, false),
             true,
         )?;
         package::package(
             &root,
-            registry::FIXTURES,
+            &registry::fixtures(),
             &package::output_dir(&root, true),
             false,
         )?;
@@ -728,8 +729,11 @@ fn verify_all(no_package: bool, report: bool, csv: Option<&Path>) -> Result<Exit
     // The FMI 2.0 and FMI 3.0 halves side by side (separate FMUs, scratch folders and
     // instances); the rows in the same order as run one after the other.
     let (mut rows, rows3) = std::thread::scope(|scope| {
-        let fmi3 = scope.spawn(|| verify::fmi3::run(&ctx));
-        let rows = verify::run(&ctx, verify::SCENARIOS);
+        let fmi3 = scope.spawn(|| {
+            let (models, only3) = (registry::model_scenarios(), registry::fmi3_scenarios());
+            verify::fmi3::run(&ctx, &models, &only3)
+        });
+        let rows = verify::run(&ctx, &registry::scenarios());
         let rows3 = fmi3.join().unwrap_or_else(|_| {
             vec![verify::Row::failure(
                 verify::fmi3::PREFIX.trim(),
