@@ -2,11 +2,10 @@
 //! catching panics at the boundary, the FMU-state registry and the calls whose bodies do not
 //! depend on the FMI version.
 //!
-//! Messages written here use the FMI 2.0 call and argument names where the version's own name
-//! is not passed in; an FMI 3.0 instance translates them ([`crate::instance::Api::translate`]),
-//! as it does for every message of [`Instance`].
+//! Messages name calls and arguments as the instance's FMI version does
+//! ([`Instance::name_of`]).
 
-use crate::instance::{Core, Instance, Lifecycle};
+use crate::instance::{Api, Call, Core, Instance, Lifecycle};
 use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
 use crate::snapshot;
@@ -120,7 +119,8 @@ impl<W> Handle<W> {
 /// `c` must be NULL or a pointer from [`Handle::into_raw`] of a `W`, not yet freed.
 pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     c: *mut c_void,
-    call: &str,
+    call: Call,
+    api: Api,
     f: impl FnOnce(&mut W) -> Status,
 ) -> Option<Status> {
     if c.is_null() {
@@ -129,7 +129,7 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     // SAFETY: per this function's contract `c` is a live handle; only a shared reference to it
     // is made here, which an overlapping call may hold too (the wrapper sits in an UnsafeCell).
     let handle = unsafe { &*c.cast::<Handle<W>>() };
-    if !handle.enter(call) {
+    if !handle.enter(call.name(api)) {
         return Some(Status::Error);
     }
     let p = handle.inner.get();
@@ -161,13 +161,13 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
 ///
 /// # Safety
 /// `c` NULL or a pointer from [`Handle::into_raw`] of a `W`; it must not be used afterwards.
-pub unsafe fn free_handle<W>(c: *mut c_void, call: &str) {
+pub unsafe fn free_handle<W>(c: *mut c_void, api: Api) {
     if c.is_null() {
         return;
     }
     // SAFETY: a live handle per this function's contract; shared reference as in `guarded`.
     let handle = unsafe { &*c.cast::<Handle<W>>() };
-    if !handle.enter(call) {
+    if !handle.enter(Call::FreeInstance.name(api)) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -216,7 +216,8 @@ pub unsafe fn str_arg<'a>(s: *const c_char) -> Option<&'a str> {
 }
 
 /// The error for an array argument that is NULL although `n` values were announced.
-pub fn null_arg<M: Model>(inst: &mut Instance<M>, call: &str, arg: &str, n: usize) -> Status {
+pub fn null_arg<M: Model>(inst: &mut Instance<M>, call: Call, arg: &str, n: usize) -> Status {
+    let call = inst.name_of(call);
     inst.fail(
         Status::Error,
         format!("{call}: {arg} is NULL but {n} values were announced"),
@@ -229,14 +230,17 @@ pub fn null_arg<M: Model>(inst: &mut Instance<M>, call: &str, arg: &str, n: usiz
 /// `categories` NULL or `n` pointers, each NULL or a NUL-terminated string.
 pub unsafe fn set_debug_logging<M: Model>(
     inst: &mut Instance<M>,
-    call: &str,
     logging_on: bool,
     n: usize,
     categories: *const *const c_char,
 ) -> Status {
+    if let Err(s) = inst.require(Call::SetDebugLogging) {
+        return s;
+    }
+    let call = inst.name_of(Call::SetDebugLogging);
     // SAFETY: categories holds n string pointers (this function's contract).
     let Some(cats) = (unsafe { slice(categories, n) }) else {
-        return null_arg(inst, call, "categories", n);
+        return null_arg(inst, Call::SetDebugLogging, "categories", n);
     };
     let mut names = Vec::with_capacity(n);
     for &p in cats {
@@ -260,7 +264,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// `x` NULL or `n` values.
 pub unsafe fn real_array_in<M: Model>(
     inst: &mut Instance<M>,
-    call: &str,
+    call: Call,
     x: *const f64,
     n: usize,
     f: fn(&mut Instance<M>, &[f64]) -> Status,
@@ -278,7 +282,7 @@ pub unsafe fn real_array_in<M: Model>(
 /// `x` NULL or room for `n` values.
 pub unsafe fn real_array_out<M: Model>(
     inst: &mut Instance<M>,
-    call: &str,
+    call: Call,
     x: *mut f64,
     n: usize,
     f: fn(&mut Instance<M>, &mut [f64]) -> Status,
@@ -297,12 +301,12 @@ pub unsafe fn real_array_out<M: Model>(
 /// Both pointers NULL or writable.
 pub unsafe fn completed_integrator_step<M: Model, B>(
     inst: &mut Instance<M>,
-    call: &str,
     enter_event_mode: *mut B,
     terminate: *mut B,
     boolean: fn(bool) -> B,
 ) -> Status {
     if enter_event_mode.is_null() || terminate.is_null() {
+        let call = inst.name_of(Call::CompletedIntegratorStep);
         return inst.fail(
             Status::Error,
             format!("{call}: enterEventMode or terminateSimulation is NULL"),
@@ -396,10 +400,11 @@ impl<M: Model> FmuStates<M> {
     fn serialized(
         &mut self,
         inst: &mut Instance<M>,
-        call: &str,
+        call: Call,
         state: *mut c_void,
     ) -> Result<Vec<u8>, Status> {
         inst.require_serialization(call)?;
+        let call = inst.name_of(call);
         let token = inst.token().to_owned();
         let Some(core) = self.get_mut(state) else {
             return Err(unknown_state(inst, call));
@@ -425,11 +430,13 @@ fn unknown_state<M: Model>(inst: &mut Instance<M>, call: &str) -> Status {
 pub unsafe fn get_fmu_state<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     state: *mut *mut c_void,
 ) -> Status {
+    let call_id = Call::GetFmuState;
+    let call = inst.name_of(call_id);
     if state.is_null() {
-        return inst.fail(Status::Error, format!("{call}: FMUstate is NULL"));
+        let arg = inst.api().fmu_state();
+        return inst.fail(Status::Error, format!("{call}: {arg} is NULL"));
     }
     let core = match inst.get_state() {
         Ok(core) => core,
@@ -444,9 +451,10 @@ pub unsafe fn get_fmu_state<M: Model>(
 pub fn set_fmu_state<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     state: *mut c_void,
 ) -> Status {
+    let call_id = Call::SetFmuState;
+    let call = inst.name_of(call_id);
     let Some(core) = states.get_mut(state).map(|s| s.clone()) else {
         return unknown_state(inst, call);
     };
@@ -460,9 +468,10 @@ pub fn set_fmu_state<M: Model>(
 pub unsafe fn free_fmu_state<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     state: *mut *mut c_void,
 ) -> Status {
+    let call_id = Call::FreeFmuState;
+    let call = inst.name_of(call_id);
     if state.is_null() {
         return Status::Ok;
     }
@@ -485,14 +494,15 @@ pub unsafe fn free_fmu_state<M: Model>(
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     state: *mut c_void,
     size: *mut usize,
 ) -> Status {
+    let call_id = Call::SerializedFmuStateSize;
+    let call = inst.name_of(call_id);
     if size.is_null() {
         return inst.fail(Status::Error, format!("{call}: size is NULL"));
     }
-    match states.serialized(inst, call, state) {
+    match states.serialized(inst, call_id, state) {
         Ok(bytes) => {
             // SAFETY: non-NULL pointer to a size_t (this function's contract).
             unsafe { *size = bytes.len() };
@@ -509,12 +519,13 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 pub unsafe fn serialize_fmu_state<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     state: *mut c_void,
     out: *mut u8,
     size: usize,
 ) -> Status {
-    let bytes = match states.serialized(inst, call, state) {
+    let call_id = Call::SerializeFmuState;
+    let call = inst.name_of(call_id);
+    let bytes = match states.serialized(inst, call_id, state) {
         Ok(b) => b,
         Err(s) => return s,
     };
@@ -522,14 +533,15 @@ pub unsafe fn serialize_fmu_state<M: Model>(
         return inst.fail(
             Status::Error,
             format!(
-                "{call}: size {size} differs from fmi2SerializedFMUstateSize = {}",
+                "{call}: size {size} differs from {} = {}",
+                inst.name_of(Call::SerializedFmuStateSize),
                 bytes.len()
             ),
         );
     }
     // SAFETY: `out` has room for `size` bytes (this function's contract).
     let Some(dst) = (unsafe { slice_mut(out, size) }) else {
-        return null_arg(inst, call, "serializedState", size);
+        return null_arg(inst, call_id, "serializedState", size);
     };
     dst.copy_from_slice(&bytes);
     Status::Ok
@@ -542,20 +554,22 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 pub unsafe fn deserialize_fmu_state<M: Model>(
     inst: &mut Instance<M>,
     states: &mut FmuStates<M>,
-    call: &str,
     bytes: *const u8,
     size: usize,
     state: *mut *mut c_void,
 ) -> Status {
-    if let Err(s) = inst.require_serialization(call) {
+    let call_id = Call::DeserializeFmuState;
+    let call = inst.name_of(call_id);
+    if let Err(s) = inst.require_serialization(call_id) {
         return s;
     }
     if state.is_null() {
-        return inst.fail(Status::Error, format!("{call}: FMUstate is NULL"));
+        let arg = inst.api().fmu_state();
+        return inst.fail(Status::Error, format!("{call}: {arg} is NULL"));
     }
     // SAFETY: `bytes` holds `size` bytes (this function's contract).
     let Some(src) = (unsafe { slice(bytes, size) }) else {
-        return null_arg(inst, call, "serializedState", size);
+        return null_arg(inst, call_id, "serializedState", size);
     };
     let core = match snapshot::deserialize::<M>(inst.token(), src) {
         Ok(core) => core,

@@ -632,7 +632,9 @@ fn bad_arguments_are_errors_with_reasons() {
             "{}",
             last(&i.log)
         );
-        // Generated variables cannot be set.
+        // Generated variables cannot be set (checked after the state rule, so from a state
+        // that allows setting: the errors above left the instance in the error state).
+        assert_eq!(f::fmi3Reset(i.c), FMI3_OK);
         let time_vr = fmu::description::fmi3_vars::<Oscillator>().unwrap().time_vr;
         assert_eq!(
             f::fmi3SetFloat64(i.c, [time_vr].as_ptr(), 1, [1.0].as_ptr(), 1),
@@ -643,6 +645,7 @@ fn bad_arguments_are_errors_with_reasons() {
             "{}",
             last(&i.log)
         );
+        assert_eq!(f::fmi3Reset(i.c), FMI3_OK);
         assert_eq!(
             f::fmi3SetFloat64(i.c, [9999].as_ptr(), 1, [1.0].as_ptr(), 1),
             FMI3_ERROR

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{Log, Shared, last, vr};
-use fmu::instance::{Direction, Instance, Interface, Lifecycle};
+use fmu::instance::{Call, Instance, Interface, Lifecycle, StatusKind, ValueType};
 use fmu::log::{Category, Status};
 use oscillator::Oscillator;
 use std::sync::Arc;
@@ -362,30 +362,24 @@ fn empty_calls_in_a_wrong_state_are_refused() {
         "{}",
         last(&log)
     );
+    assert_eq!(i.require(Call::Get(ValueType::String)), Err(Status::Error));
+    assert_eq!(i.require(Call::Set(ValueType::String)), Ok(()));
     assert_eq!(
-        i.require_values("fmi2GetString", Direction::Get),
-        Err(Status::Error)
-    );
-    assert_eq!(i.require_values("fmi2SetString", Direction::Set), Ok(()));
-    assert_eq!(
-        i.require_status_query("fmi2GetRealStatus"),
+        i.require(Call::GetStatus(StatusKind::Real)),
         Err(Status::Error)
     );
     assert!(last(&log).contains("fmi2GetRealStatus is not allowed in state instantiated"));
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(
-        i.require_status_query("fmi2GetRealStatus"),
+        i.require(Call::GetStatus(StatusKind::Real)),
         Err(Status::Error)
     );
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
-    assert_eq!(i.require_status_query("fmi2GetRealStatus"), Ok(()));
+    assert_eq!(i.require(Call::GetStatus(StatusKind::Real)), Ok(()));
     assert_eq!(i.terminate(), Status::Ok);
-    assert_eq!(i.require_values("fmi2GetString", Direction::Get), Ok(()));
+    assert_eq!(i.require(Call::Get(ValueType::String)), Ok(()));
     assert_eq!(i.set::<f64>(&[], &[]), Status::Error);
-    assert_eq!(
-        i.require_values("fmi2SetString", Direction::Set),
-        Err(Status::Error)
-    );
+    assert_eq!(i.require(Call::Set(ValueType::String)), Err(Status::Error));
     assert!(last(&log).contains("fmi2SetString is not allowed in state terminated"));
 }
 

@@ -11,7 +11,7 @@ use crate::description;
 use crate::ffi::{
     self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
 };
-use crate::instance::{Api, Direction, Instance, Interface};
+use crate::instance::{Api, Call, Instance, Interface, StatusKind, ValueType};
 use crate::log::{Category, LogSink, Status};
 use crate::model::Model;
 use std::ffi::{CString, c_char, c_void};
@@ -70,11 +70,11 @@ impl LogSink for HostLogger {
 /// `c` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
 unsafe fn with<M: Model>(
     c: Fmi2Component,
-    call: &str,
+    call: Call,
     f: impl FnOnce(&mut Fmi2Instance<M>) -> Status,
 ) -> Fmi2Status {
     // SAFETY: `c` per this function's contract.
-    match unsafe { ffi::guarded(c, call, f) } {
+    match unsafe { ffi::guarded(c, call, Api::Fmi2, f) } {
         Some(s) => status_code(s),
         None => FMI2_ERROR,
     }
@@ -189,7 +189,7 @@ pub unsafe fn instantiate<M: Model>(
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     // SAFETY: per this function's contract; instances are handles of `Fmi2Instance<M>`.
-    unsafe { ffi::free_handle::<Fmi2Instance<M>>(c, "fmi2FreeInstance") }
+    unsafe { ffi::free_handle::<Fmi2Instance<M>>(c, Api::Fmi2) }
 }
 
 /// # Safety
@@ -200,14 +200,12 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const Fmi2String,
 ) -> Fmi2Status {
-    let call = "fmi2SetDebugLogging";
     let on = logging_on != FMI2_FALSE;
     // SAFETY: categories holds n string pointers (FMI contract).
-    let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::set_debug_logging(&mut w.inst, call, on, n, categories)
-    };
+    let body =
+        |w: &mut Fmi2Instance<M>| unsafe { ffi::set_debug_logging(&mut w.inst, on, n, categories) };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    unsafe { with::<M>(c, Call::SetDebugLogging, body) }
 }
 
 /// # Safety
@@ -228,7 +226,7 @@ pub unsafe fn setup_experiment<M: Model>(
         )
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SetupExperiment", body) }
+    unsafe { with::<M>(c, Call::SetupExperiment, body) }
 }
 
 /// Lifecycle calls without arguments.
@@ -237,7 +235,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn lifecycle_call<M: Model>(
     c: Fmi2Component,
-    call: &str,
+    call: Call,
     f: fn(&mut Instance<M>) -> Status,
 ) -> Fmi2Status {
     // SAFETY: `c` per this function's contract.
@@ -250,11 +248,11 @@ pub unsafe fn lifecycle_call<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn get_values<M: Model, T: crate::instance::Scalar>(
     c: Fmi2Component,
-    call: &str,
     vr: *const Fmi2ValueReference,
     n: usize,
     value: *mut T,
 ) -> Fmi2Status {
+    let call = Call::Get(T::TYPE);
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
@@ -274,11 +272,11 @@ pub unsafe fn get_values<M: Model, T: crate::instance::Scalar>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn set_values<M: Model, T: crate::instance::Scalar>(
     c: Fmi2Component,
-    call: &str,
     vr: *const Fmi2ValueReference,
     n: usize,
     value: *const T,
 ) -> Fmi2Status {
+    let call = Call::Set(T::TYPE);
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
@@ -302,14 +300,15 @@ pub unsafe fn get_boolean<M: Model>(
     n: usize,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
+    let call = Call::Get(ValueType::Boolean);
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(&mut w.inst, "fmi2GetBoolean", "vr", n);
+            return null_arg(&mut w.inst, call, "vr", n);
         };
         // SAFETY: value has room for n values (FMI contract).
         let Some(out) = (unsafe { slice_mut(value, n) }) else {
-            return null_arg(&mut w.inst, "fmi2GetBoolean", "value", n);
+            return null_arg(&mut w.inst, call, "value", n);
         };
         // fmi2Boolean is an int: read into bools, on the stack for the usual short lists.
         let mut stack = [false; 16];
@@ -329,7 +328,7 @@ pub unsafe fn get_boolean<M: Model>(
         s
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2GetBoolean", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// # Safety
@@ -340,20 +339,21 @@ pub unsafe fn set_boolean<M: Model>(
     n: usize,
     value: *const Fmi2Boolean,
 ) -> Fmi2Status {
+    let call = Call::Set(ValueType::Boolean);
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: vr holds n value references (FMI contract).
         let Some(vrs) = (unsafe { slice(vr, n) }) else {
-            return null_arg(&mut w.inst, "fmi2SetBoolean", "vr", n);
+            return null_arg(&mut w.inst, call, "vr", n);
         };
         // SAFETY: value holds n values (FMI contract).
         let Some(vals) = (unsafe { slice(value, n) }) else {
-            return null_arg(&mut w.inst, "fmi2SetBoolean", "value", n);
+            return null_arg(&mut w.inst, call, "value", n);
         };
         let b: Vec<bool> = vals.iter().map(|&v| v != FMI2_FALSE).collect();
         w.inst.set(vrs, &b)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SetBoolean", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// The models declare no String variables: any value reference is unknown.
@@ -362,14 +362,13 @@ pub unsafe fn set_boolean<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn string_values<M: Model>(
     c: Fmi2Component,
-    call: &str,
-    direction: Direction,
+    call: Call,
     vr: *const Fmi2ValueReference,
     n: usize,
 ) -> Fmi2Status {
     let body = |w: &mut Fmi2Instance<M>| {
         // The state first: a call the state does not allow is refused even when empty.
-        if let Err(s) = w.inst.require_values(call, direction) {
+        if let Err(s) = w.inst.require(call) {
             return s;
         }
         // SAFETY: vr holds n value references (FMI contract).
@@ -379,7 +378,8 @@ pub unsafe fn string_values<M: Model>(
             Some(vrs) => w.inst.fail(
                 Status::Error,
                 format!(
-                    "{call}: unknown value reference {} ({} has no String variables)",
+                    "{}: unknown value reference {} ({} has no String variables)",
+                    call.name(Api::Fmi2),
                     vrs[0],
                     M::INFO.name
                 ),
@@ -403,17 +403,16 @@ pub unsafe fn do_step<M: Model>(
             .do_step(current_communication_point, communication_step_size)
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2DoStep", body) }
+    unsafe { with::<M>(c, Call::DoStep, body) }
 }
 
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    let call = "fmi2GetFMUstate";
+    let call = Call::GetFmuState;
     // SAFETY: `state` NULL or a state slot (FMI contract).
-    let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::get_fmu_state(&mut w.inst, &mut w.states, call, state)
-    };
+    let body =
+        |w: &mut Fmi2Instance<M>| unsafe { ffi::get_fmu_state(&mut w.inst, &mut w.states, state) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -421,9 +420,8 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    let call = "fmi2SetFMUstate";
-    let body =
-        |w: &mut Fmi2Instance<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, call, state);
+    let call = Call::SetFmuState;
+    let body = |w: &mut Fmi2Instance<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, state);
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -431,11 +429,10 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> 
 /// # Safety
 /// FMI 2.0 pointer contract.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    let call = "fmi2FreeFMUstate";
+    let call = Call::FreeFmuState;
     // SAFETY: `state` NULL or a state slot (FMI contract).
-    let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::free_fmu_state(&mut w.inst, &mut w.states, call, state)
-    };
+    let body =
+        |w: &mut Fmi2Instance<M>| unsafe { ffi::free_fmu_state(&mut w.inst, &mut w.states, state) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -447,10 +444,10 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    let call = "fmi2SerializedFMUstateSize";
+    let call = Call::SerializedFmuStateSize;
     // SAFETY: `size` NULL or writable (FMI contract).
     let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, call, state, size)
+        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, state, size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -464,10 +461,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut Fmi2Byte,
     size: usize,
 ) -> Fmi2Status {
-    let call = "fmi2SerializeFMUstate";
+    let call = Call::SerializeFmuState;
     // SAFETY: `out` has room for `size` bytes (FMI contract).
     let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, call, state, out.cast(), size)
+        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, state, out.cast(), size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -481,10 +478,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    let call = "fmi2DeSerializeFMUstate";
+    let call = Call::DeserializeFmuState;
     // SAFETY: `bytes` holds `size` bytes, `state` NULL or a state slot (FMI contract).
     let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, call, bytes.cast(), size, state)
+        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, bytes.cast(), size, state)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -495,7 +492,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ///
 /// # Safety
 /// FMI 2.0 pointer contract.
-pub unsafe fn unsupported<M: Model>(c: Fmi2Component, call: &str, why: &str) -> Fmi2Status {
+pub unsafe fn unsupported<M: Model>(c: Fmi2Component, call: Call, why: &str) -> Fmi2Status {
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, |w| w.inst.unsupported(call, why)) }
 }
@@ -509,8 +506,9 @@ pub unsafe fn get_real_status<M: Model>(
     kind: Fmi2StatusKind,
     value: *mut f64,
 ) -> Fmi2Status {
+    let call = Call::GetStatus(StatusKind::Real);
     let body = |w: &mut Fmi2Instance<M>| {
-        if let Err(s) = w.inst.require_status_query("fmi2GetRealStatus") {
+        if let Err(s) = w.inst.require(call) {
             return s;
         }
         if value.is_null() {
@@ -529,7 +527,7 @@ pub unsafe fn get_real_status<M: Model>(
         Status::Ok
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2GetRealStatus", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// `fmi2GetBooleanStatus`: `fmi2Terminated` is always false (the models never ask to stop).
@@ -541,8 +539,9 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: Fmi2StatusKind,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
+    let call = Call::GetStatus(StatusKind::Boolean);
     let body = |w: &mut Fmi2Instance<M>| {
-        if let Err(s) = w.inst.require_status_query("fmi2GetBooleanStatus") {
+        if let Err(s) = w.inst.require(call) {
             return s;
         }
         if value.is_null() {
@@ -561,21 +560,23 @@ pub unsafe fn get_boolean_status<M: Model>(
         Status::Ok
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2GetBooleanStatus", body) }
+    unsafe { with::<M>(c, call, body) }
 }
 
 /// Status queries that only make sense after an asynchronous `fmi2DoStep` (never returned).
 ///
 /// # Safety
 /// FMI 2.0 pointer contract.
-pub unsafe fn status_discard<M: Model>(c: Fmi2Component, call: &str) -> Fmi2Status {
+pub unsafe fn status_discard<M: Model>(c: Fmi2Component, kind: StatusKind) -> Fmi2Status {
+    let call = Call::GetStatus(kind);
     let body = |w: &mut Fmi2Instance<M>| {
-        if let Err(s) = w.inst.require_status_query(call) {
+        if let Err(s) = w.inst.require(call) {
             return s;
         }
+        let name = call.name(Api::Fmi2);
         w.inst.fail(
             Status::Discard,
-            format!("{call}: fmi2DoStep never returns fmi2Pending, so there is no such status"),
+            format!("{name}: fmi2DoStep never returns fmi2Pending, so there is no such status"),
         )
     };
     // SAFETY: `c` per this function's contract.
@@ -588,7 +589,7 @@ pub unsafe fn status_discard<M: Model>(c: Fmi2Component, call: &str) -> Fmi2Stat
 /// FMI 2.0 pointer contract.
 pub unsafe fn real_array_in<M: Model>(
     c: Fmi2Component,
-    call: &str,
+    call: Call,
     x: *const Fmi2Real,
     n: usize,
     f: fn(&mut Instance<M>, &[f64]) -> Status,
@@ -606,7 +607,7 @@ pub unsafe fn real_array_in<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn real_array_out<M: Model>(
     c: Fmi2Component,
-    call: &str,
+    call: Call,
     x: *mut Fmi2Real,
     n: usize,
     f: fn(&mut Instance<M>, &mut [f64]) -> Status,
@@ -621,7 +622,7 @@ pub unsafe fn real_array_out<M: Model>(
 /// FMI 2.0 pointer contract.
 pub unsafe fn set_time<M: Model>(c: Fmi2Component, t: Fmi2Real) -> Fmi2Status {
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi2SetTime", |w| w.inst.set_time(t)) }
+    unsafe { with::<M>(c, Call::SetTime, |w| w.inst.set_time(t)) }
 }
 
 /// # Safety
@@ -630,12 +631,12 @@ pub unsafe fn new_discrete_states<M: Model>(
     c: Fmi2Component,
     info: *mut Fmi2EventInfo,
 ) -> Fmi2Status {
-    let call = "fmi2NewDiscreteStates";
+    let call = Call::UpdateDiscreteStates;
     let body = |w: &mut Fmi2Instance<M>| {
         if info.is_null() {
             return w
                 .inst
-                .fail(Status::Error, format!("{call}: eventInfo is NULL"));
+                .fail(Status::Error, "fmi2NewDiscreteStates: eventInfo is NULL");
         }
         let (status, e) = w.inst.new_discrete_states();
         let b = boolean;
@@ -662,10 +663,10 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut Fmi2Boolean,
     terminate: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    let call = "fmi2CompletedIntegratorStep";
+    let call = Call::CompletedIntegratorStep;
     // SAFETY: both pointers NULL or writable (FMI contract).
     let body = |w: &mut Fmi2Instance<M>| unsafe {
-        ffi::completed_integrator_step(&mut w.inst, call, enter_event_mode, terminate, boolean)
+        ffi::completed_integrator_step(&mut w.inst, enter_event_mode, terminate, boolean)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -682,7 +683,7 @@ pub unsafe fn directional_derivative<M: Model>(
     dv_known: *const Fmi2Real,
     dv_unknown: *mut Fmi2Real,
 ) -> Fmi2Status {
-    let call = "fmi2GetDirectionalDerivative";
+    let call = Call::GetDirectionalDerivative;
     let body = |w: &mut Fmi2Instance<M>| {
         // SAFETY: the arrays hold the announced numbers of elements (FMI contract).
         let args = unsafe {
@@ -697,7 +698,7 @@ pub unsafe fn directional_derivative<M: Model>(
             (Some(u), Some(k), Some(dk), Some(du)) => w.inst.directional_derivative(u, k, dk, du),
             _ => w.inst.fail(
                 Status::Error,
-                format!("{call}: an array argument is NULL but elements were announced"),
+                "fmi2GetDirectionalDerivative: an array argument is NULL but elements were announced",
             ),
         }
     };

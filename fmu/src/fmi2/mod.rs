@@ -60,11 +60,11 @@ pub const FUNCTIONS: [&str; 44] = [
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_real_array {
-    ($name:ident, $f:ident, $array:ty, $method:path) => {
+    ($name:ident, $call:ident, $f:ident, $array:ty, $method:path) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(c: Fmi2Component, x: $array, n: usize) -> Fmi2Status {
             // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-            unsafe { abi::$f::<M>(c, stringify!($name), x, n, $method) }
+            unsafe { abi::$f::<M>(c, Call::$call, x, n, $method) }
         }
     };
 }
@@ -84,7 +84,7 @@ macro_rules! export_fmi2 {
             use ::std::ffi::{c_char, c_void};
             use $crate::fmi2::abi;
             use $crate::fmi2::types::*;
-            use $crate::instance::Instance;
+            use $crate::instance::{Call, Instance, StatusKind, ValueType};
             type M = $model;
 
             #[unsafe(no_mangle)]
@@ -141,7 +141,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::lifecycle_call::<M>(
                         c,
-                        "fmi2EnterInitializationMode",
+                        Call::EnterInitializationMode,
                         Instance::enter_initialization_mode,
                     )
                 }
@@ -152,7 +152,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::lifecycle_call::<M>(
                         c,
-                        "fmi2ExitInitializationMode",
+                        Call::ExitInitializationMode,
                         Instance::exit_initialization_mode,
                     )
                 }
@@ -160,12 +160,12 @@ macro_rules! export_fmi2 {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, "fmi2Terminate", Instance::terminate) }
+                unsafe { abi::lifecycle_call::<M>(c, Call::Terminate, Instance::terminate) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, "fmi2Reset", Instance::reset) }
+                unsafe { abi::lifecycle_call::<M>(c, Call::Reset, Instance::reset) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -175,7 +175,7 @@ macro_rules! export_fmi2 {
                 v: *mut Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_values::<M, f64>(c, "fmi2GetReal", vr, n, v) }
+                unsafe { abi::get_values::<M, f64>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetInteger(
@@ -185,7 +185,7 @@ macro_rules! export_fmi2 {
                 v: *mut Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_values::<M, i32>(c, "fmi2GetInteger", vr, n, v) }
+                unsafe { abi::get_values::<M, i32>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetBoolean(
@@ -205,15 +205,7 @@ macro_rules! export_fmi2 {
                 _v: *mut Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::string_values::<M>(
-                        c,
-                        "fmi2GetString",
-                        $crate::instance::Direction::Get,
-                        vr,
-                        n,
-                    )
-                }
+                unsafe { abi::string_values::<M>(c, Call::Get(ValueType::String), vr, n) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetReal(
@@ -223,7 +215,7 @@ macro_rules! export_fmi2 {
                 v: *const Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_values::<M, f64>(c, "fmi2SetReal", vr, n, v) }
+                unsafe { abi::set_values::<M, f64>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetInteger(
@@ -233,7 +225,7 @@ macro_rules! export_fmi2 {
                 v: *const Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_values::<M, i32>(c, "fmi2SetInteger", vr, n, v) }
+                unsafe { abi::set_values::<M, i32>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetBoolean(
@@ -253,15 +245,7 @@ macro_rules! export_fmi2 {
                 _v: *const Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::string_values::<M>(
-                        c,
-                        "fmi2SetString",
-                        $crate::instance::Direction::SetDiscrete,
-                        vr,
-                        n,
-                    )
-                }
+                unsafe { abi::string_values::<M>(c, Call::Set(ValueType::String), vr, n) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetFMUstate(
@@ -337,7 +321,7 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe {
-                    abi::lifecycle_call::<M>(c, "fmi2EnterEventMode", Instance::enter_event_mode)
+                    abi::lifecycle_call::<M>(c, Call::EnterEventMode, Instance::enter_event_mode)
                 }
             }
             #[unsafe(no_mangle)]
@@ -354,7 +338,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::lifecycle_call::<M>(
                         c,
-                        "fmi2EnterContinuousTimeMode",
+                        Call::EnterContinuousTimeMode,
                         Instance::enter_continuous_time_mode,
                     )
                 }
@@ -376,30 +360,35 @@ macro_rules! export_fmi2 {
             }
             $crate::__fmi2_real_array!(
                 fmi2SetContinuousStates,
+                SetContinuousStates,
                 real_array_in,
                 *const Fmi2Real,
                 Instance::set_continuous_states
             );
             $crate::__fmi2_real_array!(
                 fmi2GetDerivatives,
+                GetDerivatives,
                 real_array_out,
                 *mut Fmi2Real,
                 Instance::get_derivatives
             );
             $crate::__fmi2_real_array!(
                 fmi2GetEventIndicators,
+                GetEventIndicators,
                 real_array_out,
                 *mut Fmi2Real,
                 Instance::get_event_indicators
             );
             $crate::__fmi2_real_array!(
                 fmi2GetContinuousStates,
+                GetContinuousStates,
                 real_array_out,
                 *mut Fmi2Real,
                 Instance::get_continuous_states
             );
             $crate::__fmi2_real_array!(
                 fmi2GetNominalsOfContinuousStates,
+                GetNominals,
                 real_array_out,
                 *mut Fmi2Real,
                 Instance::get_nominals
@@ -416,7 +405,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::unsupported::<M>(
                         c,
-                        "fmi2SetRealInputDerivatives",
+                        Call::SetInputDerivatives,
                         "canInterpolateInputs is false: inputs are held over each step",
                     )
                 }
@@ -433,7 +422,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::unsupported::<M>(
                         c,
-                        "fmi2GetRealOutputDerivatives",
+                        Call::GetOutputDerivatives,
                         "maxOutputDerivativeOrder is 0",
                     )
                 }
@@ -454,7 +443,7 @@ macro_rules! export_fmi2 {
                 unsafe {
                     abi::unsupported::<M>(
                         c,
-                        "fmi2CancelStep",
+                        Call::CancelStep,
                         "fmi2DoStep always completes synchronously",
                     )
                 }
@@ -466,7 +455,7 @@ macro_rules! export_fmi2 {
                 _v: *mut Fmi2Status,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, "fmi2GetStatus") }
+                unsafe { abi::status_discard::<M>(c, StatusKind::Status) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetRealStatus(
@@ -484,7 +473,7 @@ macro_rules! export_fmi2 {
                 _v: *mut Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, "fmi2GetIntegerStatus") }
+                unsafe { abi::status_discard::<M>(c, StatusKind::Integer) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
@@ -502,7 +491,7 @@ macro_rules! export_fmi2 {
                 _v: *mut Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, "fmi2GetStringStatus") }
+                unsafe { abi::status_discard::<M>(c, StatusKind::String) }
             }
         }
     };

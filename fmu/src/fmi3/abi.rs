@@ -10,13 +10,13 @@
 //! host.
 
 use super::types::*;
-use crate::description::{self, Fmi3Vars, Phase, type_name3};
+use crate::description;
 use crate::ffi::{
     self, FmuStates, Wrapper, category_cstr, null_arg, slice, slice_mut, str_arg, to_cstring,
 };
-use crate::instance::{Api, Direction, Instance, Interface, Lifecycle, StepInfo};
+use crate::instance::{Api, Call, Instance, Interface, Scalar, ValueType};
 use crate::log::{Category, LogSink, Status};
-use crate::model::{Access, Model};
+use crate::model::Model;
 use std::ffi::{c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -24,7 +24,6 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 pub struct InstanceData<M: Model> {
     pub inst: Instance<M>,
     states: FmuStates<M>,
-    vars: Fmi3Vars,
     /// Co-Simulation: the host's intermediate-update callback, if it gave one.
     intermediate_update: Fmi3IntermediateUpdateCallback,
     /// `instanceEnvironment`, kept as an address: it is only ever passed back to the host.
@@ -83,11 +82,11 @@ fn sink(log: Fmi3LogMessageCallback, env: Fmi3InstanceEnvironment) -> Box<dyn Lo
 /// `c` must be NULL or a pointer returned by an instantiate function of `M` and not yet freed.
 unsafe fn with<M: Model>(
     c: Fmi3Instance,
-    call: &str,
+    call: Call,
     f: impl FnOnce(&mut InstanceData<M>) -> Status,
 ) -> Fmi3Status {
     // SAFETY: `c` per this function's contract.
-    match unsafe { ffi::guarded(c, call, f) } {
+    match unsafe { ffi::guarded(c, call, Api::Fmi3, f) } {
         Some(s) => status_code(s),
         None => FMI3_ERROR,
     }
@@ -144,12 +143,6 @@ unsafe fn instantiate<M: Model>(
             }
             None => return refuse(format!("{call}: instantiationToken is NULL")),
         }
-        let vars = match description::fmi3_vars::<M>() {
-            Ok(v) => v,
-            Err(msg) => {
-                return refuse(format!("{call}: inconsistent model declarations: {msg}"));
-            }
-        };
         let interface = if cs.is_some() {
             Interface::CoSimulation
         } else {
@@ -185,7 +178,6 @@ unsafe fn instantiate<M: Model>(
         let wrapper = InstanceData {
             inst,
             states: FmuStates::default(),
-            vars,
             intermediate_update,
             env: env as usize,
         };
@@ -295,7 +287,7 @@ pub fn instantiate_scheduled_execution<M: Model>(
 /// `c` NULL or a live instance of `M`; it must not be used afterwards.
 pub unsafe fn free_instance<M: Model>(c: Fmi3Instance) {
     // SAFETY: per this function's contract; instances are handles of `InstanceData<M>`.
-    unsafe { ffi::free_handle::<InstanceData<M>>(c, "fmi3FreeInstance") }
+    unsafe { ffi::free_handle::<InstanceData<M>>(c, Api::Fmi3) }
 }
 
 /// # Safety
@@ -306,14 +298,12 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const Fmi3String,
 ) -> Fmi3Status {
-    let call = "fmi3SetDebugLogging";
     let on = logging_on != FMI3_FALSE;
     // SAFETY: categories holds n string pointers (FMI contract).
-    let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::set_debug_logging(&mut w.inst, call, on, n, categories)
-    };
+    let body =
+        |w: &mut InstanceData<M>| unsafe { ffi::set_debug_logging(&mut w.inst, on, n, categories) };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    unsafe { with::<M>(c, Call::SetDebugLogging, body) }
 }
 
 /// `fmi3EnterInitializationMode`: the experiment (FMI 2.0's `fmi2SetupExperiment`) and the
@@ -330,18 +320,14 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     stop_time: f64,
 ) -> Fmi3Status {
     let body = |w: &mut InstanceData<M>| {
-        let s = w.inst.setup_experiment(
+        w.inst.enter_initialization_mode_with(
             (tolerance_defined != FMI3_FALSE).then_some(tolerance),
             start_time,
             (stop_time_defined != FMI3_FALSE).then_some(stop_time),
-        );
-        if s > Status::Warning {
-            return s;
-        }
-        s.max(w.inst.enter_initialization_mode())
+        )
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi3EnterInitializationMode", body) }
+    unsafe { with::<M>(c, Call::EnterInitializationMode, body) }
 }
 
 /// Lifecycle calls without arguments.
@@ -350,7 +336,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(
 /// FMI 3.0 pointer contract.
 pub unsafe fn lifecycle_call<M: Model>(
     c: Fmi3Instance,
-    call: &str,
+    call: Call,
     f: fn(&mut Instance<M>) -> Status,
 ) -> Fmi3Status {
     // SAFETY: `c` per this function's contract.
@@ -362,70 +348,28 @@ pub unsafe fn lifecycle_call<M: Model>(
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
-pub unsafe fn unsupported<M: Model>(c: Fmi3Instance, call: &str, why: &str) -> Fmi3Status {
+pub unsafe fn unsupported<M: Model>(c: Fmi3Instance, call: Call, why: &str) -> Fmi3Status {
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, |w| w.inst.unsupported(call, why)) }
 }
 
-impl<M: Model> InstanceData<M> {
-    /// What value reference `vr` is, for messages: `"m (value reference 0, Float64)"`.
-    fn describe(&self, vr: u32) -> String {
-        let layout = &self.vars.layout;
-        let vars = self.inst.variables();
-        if let Some(v) = vars.get(vr as usize) {
-            format!(
-                "{} (value reference {vr}, {})",
-                v.name,
-                type_name3(&v.access)
-            )
-        } else if let Some(i) = layout.derivative_of(vr) {
-            let state = vars
-                .get(layout.state_vrs[i] as usize)
-                .map_or("?", |v| v.name);
-            format!("der({state}) (value reference {vr}, Float64)")
-        } else if vr == self.vars.time_vr {
-            format!("{} (value reference {vr}, Float64)", self.vars.time_name)
-        } else if let Some(i) = self.vars.indicator_of(vr) {
-            format!(
-                "{} (value reference {vr}, Float64)",
-                self.vars.indicator_names[i]
-            )
-        } else {
-            format!(
-                "value reference {vr}, which is unknown (the model has {} variables)",
-                self.vars.n_total()
-            )
-        }
+/// The count check of the FMI 3.0 array calls: every variable of this FMU is a scalar.
+fn check_counts<M: Model>(
+    inst: &mut Instance<M>,
+    call: Call,
+    n_vr: usize,
+    n_values: usize,
+) -> Result<(), Status> {
+    if n_vr == n_values {
+        return Ok(());
     }
-
-    /// Rejects value references that are not variables of the model at all, or that FMI 3.0
-    /// adds (time, event indicators) for calls that do not serve those.
-    fn check_declared(&mut self, call: &str, vrs: &[u32]) -> Result<(), Status> {
-        let limit = self.vars.layout.n_total();
-        if let Some(&vr) = vrs.iter().find(|&&vr| vr as usize >= limit) {
-            let what = self.describe(vr);
-            let msg = if (vr as usize) < self.vars.n_total() {
-                format!("{call}: {what} cannot be accessed with this function")
-            } else {
-                format!("{call}: {what}")
-            };
-            return Err(self.inst.fail(Status::Error, msg));
-        }
-        Ok(())
-    }
-
-    fn check_counts(&mut self, call: &str, n_vr: usize, n_values: usize) -> Result<(), Status> {
-        if n_vr == n_values {
-            Ok(())
-        } else {
-            Err(self.inst.fail(
-                Status::Error,
-                format!(
-                    "{call}: {n_vr} value references but nValues = {n_values} (every variable of this FMU is a scalar)"
-                ),
-            ))
-        }
-    }
+    let name = inst.name_of(call);
+    Err(inst.fail(
+        Status::Error,
+        format!(
+            "{name}: {n_vr} value references but nValues = {n_values} (every variable of this FMU is a scalar)"
+        ),
+    ))
 }
 
 /// The `(value references, values)` slices of a getter, after the count checks.
@@ -434,13 +378,13 @@ impl<M: Model> InstanceData<M> {
 /// FMI 3.0 pointer contract for `vr`/`n_vr` and `values`/`n_values`.
 unsafe fn get_args<'a, M: Model, T>(
     w: &mut InstanceData<M>,
-    call: &str,
+    call: Call,
     vr: *const Fmi3ValueReference,
     n_vr: usize,
     values: *mut T,
     n_values: usize,
 ) -> Result<(&'a [u32], &'a mut [T]), Status> {
-    w.check_counts(call, n_vr, n_values)?;
+    check_counts(&mut w.inst, call, n_vr, n_values)?;
     // SAFETY: vr holds n_vr value references (FMI contract).
     let Some(vrs) = (unsafe { slice(vr, n_vr) }) else {
         return Err(null_arg(&mut w.inst, call, "valueReferences", n_vr));
@@ -458,13 +402,13 @@ unsafe fn get_args<'a, M: Model, T>(
 /// FMI 3.0 pointer contract for `vr`/`n_vr` and `values`/`n_values`.
 unsafe fn set_args<'a, M: Model, T>(
     w: &mut InstanceData<M>,
-    call: &str,
+    call: Call,
     vr: *const Fmi3ValueReference,
     n_vr: usize,
     values: *const T,
     n_values: usize,
 ) -> Result<(&'a [u32], &'a [T]), Status> {
-    w.check_counts(call, n_vr, n_values)?;
+    check_counts(&mut w.inst, call, n_vr, n_values)?;
     // SAFETY: vr holds n_vr value references (FMI contract).
     let Some(vrs) = (unsafe { slice(vr, n_vr) }) else {
         return Err(null_arg(&mut w.inst, call, "valueReferences", n_vr));
@@ -476,8 +420,54 @@ unsafe fn set_args<'a, M: Model, T>(
     Ok((vrs, vals))
 }
 
-/// `fmi3GetFloat64`: declared Real variables and state derivatives through the instance;
-/// `time` and the event indicators served here.
+/// A getter whose C type is the model's (Float64, Int32).
+///
+/// # Safety
+/// FMI 3.0 pointer contract.
+unsafe fn get_values<M: Model, T: Scalar>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    n_vr: usize,
+    values: *mut T,
+    n_values: usize,
+) -> Fmi3Status {
+    let call = Call::Get(T::TYPE);
+    let body = |w: &mut InstanceData<M>| {
+        // SAFETY: pointer contract of this function.
+        match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
+            Ok((vrs, out)) => w.inst.get(vrs, out),
+            Err(s) => s,
+        }
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// A setter whose C type is the model's (Float64, Int32).
+///
+/// # Safety
+/// FMI 3.0 pointer contract.
+unsafe fn set_values<M: Model, T: Scalar>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    n_vr: usize,
+    values: *const T,
+    n_values: usize,
+) -> Fmi3Status {
+    let call = Call::Set(T::TYPE);
+    let body = |w: &mut InstanceData<M>| {
+        // SAFETY: pointer contract of this function.
+        match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
+            Ok((vrs, vals)) => w.inst.set(vrs, vals),
+            Err(s) => s,
+        }
+    };
+    // SAFETY: `c` per this function's contract.
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// `fmi3GetFloat64`: the declared Real variables, the state derivatives, `time` and the event
+/// indicators.
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
@@ -488,59 +478,8 @@ pub unsafe fn get_float64<M: Model>(
     values: *mut f64,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetFloat64";
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: pointer contract of this function.
-        let (vrs, out) = match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        let limit = w.vars.layout.n_total();
-        if vrs.iter().all(|&v| (v as usize) < limit) {
-            return w.inst.get(vrs, out);
-        }
-        if let Some(&bad) = vrs.iter().find(|&&v| v as usize >= w.vars.n_total()) {
-            let what = w.describe(bad);
-            return w.inst.fail(Status::Error, format!("{call}: {what}"));
-        }
-        // Lifecycle check (and trace) of the instance's own getter, then the parts.
-        let s = w.inst.get::<f64>(&[], &mut []);
-        if s > Status::Warning {
-            return s;
-        }
-        let (own, own_idx): (Vec<u32>, Vec<usize>) = vrs
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| (**v as usize) < limit)
-            .map(|(i, v)| (*v, i))
-            .unzip();
-        let mut own_out = vec![0.0; own.len()];
-        let s = w.inst.get(&own, &mut own_out);
-        if s > Status::Warning {
-            return s;
-        }
-        let mut z = Vec::new();
-        if vrs.iter().any(|&v| w.vars.indicator_of(v).is_some()) {
-            z = vec![0.0; w.vars.n_indicators];
-            let si = w.inst.read_event_indicators(call, &mut z);
-            if si > Status::Warning {
-                return si;
-            }
-        }
-        for (i, &k) in own_idx.iter().enumerate() {
-            out[k] = own_out[i];
-        }
-        for (o, &v) in out.iter_mut().zip(vrs) {
-            if v == w.vars.time_vr {
-                *o = w.inst.time();
-            } else if let Some(i) = w.vars.indicator_of(v) {
-                *o = z[i];
-            }
-        }
-        s
-    };
-    // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    // SAFETY: pointer contract of this function.
+    unsafe { get_values::<M, f64>(c, vr, n_vr, values, n_values) }
 }
 
 /// # Safety
@@ -552,71 +491,8 @@ pub unsafe fn set_float64<M: Model>(
     values: *const f64,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3SetFloat64";
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: pointer contract of this function.
-        let (vrs, vals) = match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        if let Some(&v) = vrs.iter().find(|&&v| v as usize >= w.vars.layout.n_total()) {
-            let what = w.describe(v);
-            let msg = if v == w.vars.time_vr {
-                format!(
-                    "{call}: {what} is the independent variable; time is set with fmi3SetTime (Model Exchange) or advanced by fmi3DoStep"
-                )
-            } else if w.vars.indicator_of(v).is_some() {
-                format!(
-                    "{call}: {what} is an event indicator; it is computed by the model and cannot be set"
-                )
-            } else {
-                format!("{call}: {what}")
-            };
-            return w.inst.fail(Status::Error, msg);
-        }
-        w.inst.set(vrs, vals)
-    };
-    // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
-}
-
-/// Whether value reference `vr` of `w` is an enumeration (FMI 3.0: accessed as Int64).
-fn is_enumeration<M: Model>(w: &InstanceData<M>, vr: u32) -> bool {
-    matches!(
-        w.inst.variables().get(vr as usize).map(|v| &v.access),
-        Some(Access::Enumeration(..))
-    )
-}
-
-/// Integer (not enumeration) variables only: FMI 3.0 reads enumerations as Int64.
-fn check_int32<M: Model>(w: &mut InstanceData<M>, call: &str, vrs: &[u32]) -> Result<(), Status> {
-    w.check_declared(call, vrs)?;
-    if let Some(&vr) = vrs.iter().find(|&&vr| is_enumeration(w, vr)) {
-        let what = w.describe(vr);
-        let io = if call.contains("Get") {
-            "fmi3GetInt64"
-        } else {
-            "fmi3SetInt64"
-        };
-        return Err(w.inst.fail(
-            Status::Error,
-            format!("{call}: {what} is an enumeration; FMI 3.0 accesses enumerations with {io}"),
-        ));
-    }
-    Ok(())
-}
-
-/// Enumeration variables only: the only Int64 variables of this FMU.
-fn check_int64<M: Model>(w: &mut InstanceData<M>, call: &str, vrs: &[u32]) -> Result<(), Status> {
-    w.check_declared(call, vrs)?;
-    if let Some(&vr) = vrs.iter().find(|&&vr| !is_enumeration(w, vr)) {
-        let what = w.describe(vr);
-        return Err(w.inst.fail(
-            Status::Error,
-            format!("{call}: {what} is not an Enumeration; this FMU's only Int64-accessed variables are its enumerations"),
-        ));
-    }
-    Ok(())
+    // SAFETY: pointer contract of this function.
+    unsafe { set_values::<M, f64>(c, vr, n_vr, values, n_values) }
 }
 
 /// # Safety
@@ -628,20 +504,8 @@ pub unsafe fn get_int32<M: Model>(
     values: *mut i32,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetInt32";
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: pointer contract of this function.
-        let (vrs, out) = match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        if let Err(s) = check_int32(w, call, vrs) {
-            return s;
-        }
-        w.inst.get(vrs, out)
-    };
-    // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    // SAFETY: pointer contract of this function.
+    unsafe { get_values::<M, i32>(c, vr, n_vr, values, n_values) }
 }
 
 /// # Safety
@@ -653,23 +517,11 @@ pub unsafe fn set_int32<M: Model>(
     values: *const i32,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3SetInt32";
-    let body = |w: &mut InstanceData<M>| {
-        // SAFETY: pointer contract of this function.
-        let (vrs, vals) = match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        if let Err(s) = check_int32(w, call, vrs) {
-            return s;
-        }
-        w.inst.set(vrs, vals)
-    };
-    // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    // SAFETY: pointer contract of this function.
+    unsafe { set_values::<M, i32>(c, vr, n_vr, values, n_values) }
 }
 
-/// `fmi3GetInt64`: the enumerations, widened from the model's `i32`.
+/// `fmi3GetInt64`: the enumerations.
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
@@ -680,31 +532,19 @@ pub unsafe fn get_int64<M: Model>(
     values: *mut i64,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetInt64";
+    let call = Call::Get(ValueType::Int64);
     let body = |w: &mut InstanceData<M>| {
         // SAFETY: pointer contract of this function.
-        let (vrs, out) = match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        if let Err(s) = check_int64(w, call, vrs) {
-            return s;
+        match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
+            Ok((vrs, out)) => w.inst.get_int64(vrs, out),
+            Err(s) => s,
         }
-        let mut narrow = vec![0i32; vrs.len()];
-        let s = w.inst.get_as(call, vrs, &mut narrow);
-        if s <= Status::Warning {
-            for (o, &v) in out.iter_mut().zip(&narrow) {
-                *o = i64::from(v);
-            }
-        }
-        s
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
 
-/// `fmi3SetInt64`: the enumerations, narrowed to the model's `i32` after a range check (the
-/// instance then checks the value against the items).
+/// `fmi3SetInt64`: the enumerations.
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
@@ -715,39 +555,13 @@ pub unsafe fn set_int64<M: Model>(
     values: *const i64,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3SetInt64";
+    let call = Call::Set(ValueType::Int64);
     let body = |w: &mut InstanceData<M>| {
         // SAFETY: pointer contract of this function.
-        let (vrs, vals) = match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
-            Ok(a) => a,
-            Err(s) => return s,
-        };
-        if let Err(s) = check_int64(w, call, vrs) {
-            return s;
+        match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
+            Ok((vrs, vals)) => w.inst.set_int64(vrs, vals),
+            Err(s) => s,
         }
-        let mut narrow = Vec::with_capacity(vals.len());
-        for (&v, &r) in vals.iter().zip(vrs) {
-            match i32::try_from(v) {
-                Ok(x) => narrow.push(x),
-                Err(_) => {
-                    let what = w.describe(r);
-                    let items = match w.inst.variables().get(r as usize).map(|v| &v.access) {
-                        Some(Access::Enumeration(_, ty)) => ty
-                            .items
-                            .iter()
-                            .map(|(n, val, _)| format!("{val} ({n})"))
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                        _ => String::new(),
-                    };
-                    return w.inst.fail(
-                        Status::Error,
-                        format!("{call}: value {v} for {what} is not an item of its enumeration: allowed are {items}"),
-                    );
-                }
-            }
-        }
-        w.inst.set_as(call, vrs, &narrow)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -762,16 +576,13 @@ pub unsafe fn get_boolean<M: Model>(
     values: *mut Fmi3Boolean,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetBoolean";
+    let call = Call::Get(ValueType::Boolean);
     let body = |w: &mut InstanceData<M>| {
         // SAFETY: pointer contract of this function.
         let (vrs, out) = match unsafe { get_args(w, call, vr, n_vr, values, n_values) } {
             Ok(a) => a,
             Err(s) => return s,
         };
-        if let Err(s) = w.check_declared(call, vrs) {
-            return s;
-        }
         let mut b = vec![false; vrs.len()];
         let s = w.inst.get(vrs, &mut b);
         if s <= Status::Warning {
@@ -794,16 +605,13 @@ pub unsafe fn set_boolean<M: Model>(
     values: *const Fmi3Boolean,
     n_values: usize,
 ) -> Fmi3Status {
-    let call = "fmi3SetBoolean";
+    let call = Call::Set(ValueType::Boolean);
     let body = |w: &mut InstanceData<M>| {
         // SAFETY: pointer contract of this function.
         let (vrs, vals) = match unsafe { set_args(w, call, vr, n_vr, values, n_values) } {
             Ok(a) => a,
             Err(s) => return s,
         };
-        if let Err(s) = w.check_declared(call, vrs) {
-            return s;
-        }
         let b: Vec<bool> = vals.iter().map(|&v| v != FMI3_FALSE).collect();
         w.inst.set(vrs, &b)
     };
@@ -812,40 +620,21 @@ pub unsafe fn set_boolean<M: Model>(
 }
 
 /// Getters and setters of types the model has no variables of (Float32, the other integer
-/// widths, String, Binary, Clock): nothing to do for `n == 0`, otherwise an error naming what
-/// each value reference is.
+/// widths, String, Binary, Clock).
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
 pub unsafe fn no_variables<M: Model>(
     c: Fmi3Instance,
-    call: &str,
-    direction: Direction,
+    call: Call,
     type_label: &str,
     vr: *const Fmi3ValueReference,
     n: usize,
 ) -> Fmi3Status {
     let body = |w: &mut InstanceData<M>| {
-        // The state first: a call the state does not allow is refused even when empty.
-        if let Err(s) = w.inst.require_values(call, direction) {
-            return s;
-        }
         // SAFETY: vr holds n value references (FMI contract).
-        match unsafe { slice(vr, n) } {
-            None => null_arg(&mut w.inst, call, "valueReferences", n),
-            Some([]) => Status::Ok,
-            Some(vrs) => {
-                let what: Vec<String> = vrs.iter().map(|&v| w.describe(v)).collect();
-                w.inst.fail(
-                    Status::Error,
-                    format!(
-                        "{call}: {} has no {type_label} variables; asked for {}",
-                        M::INFO.name,
-                        what.join(", ")
-                    ),
-                )
-            }
-        }
+        let vrs = unsafe { slice(vr, n) };
+        w.inst.values_of_absent_type(call, type_label, vrs, n)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -854,11 +643,10 @@ pub unsafe fn no_variables<M: Model>(
 /// # Safety
 /// FMI 3.0 pointer contract.
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
-    let call = "fmi3GetFMUState";
+    let call = Call::GetFmuState;
     // SAFETY: `state` NULL or a state slot (FMI contract).
-    let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::get_fmu_state(&mut w.inst, &mut w.states, call, state)
-    };
+    let body =
+        |w: &mut InstanceData<M>| unsafe { ffi::get_fmu_state(&mut w.inst, &mut w.states, state) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -866,9 +654,8 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState)
 /// # Safety
 /// FMI 3.0 pointer contract.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi3Instance, state: Fmi3FmuState) -> Fmi3Status {
-    let call = "fmi3SetFMUState";
-    let body =
-        |w: &mut InstanceData<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, call, state);
+    let call = Call::SetFmuState;
+    let body = |w: &mut InstanceData<M>| ffi::set_fmu_state(&mut w.inst, &mut w.states, state);
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -876,11 +663,10 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi3Instance, state: Fmi3FmuState) -> F
 /// # Safety
 /// FMI 3.0 pointer contract.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
-    let call = "fmi3FreeFMUState";
+    let call = Call::FreeFmuState;
     // SAFETY: `state` NULL or a state slot (FMI contract).
-    let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::free_fmu_state(&mut w.inst, &mut w.states, call, state)
-    };
+    let body =
+        |w: &mut InstanceData<M>| unsafe { ffi::free_fmu_state(&mut w.inst, &mut w.states, state) };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
 }
@@ -892,10 +678,10 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: Fmi3FmuState,
     size: *mut usize,
 ) -> Fmi3Status {
-    let call = "fmi3SerializedFMUStateSize";
+    let call = Call::SerializedFmuStateSize;
     // SAFETY: `size` NULL or writable (FMI contract).
     let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, call, state, size)
+        ffi::serialized_fmu_state_size(&mut w.inst, &mut w.states, state, size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -909,10 +695,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut Fmi3Byte,
     size: usize,
 ) -> Fmi3Status {
-    let call = "fmi3SerializeFMUState";
+    let call = Call::SerializeFmuState;
     // SAFETY: `out` has room for `size` bytes (FMI contract).
     let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, call, state, out, size)
+        ffi::serialize_fmu_state(&mut w.inst, &mut w.states, state, out, size)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -926,10 +712,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut Fmi3FmuState,
 ) -> Fmi3Status {
-    let call = "fmi3DeserializeFMUState";
+    let call = Call::DeserializeFmuState;
     // SAFETY: `bytes` holds `size` bytes, `state` NULL or a state slot (FMI contract).
     let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, call, bytes, size, state)
+        ffi::deserialize_fmu_state(&mut w.inst, &mut w.states, bytes, size, state)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -953,10 +739,11 @@ pub unsafe fn derivative<M: Model>(
     n_sensitivity: usize,
 ) -> Fmi3Status {
     let call = if adjoint {
-        "fmi3GetAdjointDerivative"
+        Call::GetAdjointDerivative
     } else {
-        "fmi3GetDirectionalDerivative"
+        Call::GetDirectionalDerivative
     };
+    let name = call.name(Api::Fmi3);
     let body = |w: &mut InstanceData<M>| {
         // Scalars only: seed and sensitivity have one entry per known (directional) or per
         // unknown (adjoint), and the other way round.
@@ -969,7 +756,7 @@ pub unsafe fn derivative<M: Model>(
             return w.inst.fail(
                 Status::Error,
                 format!(
-                    "{call}: nSeed = {n_seed} and nSensitivity = {n_sensitivity}, but {n_unknowns} unknowns and {n_knowns} knowns need {want_seed} and {want_sens} (every variable is a scalar)"
+                    "{name}: nSeed = {n_seed} and nSensitivity = {n_sensitivity}, but {n_unknowns} unknowns and {n_knowns} knowns need {want_seed} and {want_sens} (every variable is a scalar)"
                 ),
             );
         }
@@ -989,46 +776,12 @@ pub unsafe fn derivative<M: Model>(
             (Some(u), Some(k), Some(s), Some(out)) => w.inst.directional_derivative(u, k, s, out),
             _ => w.inst.fail(
                 Status::Error,
-                format!("{call}: an array argument is NULL but elements were announced"),
+                format!("{name}: an array argument is NULL but elements were announced"),
             ),
         }
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
-}
-
-/// The phase whose dependency lists apply in the instance's current mode.
-fn phase_of<M: Model>(w: &InstanceData<M>) -> Phase {
-    match w.inst.lifecycle() {
-        Lifecycle::Instantiated | Lifecycle::InitializationMode => Phase::Initialization,
-        _ => Phase::Simulation,
-    }
-}
-
-fn dependencies_of<M: Model>(
-    w: &mut InstanceData<M>,
-    call: &str,
-    vr: u32,
-) -> Result<Vec<u32>, Status> {
-    let phase = phase_of(w);
-    match description::fmi3_dependencies::<M>(vr, phase) {
-        Some((deps, _)) => Ok(deps),
-        None => {
-            let what = w.describe(vr);
-            let list = match phase {
-                Phase::Initialization => {
-                    "an <InitialUnknown> (the unknowns in Initialization Mode)"
-                }
-                Phase::Simulation => {
-                    "an <Output>, <ContinuousStateDerivative> or <EventIndicator> (the unknowns after initialization)"
-                }
-            };
-            Err(w.inst.fail(
-                Status::Error,
-                format!("{call}: {what} is not {list}, so it has no dependencies"),
-            ))
-        }
-    }
 }
 
 /// # Safety
@@ -1038,14 +791,15 @@ pub unsafe fn get_number_of_variable_dependencies<M: Model>(
     vr: Fmi3ValueReference,
     n: *mut usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetNumberOfVariableDependencies";
+    let call = Call::GetNumberOfVariableDependencies;
     let body = |w: &mut InstanceData<M>| {
         if n.is_null() {
-            return w
-                .inst
-                .fail(Status::Error, format!("{call}: nDependencies is NULL"));
+            return w.inst.fail(
+                Status::Error,
+                "fmi3GetNumberOfVariableDependencies: nDependencies is NULL",
+            );
         }
-        match dependencies_of(w, call, vr) {
+        match w.inst.variable_dependencies(call, vr) {
             Ok(deps) => {
                 // SAFETY: non-NULL pointer to a size_t (FMI contract).
                 unsafe { *n = deps.len() };
@@ -1069,9 +823,10 @@ pub unsafe fn get_variable_dependencies<M: Model>(
     kinds: *mut Fmi3DependencyKind,
     n: usize,
 ) -> Fmi3Status {
-    let call = "fmi3GetVariableDependencies";
+    let call = Call::GetVariableDependencies;
+    let name = call.name(Api::Fmi3);
     let body = |w: &mut InstanceData<M>| {
-        let deps = match dependencies_of(w, call, dependent) {
+        let deps = match w.inst.variable_dependencies(call, dependent) {
             Ok(d) => d,
             Err(s) => return s,
         };
@@ -1079,7 +834,7 @@ pub unsafe fn get_variable_dependencies<M: Model>(
             return w.inst.fail(
                 Status::Error,
                 format!(
-                    "{call}: nDependencies = {n}, but value reference {dependent} has {} (see fmi3GetNumberOfVariableDependencies)",
+                    "{name}: nDependencies = {n}, but value reference {dependent} has {} (see fmi3GetNumberOfVariableDependencies)",
                     deps.len()
                 ),
             );
@@ -1096,7 +851,7 @@ pub unsafe fn get_variable_dependencies<M: Model>(
         let (Some(ed), Some(ind), Some(ei), Some(k)) = arrays else {
             return w.inst.fail(
                 Status::Error,
-                format!("{call}: an array argument is NULL but {n} dependencies were announced"),
+                format!("{name}: an array argument is NULL but {n} dependencies were announced"),
             );
         };
         for (i, &d) in deps.iter().enumerate() {
@@ -1123,7 +878,7 @@ pub unsafe fn update_discrete_states<M: Model>(
     next_defined: *mut Fmi3Boolean,
     next_time: *mut f64,
 ) -> Fmi3Status {
-    let call = "fmi3UpdateDiscreteStates";
+    let call = Call::UpdateDiscreteStates;
     let body = |w: &mut InstanceData<M>| {
         let any_null = needs_update.is_null()
             || terminate.is_null()
@@ -1132,9 +887,10 @@ pub unsafe fn update_discrete_states<M: Model>(
             || next_defined.is_null()
             || next_time.is_null();
         if any_null {
-            return w
-                .inst
-                .fail(Status::Error, format!("{call}: an output argument is NULL"));
+            return w.inst.fail(
+                Status::Error,
+                "fmi3UpdateDiscreteStates: an output argument is NULL",
+            );
         }
         let (status, e) = w.inst.new_discrete_states();
         // SAFETY: all six are non-NULL and point to values the host owns (FMI contract).
@@ -1159,10 +915,10 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut Fmi3Boolean,
     terminate: *mut Fmi3Boolean,
 ) -> Fmi3Status {
-    let call = "fmi3CompletedIntegratorStep";
+    let call = Call::CompletedIntegratorStep;
     // SAFETY: both pointers NULL or writable (FMI contract).
     let body = |w: &mut InstanceData<M>| unsafe {
-        ffi::completed_integrator_step(&mut w.inst, call, enter_event_mode, terminate, boolean)
+        ffi::completed_integrator_step(&mut w.inst, enter_event_mode, terminate, boolean)
     };
     // SAFETY: `c` per this function's contract.
     unsafe { with::<M>(c, call, body) }
@@ -1172,7 +928,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
 /// FMI 3.0 pointer contract.
 pub unsafe fn set_time<M: Model>(c: Fmi3Instance, t: f64) -> Fmi3Status {
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, "fmi3SetTime", |w| w.inst.set_time(t)) }
+    unsafe { with::<M>(c, Call::SetTime, |w| w.inst.set_time(t)) }
 }
 
 /// `fmi3SetContinuousStates`.
@@ -1181,7 +937,7 @@ pub unsafe fn set_time<M: Model>(c: Fmi3Instance, t: f64) -> Fmi3Status {
 /// FMI 3.0 pointer contract.
 pub unsafe fn real_array_in<M: Model>(
     c: Fmi3Instance,
-    call: &str,
+    call: Call,
     x: *const f64,
     n: usize,
     f: fn(&mut Instance<M>, &[f64]) -> Status,
@@ -1199,7 +955,7 @@ pub unsafe fn real_array_in<M: Model>(
 /// FMI 3.0 pointer contract.
 pub unsafe fn real_array_out<M: Model>(
     c: Fmi3Instance,
-    call: &str,
+    call: Call,
     x: *mut f64,
     n: usize,
     f: fn(&mut Instance<M>, &mut [f64]) -> Status,
@@ -1216,15 +972,19 @@ pub unsafe fn real_array_out<M: Model>(
 /// FMI 3.0 pointer contract.
 pub unsafe fn get_number<M: Model>(
     c: Fmi3Instance,
-    call: &str,
+    call: Call,
     value: usize,
     out: *mut usize,
 ) -> Fmi3Status {
     let body = |w: &mut InstanceData<M>| {
+        if let Err(s) = w.inst.require(call) {
+            return s;
+        }
         if out.is_null() {
+            let name = call.name(Api::Fmi3);
             return w.inst.fail(
                 Status::Error,
-                format!("{call}: the output argument is NULL"),
+                format!("{name}: the output argument is NULL"),
             );
         }
         // SAFETY: non-NULL pointer to a size_t (FMI contract).
@@ -1243,12 +1003,10 @@ pub struct DoStepOut {
     pub last_successful_time: *mut f64,
 }
 
-/// Events one `fmi3DoStep` continues past through the intermediate-update callback.
-const MAX_CONTINUATIONS: usize = 10_000;
-
 /// `fmi3DoStep`. With early return allowed the instance stops at the first located event; if
 /// the host gave an intermediate-update callback, it is called there (with `canReturnEarly`),
-/// and the step continues to its end unless the host asks for the early return.
+/// and the step continues to its end unless the host asks for the early return
+/// ([`Instance::do_step_with_updates`]).
 ///
 /// # Safety
 /// FMI 3.0 pointer contract.
@@ -1258,7 +1016,6 @@ pub unsafe fn do_step<M: Model>(
     communication_step_size: f64,
     out: DoStepOut,
 ) -> Fmi3Status {
-    let call = "fmi3DoStep";
     let body = |w: &mut InstanceData<M>| {
         let any_null = out.event_handling_needed.is_null()
             || out.terminate_simulation.is_null()
@@ -1267,41 +1024,22 @@ pub unsafe fn do_step<M: Model>(
         if any_null {
             return w.inst.fail(
                 Status::Error,
-                format!("{call}: an output argument (eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime) is NULL"),
+                "fmi3DoStep: an output argument (eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime) is NULL",
             );
         }
-        let t_end = current_communication_point + communication_step_size;
-        let (mut status, mut info) = w
-            .inst
-            .do_step_info(current_communication_point, communication_step_size);
-        let mut total = info;
-        // Each continuation is bounded by the engine's work budget; their number too, so that
-        // events without end inside one step cannot keep the call going.
-        let mut continuations = 0usize;
-        while status <= Status::Warning && info.early_return && !info.work_exhausted {
-            let Some(callback) = w.intermediate_update else {
-                break;
+        let (callback, env) = (w.intermediate_update, w.env);
+        let mut intermediate = |t: f64| {
+            let Some(callback) = callback else {
+                return true;
             };
-            continuations += 1;
-            if continuations > MAX_CONTINUATIONS {
-                status = status.max(w.inst.fail(
-                    Status::Warning,
-                    format!(
-                        "{call}: returns early at t = {} after {MAX_CONTINUATIONS} events inside \
-                         one step; call fmi3DoStep again to go on",
-                        info.last_successful_time
-                    ),
-                ));
-                break;
-            }
             let mut requested = FMI3_FALSE;
-            let mut requested_time = info.last_successful_time;
+            let mut requested_time = t;
             // SAFETY: the callback was provided by the host at instantiation and must stay
             // valid for the instance's lifetime; both out-pointers are to live locals.
             unsafe {
                 callback(
-                    w.env as *mut c_void,
-                    info.last_successful_time,
+                    env as *mut c_void,
+                    t,
                     FMI3_FALSE,
                     FMI3_FALSE,
                     FMI3_TRUE,
@@ -1310,22 +1048,13 @@ pub unsafe fn do_step<M: Model>(
                     &mut requested_time,
                 );
             }
-            if requested != FMI3_FALSE {
-                break;
-            }
-            // The host lets the step go on: continue from the event to the step's end.
-            let t = info.last_successful_time;
-            let (s, next) = w.inst.do_step_info(t, t_end - t);
-            status = status.max(s);
-            info = next;
-            total = StepInfo {
-                event_handling_needed: total.event_handling_needed || next.event_handling_needed,
-                terminate_simulation: total.terminate_simulation || next.terminate_simulation,
-                early_return: next.early_return,
-                work_exhausted: next.work_exhausted,
-                last_successful_time: next.last_successful_time,
-            };
-        }
+            requested != FMI3_FALSE
+        };
+        let (status, total) = w.inst.do_step_with_updates(
+            current_communication_point,
+            communication_step_size,
+            &mut intermediate,
+        );
         // SAFETY: all four checked non-NULL; they point to values the host owns.
         unsafe {
             *out.event_handling_needed = boolean(total.event_handling_needed);
@@ -1336,5 +1065,5 @@ pub unsafe fn do_step<M: Model>(
         status
     };
     // SAFETY: `c` per this function's contract.
-    unsafe { with::<M>(c, call, body) }
+    unsafe { with::<M>(c, Call::DoStep, body) }
 }

@@ -108,7 +108,7 @@ macro_rules! export_fmi {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_no_variables {
-    ($dir:ident $name:ident, $label:literal, ($($arg:ident : $ty:ty),*)) => {
+    ($name:ident, $call:expr, $label:literal, ($($arg:ident : $ty:ty),*)) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(
             c: Fmi3Instance,
@@ -119,14 +119,7 @@ macro_rules! __fmi3_no_variables {
             $(let _ = $arg;)*
             // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
             unsafe {
-                abi::no_variables::<M>(
-                    c,
-                    stringify!($name),
-                    $crate::instance::Direction::$dir,
-                    $label,
-                    vr,
-                    n,
-                )
+                abi::no_variables::<M>(c, $call, $label, vr, n)
             }
         }
     };
@@ -156,11 +149,11 @@ macro_rules! __fmi3_values {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_real_array {
-    ($name:ident, $f:ident, $array:ty, $method:path) => {
+    ($name:ident, $call:ident, $f:ident, $array:ty, $method:path) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, x: $array, n: usize) -> Fmi3Status {
             // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::$f::<M>(c, stringify!($name), x, n, $method) }
+            unsafe { abi::$f::<M>(c, Call::$call, x, n, $method) }
         }
     };
 }
@@ -169,12 +162,12 @@ macro_rules! __fmi3_real_array {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_unsupported {
-    ($name:ident, $why:literal, ($($arg:ident : $ty:ty),*)) => {
+    ($name:ident, $call:ident, $why:literal, ($($arg:ident : $ty:ty),*)) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $ty),*) -> Fmi3Status {
             $(let _ = $arg;)*
             // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::unsupported::<M>(c, stringify!($name), $why) }
+            unsafe { abi::unsupported::<M>(c, Call::$call, $why) }
         }
     };
 }
@@ -194,7 +187,7 @@ macro_rules! export_fmi3 {
             use ::std::ffi::c_char;
             use $crate::fmi3::abi;
             use $crate::fmi3::types::*;
-            use $crate::instance::Instance;
+            use $crate::instance::{Call, ClockTiming, Instance, ValueType};
             type M = $model;
 
             #[unsafe(no_mangle)]
@@ -299,7 +292,7 @@ macro_rules! export_fmi3 {
                 unsafe {
                     abi::lifecycle_call::<M>(
                         c,
-                        "fmi3ExitInitializationMode",
+                        Call::ExitInitializationMode,
                         Instance::exit_initialization_mode,
                     )
                 }
@@ -308,56 +301,56 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Fmi3Status {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
                 unsafe {
-                    abi::lifecycle_call::<M>(c, "fmi3EnterEventMode", Instance::enter_event_mode)
+                    abi::lifecycle_call::<M>(c, Call::EnterEventMode, Instance::enter_event_mode)
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3Terminate(c: Fmi3Instance) -> Fmi3Status {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, "fmi3Terminate", Instance::terminate) }
+                unsafe { abi::lifecycle_call::<M>(c, Call::Terminate, Instance::terminate) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3Reset(c: Fmi3Instance) -> Fmi3Status {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, "fmi3Reset", Instance::reset) }
+                unsafe { abi::lifecycle_call::<M>(c, Call::Reset, Instance::reset) }
             }
 
-            $crate::__fmi3_no_variables!(Get fmi3GetFloat32, "Float32", (_v: *mut f32, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetFloat32, Call::Get(ValueType::Float32), "Float32", (_v: *mut f32, _nv: usize));
             $crate::__fmi3_values!(fmi3GetFloat64, get_float64, *mut f64);
-            $crate::__fmi3_no_variables!(Get fmi3GetInt8, "Int8", (_v: *mut i8, _nv: usize));
-            $crate::__fmi3_no_variables!(Get fmi3GetUInt8, "UInt8", (_v: *mut u8, _nv: usize));
-            $crate::__fmi3_no_variables!(Get fmi3GetInt16, "Int16", (_v: *mut i16, _nv: usize));
-            $crate::__fmi3_no_variables!(Get fmi3GetUInt16, "UInt16", (_v: *mut u16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetInt8, Call::Get(ValueType::Int8), "Int8", (_v: *mut i8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt8, Call::Get(ValueType::UInt8), "UInt8", (_v: *mut u8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetInt16, Call::Get(ValueType::Int16), "Int16", (_v: *mut i16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt16, Call::Get(ValueType::UInt16), "UInt16", (_v: *mut u16, _nv: usize));
             $crate::__fmi3_values!(fmi3GetInt32, get_int32, *mut i32);
-            $crate::__fmi3_no_variables!(Get fmi3GetUInt32, "UInt32", (_v: *mut u32, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt32, Call::Get(ValueType::UInt32), "UInt32", (_v: *mut u32, _nv: usize));
             $crate::__fmi3_values!(fmi3GetInt64, get_int64, *mut i64);
-            $crate::__fmi3_no_variables!(Get fmi3GetUInt64, "UInt64", (_v: *mut u64, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetUInt64, Call::Get(ValueType::UInt64), "UInt64", (_v: *mut u64, _nv: usize));
             $crate::__fmi3_values!(fmi3GetBoolean, get_boolean, *mut Fmi3Boolean);
-            $crate::__fmi3_no_variables!(Get fmi3GetString, "String", (_v: *mut Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetString, Call::Get(ValueType::String), "String", (_v: *mut Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
-                Get fmi3GetBinary,
+                fmi3GetBinary, Call::Get(ValueType::Binary),
                 "Binary",
                 (_sizes: *mut usize, _v: *mut *const Fmi3Byte, _nv: usize)
             );
-            $crate::__fmi3_no_variables!(Get fmi3GetClock, "Clock", (_v: *mut Fmi3Boolean));
-            $crate::__fmi3_no_variables!(Set fmi3SetFloat32, "Float32", (_v: *const f32, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3GetClock, Call::Get(ValueType::Clock), "Clock", (_v: *mut Fmi3Boolean));
+            $crate::__fmi3_no_variables!(fmi3SetFloat32, Call::Set(ValueType::Float32), "Float32", (_v: *const f32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetFloat64, set_float64, *const f64);
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetInt8, "Int8", (_v: *const i8, _nv: usize));
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt8, "UInt8", (_v: *const u8, _nv: usize));
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetInt16, "Int16", (_v: *const i16, _nv: usize));
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt16, "UInt16", (_v: *const u16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetInt8, Call::Set(ValueType::Int8), "Int8", (_v: *const i8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt8, Call::Set(ValueType::UInt8), "UInt8", (_v: *const u8, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetInt16, Call::Set(ValueType::Int16), "Int16", (_v: *const i16, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt16, Call::Set(ValueType::UInt16), "UInt16", (_v: *const u16, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt32, set_int32, *const i32);
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt32, "UInt32", (_v: *const u32, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt32, Call::Set(ValueType::UInt32), "UInt32", (_v: *const u32, _nv: usize));
             $crate::__fmi3_values!(fmi3SetInt64, set_int64, *const i64);
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetUInt64, "UInt64", (_v: *const u64, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetUInt64, Call::Set(ValueType::UInt64), "UInt64", (_v: *const u64, _nv: usize));
             $crate::__fmi3_values!(fmi3SetBoolean, set_boolean, *const Fmi3Boolean);
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetString, "String", (_v: *const Fmi3String, _nv: usize));
+            $crate::__fmi3_no_variables!(fmi3SetString, Call::Set(ValueType::String), "String", (_v: *const Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
-                SetDiscrete fmi3SetBinary,
+                fmi3SetBinary, Call::Set(ValueType::Binary),
                 "Binary",
                 (_sizes: *const usize, _v: *const *const Fmi3Byte, _nv: usize)
             );
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetClock, "Clock", (_v: *const Fmi3Boolean));
+            $crate::__fmi3_no_variables!(fmi3SetClock, Call::Set(ValueType::Clock), "Clock", (_v: *const Fmi3Boolean));
 
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
@@ -483,21 +476,23 @@ macro_rules! export_fmi3 {
             }
             $crate::__fmi3_unsupported!(
                 fmi3EnterConfigurationMode,
+                EnterConfigurationMode,
                 "the model has no structural parameters",
                 ()
             );
             $crate::__fmi3_unsupported!(
                 fmi3ExitConfigurationMode,
+                ExitConfigurationMode,
                 "the model has no structural parameters, so it is never in Configuration Mode",
                 ()
             );
             $crate::__fmi3_no_variables!(
-                Get fmi3GetIntervalDecimal,
+                fmi3GetIntervalDecimal, Call::GetTiming(ClockTiming::IntervalDecimal),
                 "Clock",
                 (_intervals: *mut f64, _qualifiers: *mut Fmi3IntervalQualifier)
             );
             $crate::__fmi3_no_variables!(
-                Get fmi3GetIntervalFraction,
+                fmi3GetIntervalFraction, Call::GetTiming(ClockTiming::IntervalFraction),
                 "Clock",
                 (
                     _counters: *mut u64,
@@ -505,26 +500,27 @@ macro_rules! export_fmi3 {
                     _qualifiers: *mut Fmi3IntervalQualifier
                 )
             );
-            $crate::__fmi3_no_variables!(Get fmi3GetShiftDecimal, "Clock", (_shifts: *mut f64));
+            $crate::__fmi3_no_variables!(fmi3GetShiftDecimal, Call::GetTiming(ClockTiming::ShiftDecimal), "Clock", (_shifts: *mut f64));
             $crate::__fmi3_no_variables!(
-                Get fmi3GetShiftFraction,
+                fmi3GetShiftFraction, Call::GetTiming(ClockTiming::ShiftFraction),
                 "Clock",
                 (_counters: *mut u64, _resolutions: *mut u64)
             );
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetIntervalDecimal, "Clock", (_intervals: *const f64));
+            $crate::__fmi3_no_variables!(fmi3SetIntervalDecimal, Call::SetTiming(ClockTiming::IntervalDecimal), "Clock", (_intervals: *const f64));
             $crate::__fmi3_no_variables!(
-                SetDiscrete fmi3SetIntervalFraction,
+                fmi3SetIntervalFraction, Call::SetTiming(ClockTiming::IntervalFraction),
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );
-            $crate::__fmi3_no_variables!(SetDiscrete fmi3SetShiftDecimal, "Clock", (_shifts: *const f64));
+            $crate::__fmi3_no_variables!(fmi3SetShiftDecimal, Call::SetTiming(ClockTiming::ShiftDecimal), "Clock", (_shifts: *const f64));
             $crate::__fmi3_no_variables!(
-                SetDiscrete fmi3SetShiftFraction,
+                fmi3SetShiftFraction, Call::SetTiming(ClockTiming::ShiftFraction),
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );
             $crate::__fmi3_unsupported!(
                 fmi3EvaluateDiscreteStates,
+                EvaluateDiscreteStates,
                 "providesEvaluateDiscreteStates is false",
                 ()
             );
@@ -557,7 +553,7 @@ macro_rules! export_fmi3 {
                 unsafe {
                     abi::lifecycle_call::<M>(
                         c,
-                        "fmi3EnterContinuousTimeMode",
+                        Call::EnterContinuousTimeMode,
                         Instance::enter_continuous_time_mode,
                     )
                 }
@@ -577,11 +573,11 @@ macro_rules! export_fmi3 {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
                 unsafe { abi::set_time::<M>(c, t) }
             }
-            $crate::__fmi3_real_array!(fmi3SetContinuousStates, real_array_in, *const f64, Instance::set_continuous_states);
-            $crate::__fmi3_real_array!(fmi3GetContinuousStateDerivatives, real_array_out, *mut f64, Instance::get_derivatives);
-            $crate::__fmi3_real_array!(fmi3GetEventIndicators, real_array_out, *mut f64, Instance::get_event_indicators);
-            $crate::__fmi3_real_array!(fmi3GetContinuousStates, real_array_out, *mut f64, Instance::get_continuous_states);
-            $crate::__fmi3_real_array!(fmi3GetNominalsOfContinuousStates, real_array_out, *mut f64, Instance::get_nominals);
+            $crate::__fmi3_real_array!(fmi3SetContinuousStates, SetContinuousStates, real_array_in, *const f64, Instance::set_continuous_states);
+            $crate::__fmi3_real_array!(fmi3GetContinuousStateDerivatives, GetDerivatives, real_array_out, *mut f64, Instance::get_derivatives);
+            $crate::__fmi3_real_array!(fmi3GetEventIndicators, GetEventIndicators, real_array_out, *mut f64, Instance::get_event_indicators);
+            $crate::__fmi3_real_array!(fmi3GetContinuousStates, GetContinuousStates, real_array_out, *mut f64, Instance::get_continuous_states);
+            $crate::__fmi3_real_array!(fmi3GetNominalsOfContinuousStates, GetNominals, real_array_out, *mut f64, Instance::get_nominals);
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
                 c: Fmi3Instance,
@@ -591,7 +587,7 @@ macro_rules! export_fmi3 {
                 unsafe {
                     abi::get_number::<M>(
                         c,
-                        "fmi3GetNumberOfEventIndicators",
+                        Call::GetNumberOfEventIndicators,
                         <M as $crate::Model>::N_EVENT_INDICATORS,
                         n,
                     )
@@ -606,7 +602,7 @@ macro_rules! export_fmi3 {
                 unsafe {
                     abi::get_number::<M>(
                         c,
-                        "fmi3GetNumberOfContinuousStates",
+                        Call::GetNumberOfContinuousStates,
                         <M as $crate::Model>::N_STATES,
                         n,
                     )
@@ -615,10 +611,11 @@ macro_rules! export_fmi3 {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterStepMode(c: Fmi3Instance) -> Fmi3Status {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, "fmi3EnterStepMode", Instance::enter_step_mode) }
+                unsafe { abi::lifecycle_call::<M>(c, Call::EnterStepMode, Instance::enter_step_mode) }
             }
             $crate::__fmi3_unsupported!(
                 fmi3GetOutputDerivatives,
+                GetOutputDerivatives,
                 "maxOutputDerivativeOrder is 0",
                 (
                     _vr: *const Fmi3ValueReference,
@@ -650,6 +647,7 @@ macro_rules! export_fmi3 {
             }
             $crate::__fmi3_unsupported!(
                 fmi3ActivateModelPartition,
+                ActivateModelPartition,
                 "the FMU does not support Scheduled Execution",
                 (_clock: Fmi3ValueReference, _t: f64)
             );

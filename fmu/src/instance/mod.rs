@@ -9,7 +9,12 @@
 //! [`Lifecycle::Error`] ([`Instance::failed`]), as the standard's state machines do after any
 //! error, from which reading values, `reset`, `set_state` and freeing lead out.
 
-use crate::description;
+mod access;
+mod call;
+
+pub use call::{Api, Call, ClockTiming, States, StatusKind, ValueType};
+
+use crate::description::{self, Fmi3Vars};
 use crate::layout::Layout;
 use crate::log::{Category, LogFilter, LogSink, Status};
 use crate::model::{
@@ -41,6 +46,19 @@ pub enum Lifecycle {
 }
 
 impl Lifecycle {
+    /// Every state, in declaration order.
+    pub const ALL: [Lifecycle; 9] = [
+        Lifecycle::Instantiated,
+        Lifecycle::InitializationMode,
+        Lifecycle::StepComplete,
+        Lifecycle::StepFailed,
+        Lifecycle::EventMode,
+        Lifecycle::ContinuousTimeMode,
+        Lifecycle::Terminated,
+        Lifecycle::Error,
+        Lifecycle::Fatal,
+    ];
+
     pub fn describe(self) -> &'static str {
         match self {
             Lifecycle::Instantiated => "instantiated",
@@ -72,79 +90,6 @@ impl Interface {
     }
 }
 
-/// The FMI version whose C ABI drives the instance: only the call names in messages differ.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Api {
-    Fmi2,
-    Fmi3,
-}
-
-/// FMI 2.0 call and attribute names in messages and their FMI 3.0 counterparts (longest
-/// first, so that a prefix never shadows a longer name).
-const FMI3_NAMES: &[(&str, &str)] = &[
-    ("fmuType fmi2ModelExchange", "fmi3InstantiateModelExchange"),
-    ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"),
-    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
-    ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
-    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
-    (
-        "fmi2GetNominalsOfContinuousStates",
-        "fmi3GetNominalsOfContinuousStates",
-    ),
-    (
-        "fmi2GetDirectionalDerivative",
-        "fmi3GetDirectionalDerivative",
-    ),
-    ("fmi2EnterContinuousTimeMode", "fmi3EnterContinuousTimeMode"),
-    ("fmi2CompletedIntegratorStep", "fmi3CompletedIntegratorStep"),
-    ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
-    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
-    ("fmi2SetContinuousStates", "fmi3SetContinuousStates"),
-    ("fmi2GetContinuousStates", "fmi3GetContinuousStates"),
-    ("fmi2GetEventIndicators", "fmi3GetEventIndicators"),
-    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
-    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
-    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
-    ("fmi2EnterEventMode", "fmi3EnterEventMode"),
-    ("fmi2SetDebugLogging", "fmi3SetDebugLogging"),
-    ("fmi2GetFMUstate", "fmi3GetFMUState"),
-    ("fmi2SetFMUstate", "fmi3SetFMUState"),
-    ("fmi2GetInteger", "fmi3GetInt32"),
-    ("fmi2SetInteger", "fmi3SetInt32"),
-    ("fmi2GetBoolean", "fmi3GetBoolean"),
-    ("fmi2SetBoolean", "fmi3SetBoolean"),
-    ("fmi2Terminate", "fmi3Terminate"),
-    ("fmi2GetReal", "fmi3GetFloat64"),
-    ("fmi2SetReal", "fmi3SetFloat64"),
-    ("fmi2SetTime", "fmi3SetTime"),
-    ("fmi2DoStep", "fmi3DoStep"),
-    ("fmi2Reset", "fmi3Reset"),
-    ("fmi2FreeInstance", "fmi3FreeInstance"),
-    ("canGetAndSetFMUstate", "canGetAndSetFMUState"),
-    ("canSerializeFMUstate", "canSerializeFMUState"),
-    // Argument names (`FMUstate` is `FMUState` in FMI 3.0), after every call name above.
-    ("FMUstate", "FMUState"),
-];
-
-impl Api {
-    /// `message` with its FMI 2.0 call names replaced by this version's.
-    pub fn translate(self, message: &str) -> String {
-        match self {
-            Api::Fmi2 => message.to_owned(),
-            Api::Fmi3 => {
-                let mut out = message.to_owned();
-                if out.contains("fmi2") || out.contains("FMUstate") {
-                    for (old, new) in FMI3_NAMES {
-                        out = out.replace(old, new);
-                    }
-                    out = out.replace("fmi2", "fmi3");
-                }
-                out
-            }
-        }
-    }
-}
-
 /// What a derivative call's unknown is: the derivative of state `i` (a row of the model's
 /// Jacobian) or state `i` itself (a unit row).
 #[derive(Debug, Clone, Copy)]
@@ -161,67 +106,6 @@ struct JacobianParts {
     dfdx: DMatrix<f64>,
     dfdu: DMatrix<f64>,
 }
-
-/// Every state but the fatal one (reset and the FMU-state calls).
-const NOT_FATAL: &[Lifecycle] = &[
-    Lifecycle::Instantiated,
-    Lifecycle::InitializationMode,
-    Lifecycle::StepComplete,
-    Lifecycle::StepFailed,
-    Lifecycle::EventMode,
-    Lifecycle::ContinuousTimeMode,
-    Lifecycle::Terminated,
-    Lifecycle::Error,
-];
-
-/// Where values may be set (FMI 2.0 tables of sections 3.2.3 and 4.2.4: `fmi2SetXXX`).
-const SET_STATES: &[Lifecycle] = &[
-    Lifecycle::Instantiated,
-    Lifecycle::InitializationMode,
-    Lifecycle::StepComplete,
-    Lifecycle::EventMode,
-    Lifecycle::ContinuousTimeMode,
-];
-
-/// Where discrete values may be set: not in continuous-time mode (FMI 2.0 table of section
-/// 3.2.3: `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`).
-const SET_DISCRETE_STATES: &[Lifecycle] = &[
-    Lifecycle::Instantiated,
-    Lifecycle::InitializationMode,
-    Lifecycle::StepComplete,
-    Lifecycle::EventMode,
-];
-
-/// Where the Co-Simulation status queries may be made (FMI 2.0 table of section 4.2.4:
-/// `fmi2GetStatus` and `fmi2GetXXXStatus`; this FMU's steps are never in progress).
-const STATUS_STATES: &[Lifecycle] = &[
-    Lifecycle::StepComplete,
-    Lifecycle::StepFailed,
-    Lifecycle::Terminated,
-];
-
-/// Which side of a get/set pair a call is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
-    Get,
-    /// Setting a Real (FMI 3.0 Float) variable.
-    Set,
-    /// Setting a variable that cannot be continuous-time (Integer, Boolean, String, Binary,
-    /// Clock): not in continuous-time mode, where only continuous-time inputs may change.
-    SetDiscrete,
-}
-
-/// Where values computed from the model can be read: from Initialization Mode on, but not
-/// in the fatal state.
-const AFTER_INSTANTIATION: &[Lifecycle] = &[
-    Lifecycle::InitializationMode,
-    Lifecycle::StepComplete,
-    Lifecycle::StepFailed,
-    Lifecycle::EventMode,
-    Lifecycle::ContinuousTimeMode,
-    Lifecycle::Terminated,
-    Lifecycle::Error,
-];
 
 /// What `fmi2NewDiscreteStates` (`fmi3UpdateDiscreteStates`) reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -289,10 +173,10 @@ impl<M: Model> Core<M> {
 /// A scalar value read or written through the FMI get/set calls.
 pub trait Scalar: Copy + std::fmt::Debug {
     const BASE: BaseType;
+    /// The FMI 2.0 name of the type, in messages.
     const CALL: &'static str;
-    /// Names of the FMI 2.0 get and set functions of this type.
-    const GET: &'static str;
-    const SET: &'static str;
+    /// The value type of its get and set calls.
+    const TYPE: ValueType;
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self>;
     fn write<M>(access: &Access<M>, m: &mut M, v: Self);
     /// Checks a value for the variable before anything is written.
@@ -300,6 +184,11 @@ pub trait Scalar: Copy + std::fmt::Debug {
     /// A computed Real (a state derivative) as this type, if it is Real.
     fn from_real(v: f64) -> Option<Self> {
         let _ = v;
+        None
+    }
+    /// `values` as Reals, if this is the Real type.
+    fn as_reals(values: &mut [Self]) -> Option<&mut [f64]> {
+        let _ = values;
         None
     }
     /// Whether the value may be returned with OK (Reals must be finite).
@@ -311,8 +200,7 @@ pub trait Scalar: Copy + std::fmt::Debug {
 impl Scalar for f64 {
     const BASE: BaseType = BaseType::Real;
     const CALL: &'static str = "Real";
-    const GET: &'static str = "fmi2GetReal";
-    const SET: &'static str = "fmi2SetReal";
+    const TYPE: ValueType = ValueType::Float64;
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Real(f) => Some(*f(m)),
@@ -326,6 +214,9 @@ impl Scalar for f64 {
     }
     fn from_real(v: f64) -> Option<Self> {
         Some(v)
+    }
+    fn as_reals(values: &mut [Self]) -> Option<&mut [f64]> {
+        Some(values)
     }
     fn finite(self) -> bool {
         self.is_finite()
@@ -342,8 +233,7 @@ impl Scalar for f64 {
 impl Scalar for i32 {
     const BASE: BaseType = BaseType::Integer;
     const CALL: &'static str = "Integer";
-    const GET: &'static str = "fmi2GetInteger";
-    const SET: &'static str = "fmi2SetInteger";
+    const TYPE: ValueType = ValueType::Int32;
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Integer(f) | Access::Enumeration(f, _) => Some(*f(m)),
@@ -377,8 +267,7 @@ impl Scalar for i32 {
 impl Scalar for bool {
     const BASE: BaseType = BaseType::Boolean;
     const CALL: &'static str = "Boolean";
-    const GET: &'static str = "fmi2GetBoolean";
-    const SET: &'static str = "fmi2SetBoolean";
+    const TYPE: ValueType = ValueType::Boolean;
     fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
         match access {
             Access::Boolean(f) => Some(*f(m)),
@@ -414,6 +303,9 @@ pub struct Instance<M: Model> {
     /// The first Real output found not finite when the outputs were last computed.
     bad_output: Option<(&'static str, f64)>,
     layout: Layout,
+    /// FMI 3.0: the variables its description declares beyond the model's (time, event
+    /// indicators); `None` for FMI 2.0, whose descriptions declare none.
+    added: Option<Fmi3Vars>,
     api: Api,
     /// FMI 3.0 Co-Simulation: the host asked for event mode after located events.
     event_mode_used: bool,
@@ -432,6 +324,9 @@ type RealAccess<M> = fn(&mut M) -> &mut f64;
 /// Look-ahead time (relative to max(1, |t|)) that decides the direction of an event indicator
 /// found exactly at zero in Model Exchange event mode.
 const LOOK_AHEAD: f64 = 1e-9;
+
+/// Events one Co-Simulation step continues past through the host's intermediate update.
+pub const MAX_CONTINUATIONS: usize = 10_000;
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's own time.
 pub const TIME_MATCH_TOLERANCE: f64 = 1e-9;
@@ -453,6 +348,10 @@ impl<M: Model> Instance<M> {
         let token = description::checked_token::<M>()?;
         let vars = M::variables();
         let layout = Layout::new(&vars, M::STATE_NAMES)?;
+        let added = match api {
+            Api::Fmi2 => None,
+            Api::Fmi3 => Some(description::fmi3_vars::<M>()?),
+        };
         let real_outputs = layout
             .real_outputs
             .iter()
@@ -472,6 +371,7 @@ impl<M: Model> Instance<M> {
             outputs_dirty: true,
             bad_output: None,
             layout,
+            added,
             api,
             event_mode_used: false,
             early_return_allowed: false,
@@ -520,8 +420,7 @@ impl<M: Model> Instance<M> {
     pub fn fail(&mut self, status: Status, message: impl AsRef<str>) -> Status {
         let category = Category::for_status(status);
         if self.filter.enabled(category) {
-            let text = self.api.translate(message.as_ref());
-            self.sink.emit(status, category, &text);
+            self.sink.emit(status, category, message.as_ref());
         }
         status
     }
@@ -529,8 +428,7 @@ impl<M: Model> Instance<M> {
     /// Logs a call trace under `logAll` (formatted only when that category is on).
     pub fn trace(&mut self, message: impl FnOnce() -> String) {
         if self.filter.tracing() {
-            let m = self.api.translate(&message());
-            self.sink.emit(Status::Ok, Category::All, &m);
+            self.sink.emit(Status::Ok, Category::All, &message());
         }
     }
 
@@ -546,57 +444,83 @@ impl<M: Model> Instance<M> {
     }
 
     /// Marks the instance as failed after a panic caught in a C-ABI layer.
-    pub fn poisoned(&mut self, call: &str, what: &str) -> Status {
+    pub fn poisoned(&mut self, call: Call, what: &str) -> Status {
         self.core.lifecycle = Lifecycle::Error;
-        self.fail(
-            Status::Error,
-            format!("{call}: internal error ({what}); the instance is in the error state, call fmi2Reset or fmi2FreeInstance"),
-        )
+        let message = format!(
+            "{}: internal error ({what}); the instance is in the error state, call {} or {}",
+            self.name_of(call),
+            self.name_of(Call::Reset),
+            self.name_of(Call::FreeInstance)
+        );
+        self.fail(Status::Error, message)
     }
 
+    /// The FMI version whose C ABI drives the instance.
+    pub fn api(&self) -> Api {
+        self.api
+    }
+
+    /// The function name of `call` in this instance's FMI version, for messages.
+    pub fn name_of(&self, call: Call) -> &'static str {
+        call.name(self.api)
+    }
+
+    /// The rules of `call` that come before anything else it does: the interface of a
+    /// Model Exchange call, then the lifecycle state (an empty call in a wrong state is
+    /// refused too). See [`Call::allowed`].
     #[inline]
-    fn require(&mut self, call: &str, allowed: &[Lifecycle]) -> Result<(), Status> {
-        if allowed.contains(&self.core.lifecycle) {
+    pub fn require(&mut self, call: Call) -> Result<(), Status> {
+        if call.model_exchange_only() && self.core.interface != Interface::ModelExchange {
+            return Err(self.refuse_interface(call));
+        }
+        if call
+            .allowed(self.core.interface, self.api)
+            .contains(self.core.lifecycle)
+        {
             return Ok(());
         }
-        Err(self.refuse(call, allowed))
+        Err(self.refuse(call))
     }
 
-    /// The refusal of [`Instance::require`], out of the callers' fast path.
+    /// The refusal of a Model Exchange call by a Co-Simulation instance.
     #[cold]
     #[inline(never)]
-    fn refuse(&mut self, call: &str, allowed: &[Lifecycle]) -> Status {
+    fn refuse_interface(&mut self, call: Call) -> Status {
+        let how = match self.api {
+            Api::Fmi2 => "fmuType fmi2ModelExchange",
+            Api::Fmi3 => "fmi3InstantiateModelExchange",
+        };
+        let message = format!(
+            "{}: this instance was created for Co-Simulation; Model Exchange calls need {how}",
+            self.name_of(call)
+        );
+        self.fail(Status::Error, message)
+    }
+
+    /// The refusal of [`Instance::require`] for the state, out of the callers' fast path.
+    #[cold]
+    #[inline(never)]
+    fn refuse(&mut self, call: Call) -> Status {
         let now = self.core.lifecycle;
+        let allowed = call.allowed(self.core.interface, self.api);
         let names: Vec<&str> = allowed.iter().map(|l| l.describe()).collect();
         let why = if now == Lifecycle::Error {
-            " (an earlier call failed: values can be read, and fmi2SetFMUstate, fmi2Reset or \
-             fmi2FreeInstance lead on)"
-        } else {
-            ""
-        };
-        self.fail(
-            Status::Error,
             format!(
-                "{call} is not allowed in state {}{why}; allowed in: {}",
-                now.describe(),
-                names.join(", ")
-            ),
-        )
-    }
-
-    /// The state rule of a getter or setter of any type, checked before anything else (an
-    /// empty call in a wrong state is refused too).
-    pub fn require_values(&mut self, call: &str, direction: Direction) -> Result<(), Status> {
-        match direction {
-            Direction::Get => self.require(call, AFTER_INSTANTIATION),
-            Direction::Set => self.require(call, SET_STATES),
-            Direction::SetDiscrete => self.require(call, SET_DISCRETE_STATES),
-        }
-    }
-
-    /// The state rule of the Co-Simulation status queries (`fmi2GetStatus`, ...).
-    pub fn require_status_query(&mut self, call: &str) -> Result<(), Status> {
-        self.require(call, STATUS_STATES)
+                " (an earlier call failed: values can be read, and {}, {} or {} lead on)",
+                self.name_of(Call::SetFmuState),
+                self.name_of(Call::Reset),
+                self.name_of(Call::FreeInstance)
+            )
+        } else {
+            String::new()
+        };
+        let message = format!(
+            "{} is not allowed in state {}{why}; allowed in: {}",
+            self.name_of(call),
+            now.describe(),
+            names.join(", ")
+        );
+        self.fail(Status::Error, message)
     }
 
     /// Runs `f` on the core with a context that logs through this instance's filter and sink.
@@ -630,6 +554,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Status {
+        let call = Call::SetDebugLogging;
+        if let Err(s) = self.require(call) {
+            return s;
+        }
         let mut parsed = Vec::with_capacity(categories.len());
         for name in categories {
             match Category::from_name(name) {
@@ -639,7 +567,8 @@ impl<M: Model> Instance<M> {
                     return self.fail(
                         Status::Error,
                         format!(
-                            "fmi2SetDebugLogging: unknown log category \"{name}\"; known: {}",
+                            "{}: unknown log category \"{name}\"; known: {}",
+                            self.name_of(call),
                             known.join(", ")
                         ),
                     );
@@ -656,20 +585,22 @@ impl<M: Model> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Status {
-        if let Err(s) = self.require("fmi2SetupExperiment", &[Lifecycle::Instantiated]) {
+        let call = Call::SetupExperiment;
+        if let Err(s) = self.require(call) {
             return s;
         }
+        let name = self.name_of(call);
         if !start_time.is_finite() {
             return self.fail(
                 Status::Error,
-                format!("fmi2SetupExperiment: startTime {start_time} is not finite"),
+                format!("{name}: startTime {start_time} is not finite"),
             );
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
                 return self.fail(
                     Status::Error,
-                    format!("fmi2SetupExperiment: tolerance {tol} must be finite and > 0"),
+                    format!("{name}: tolerance {tol} must be finite and > 0"),
                 );
             }
         }
@@ -677,20 +608,35 @@ impl<M: Model> Instance<M> {
             if !(stop.is_finite() && stop >= start_time) {
                 return self.fail(
                     Status::Error,
-                    format!(
-                        "fmi2SetupExperiment: stopTime {stop} must be finite and >= startTime {start_time}"
-                    ),
+                    format!("{name}: stopTime {stop} must be finite and >= startTime {start_time}"),
                 );
             }
         }
         self.trace(|| {
-            format!("fmi2SetupExperiment(tolerance={tolerance:?}, startTime={start_time}, stopTime={stop_time:?})")
+            format!(
+                "{name}(tolerance={tolerance:?}, startTime={start_time}, stopTime={stop_time:?})"
+            )
         });
         self.core.tolerance = tolerance;
         self.core.start_time = start_time;
         self.core.time = start_time;
         self.core.stop_time = stop_time;
         Status::Ok
+    }
+
+    /// FMI 3.0 `fmi3EnterInitializationMode`: the experiment (FMI 2.0's `fmi2SetupExperiment`)
+    /// and the mode change in one call.
+    pub fn enter_initialization_mode_with(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
+        let s = self.setup_experiment(tolerance, start_time, stop_time);
+        if s > Status::Warning {
+            return s;
+        }
+        s.max(self.enter_initialization_mode())
     }
 
     /// The relative tolerance the solvers use: the one from `fmi2SetupExperiment`, else the
@@ -702,10 +648,12 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.require("fmi2EnterInitializationMode", &[Lifecycle::Instantiated]) {
+        let call = Call::EnterInitializationMode;
+        if let Err(s) = self.require(call) {
             return s;
         }
-        self.trace(|| "fmi2EnterInitializationMode".into());
+        let name = self.name_of(call);
+        self.trace(|| name.into());
         self.core.lifecycle = Lifecycle::InitializationMode;
         self.core.time = self.core.start_time;
         self.core.initialized = false;
@@ -761,26 +709,22 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.require(
-            "fmi2ExitInitializationMode",
-            &[Lifecycle::InitializationMode],
-        ) {
+        let call = Call::ExitInitializationMode;
+        if let Err(s) = self.require(call) {
             return s;
         }
-        self.trace(|| "fmi2ExitInitializationMode".into());
+        let name = self.name_of(call);
+        self.trace(|| name.into());
         if let Err(msg) = self.check_parameters() {
             self.core.lifecycle = Lifecycle::Error;
-            return self.fail(
-                Status::Error,
-                format!("fmi2ExitInitializationMode: invalid parameters: {msg}"),
-            );
+            return self.fail(Status::Error, format!("{name}: invalid parameters: {msg}"));
         }
         let Logged { result, warned } = self.with_context(|c, ctx| c.model.initialize(ctx));
         if let Err(msg) = result {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(
                 Status::Error,
-                format!("fmi2ExitInitializationMode: initialization failed: {msg}"),
+                format!("{name}: initialization failed: {msg}"),
             );
         }
         self.core.initialized = true;
@@ -788,7 +732,7 @@ impl<M: Model> Instance<M> {
         if event_mode {
             if let Err(msg) = self.rearm() {
                 self.core.lifecycle = Lifecycle::Error;
-                return self.fail(Status::Error, format!("fmi2ExitInitializationMode: {msg}"));
+                return self.fail(Status::Error, format!("{name}: {msg}"));
             }
             self.core.lifecycle = Lifecycle::EventMode;
         } else {
@@ -799,34 +743,30 @@ impl<M: Model> Instance<M> {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(
                 Status::Error,
-                format!("fmi2ExitInitializationMode: after initialization, {msg}"),
+                format!("{name}: after initialization, {msg}"),
             );
         }
         Self::ok_or_warning(warned)
     }
 
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.require(
-            "fmi2Terminate",
-            &[
-                Lifecycle::StepComplete,
-                Lifecycle::StepFailed,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-            ],
-        ) {
+        let call = Call::Terminate;
+        if let Err(s) = self.require(call) {
             return s;
         }
-        self.trace(|| "fmi2Terminate".into());
+        let name = self.name_of(call);
+        self.trace(|| name.into());
         self.core.lifecycle = Lifecycle::Terminated;
         Status::Ok
     }
 
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.require("fmi2Reset", NOT_FATAL) {
+        let call = Call::Reset;
+        if let Err(s) = self.require(call) {
             return s;
         }
-        self.trace(|| "fmi2Reset".into());
+        let name = self.name_of(call);
+        self.trace(|| name.into());
         let interface = self.core.interface;
         let old = std::mem::replace(&mut self.core, Core::fresh(interface));
         self.core.engine.keep_caches_of(old.engine);
@@ -890,32 +830,29 @@ impl<M: Model> Instance<M> {
     }
 
     /// Finds the variable of `vr` with base type `T`, or says why not.
-    fn lookup<T: Scalar>(&self, call: &str, vr: u32) -> Result<usize, String> {
+    fn lookup<T: Scalar>(&self, call: Call, vr: u32) -> Result<usize, String> {
         let i = vr as usize;
+        let name = self.name_of(call);
         if self.layout.derivative_of(vr).is_some() {
             return if T::BASE == BaseType::Real {
                 Ok(i)
             } else {
                 Err(format!(
-                    "fmi2{call}{}: value reference {vr} is a state derivative of type Real, not {}",
-                    T::CALL,
+                    "{name}: value reference {vr} is a state derivative of type Real, not {}",
                     T::CALL
                 ))
             };
         }
         match self.vars.get(i) {
-            None if i < self.layout.n_total() => Err(format!(
-                "fmi2{call}{}: unknown value reference {vr}",
-                T::CALL
-            )),
+            None if i < self.layout.n_total() => {
+                Err(format!("{name}: unknown value reference {vr}"))
+            }
             None => Err(format!(
-                "fmi2{call}{}: unknown value reference {vr} (the model has {} variables)",
-                T::CALL,
+                "{name}: unknown value reference {vr} (the model has {} variables)",
                 self.layout.n_total()
             )),
             Some(v) if v.access.base_type() != T::BASE => Err(format!(
-                "fmi2{call}{}: value reference {vr} is {} of type {:?}, not {}",
-                T::CALL,
+                "{name}: value reference {vr} is {} of type {:?}, not {}",
                 v.name,
                 v.access.base_type(),
                 T::CALL
@@ -925,15 +862,16 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
-        self.get_as(T::GET, vrs, out)
+        self.get_as(Call::Get(T::TYPE), vrs, out)
     }
 
-    /// [`Instance::get`] reported under the name `call` (FMI 3.0 reads enumerations, stored
-    /// as `i32`, with `fmi3GetInt64`).
-    pub fn get_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], out: &mut [T]) -> Status {
-        if let Err(s) = self.require_values(call, Direction::Get) {
+    /// [`Instance::get`] as the call `call` (FMI 3.0 reads enumerations, stored as `i32`,
+    /// with `fmi3GetInt64`).
+    pub fn get_as<T: Scalar>(&mut self, call: Call, vrs: &[u32], out: &mut [T]) -> Status {
+        if let Err(s) = self.require(call) {
             return s;
         }
+        let (id, call) = (call, self.name_of(call));
         if vrs.len() != out.len() {
             return self.fail(
                 Status::Error,
@@ -944,9 +882,17 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
+        if let Err(s) = self.check_access(id, vrs) {
+            return s;
+        }
+        if self.names_added(vrs) {
+            if let Some(reals) = T::as_reals(out) {
+                return self.get_with_added(id, vrs, reals);
+            }
+        }
         // Value references are positions in the declaration list: check them all first.
         for &vr in vrs {
-            if let Err(msg) = self.lookup::<T>("Get", vr) {
+            if let Err(msg) = self.lookup::<T>(id, vr) {
                 return self.fail(Status::Error, msg);
             }
         }
@@ -1037,8 +983,9 @@ impl<M: Model> Instance<M> {
                 Ok(())
             }
             (L::StepComplete | L::EventMode, _) => Err(format!(
-                "{call}: parameter {} is fixed; it can only be set before fmi2ExitInitializationMode",
-                var.name
+                "{call}: parameter {} is fixed; it can only be set before {}",
+                var.name,
+                self.name_of(Call::ExitInitializationMode)
             )),
             (other, _) => Err(format!(
                 "{call} is not allowed in state {} (setting {})",
@@ -1049,19 +996,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> Status {
-        self.set_as(T::SET, vrs, values)
+        self.set_as(Call::Set(T::TYPE), vrs, values)
     }
 
-    /// [`Instance::set`] reported under the name `call` (see [`Instance::get_as`]).
-    pub fn set_as<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) -> Status {
-        let direction = if T::BASE == BaseType::Real {
-            Direction::Set
-        } else {
-            Direction::SetDiscrete
-        };
-        if let Err(s) = self.require_values(call, direction) {
+    /// [`Instance::set`] as the call `call` (see [`Instance::get_as`]).
+    pub fn set_as<T: Scalar>(&mut self, call: Call, vrs: &[u32], values: &[T]) -> Status {
+        if let Err(s) = self.require(call) {
             return s;
         }
+        let (id, call) = (call, self.name_of(call));
         if vrs.len() != values.len() {
             return self.fail(
                 Status::Error,
@@ -1072,9 +1015,12 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
+        if let Err(s) = self.check_access(id, vrs) {
+            return s;
+        }
         // Check everything first, so that a rejected call changes nothing.
         for (&vr, &value) in vrs.iter().zip(values) {
-            let checked = self.lookup::<T>("Set", vr).and_then(|i| {
+            let checked = self.lookup::<T>(id, vr).and_then(|i| {
                 let Some(var) = self.vars.get(i) else {
                     return Err(format!(
                         "{call}: {} is a state derivative; it is computed by the model and cannot be set",
@@ -1116,30 +1062,78 @@ impl<M: Model> Instance<M> {
         (self.do_step_inner(t, h, &mut info), info)
     }
 
+    /// [`Instance::do_step_info`] with the host's intermediate update (FMI 3.0): at each event
+    /// the step stops at, `intermediate(t)` is asked whether the host takes the early return
+    /// (`true`); if not, the step goes on to its end. Each continuation is bounded by the
+    /// engine's work budget, their number by [`MAX_CONTINUATIONS`], so that events without end
+    /// inside one step cannot keep the call going.
+    pub fn do_step_with_updates(
+        &mut self,
+        t: f64,
+        h: f64,
+        intermediate: &mut dyn FnMut(f64) -> bool,
+    ) -> (Status, StepInfo) {
+        let t_end = t + h;
+        let (mut status, mut info) = self.do_step_info(t, h);
+        let mut total = info;
+        let mut continuations = 0usize;
+        while status <= Status::Warning && info.early_return && !info.work_exhausted {
+            continuations += 1;
+            if continuations > MAX_CONTINUATIONS {
+                let message = format!(
+                    "{}: returns early at t = {} after {MAX_CONTINUATIONS} events inside one \
+                     step; call {} again to go on",
+                    self.name_of(Call::DoStep),
+                    info.last_successful_time,
+                    self.name_of(Call::DoStep)
+                );
+                status = status.max(self.fail(Status::Warning, message));
+                break;
+            }
+            if intermediate(info.last_successful_time) {
+                break;
+            }
+            // The host lets the step go on: continue from the event to the step's end.
+            let t = info.last_successful_time;
+            let (s, next) = self.do_step_info(t, t_end - t);
+            status = status.max(s);
+            info = next;
+            total = StepInfo {
+                event_handling_needed: total.event_handling_needed || next.event_handling_needed,
+                terminate_simulation: total.terminate_simulation || next.terminate_simulation,
+                early_return: next.early_return,
+                work_exhausted: next.work_exhausted,
+                last_successful_time: next.last_successful_time,
+            };
+        }
+        (status, total)
+    }
+
     /// Why `fmi2DoStep(t, h)` cannot start (the checks of [`Instance::do_step_inner`] one by
     /// one, in the standard's order: state, interface, arguments, time, stop time).
     #[cold]
     #[inline(never)]
     fn refuse_step(&mut self, t: f64, h: f64) -> Status {
-        if let Err(s) = self.require("fmi2DoStep", &[Lifecycle::StepComplete]) {
+        if let Err(s) = self.require(Call::DoStep) {
             return s;
         }
+        let name = self.name_of(Call::DoStep);
         if self.core.interface != Interface::CoSimulation {
             return self.fail(
                 Status::Error,
-                "fmi2DoStep: this instance was created for Model Exchange",
+                format!("{name}: this instance was created for Model Exchange"),
             );
         }
         if !t.is_finite() {
             return self.fail(
                 Status::Error,
-                format!("fmi2DoStep: currentCommunicationPoint {t} is not finite"),
+                format!("{name}: currentCommunicationPoint {t} is not finite"),
             );
         }
         if !(h.is_finite() && h > 0.0) {
             return self.fail(
                 Status::Error,
-                format!("fmi2DoStep: communicationStepSize {h} must be finite and > 0"),
+                format!("{name}: communicationStepSize {h} must be finite and > 0"),
             );
         }
         let now = self.core.time;
@@ -1147,7 +1141,7 @@ impl<M: Model> Instance<M> {
             return self.fail(
                 Status::Error,
                 format!(
-                    "fmi2DoStep: currentCommunicationPoint {t} differs from the FMU's time {now} (by {:e} s; at most {:e} s allowed)",
+                    "{name}: currentCommunicationPoint {t} differs from the FMU's time {now} (by {:e} s; at most {:e} s allowed)",
                     t - now,
                     TIME_MATCH_TOLERANCE * now.abs().max(1.0)
                 ),
@@ -1157,7 +1151,10 @@ impl<M: Model> Instance<M> {
         let stop = self.core.stop_time.unwrap_or(f64::NAN);
         self.fail(
             Status::Error,
-            format!("fmi2DoStep: step to {t_end} goes beyond the stopTime {stop} given in fmi2SetupExperiment"),
+            format!(
+                "{name}: step to {t_end} goes beyond the stopTime {stop} given in {}",
+                self.name_of(Call::SetupExperiment)
+            ),
         )
     }
 
@@ -1165,7 +1162,9 @@ impl<M: Model> Instance<M> {
         // Every rule in one branch on the way in; the refusal, out of line, says which failed.
         let now = self.core.time;
         let t_end = t + h;
-        let acceptable = self.core.lifecycle == Lifecycle::StepComplete
+        let acceptable = Call::DoStep
+            .allowed(self.core.interface, self.api)
+            .contains(self.core.lifecycle)
             && self.core.interface == Interface::CoSimulation
             && t.is_finite()
             && h.is_finite()
@@ -1178,9 +1177,8 @@ impl<M: Model> Instance<M> {
         if !acceptable {
             return self.refuse_step(t, h);
         }
-        self.trace(|| {
-            format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
-        });
+        let name = self.name_of(Call::DoStep);
+        self.trace(|| format!("{name}(currentCommunicationPoint={t}, communicationStepSize={h})"));
         // Adopt the master's time (within the tolerance), so that t = n*h masters work.
         self.core.time = t;
         let tolerance = self.tolerance();
@@ -1206,14 +1204,14 @@ impl<M: Model> Instance<M> {
                     self.core.lifecycle = Lifecycle::StepFailed;
                     return self.fail(
                         Status::Discard,
-                        format!("fmi2DoStep from t = {t} with h = {h}: {msg}"),
+                        format!("{name} from t = {t} with h = {h}: {msg}"),
                     );
                 }
                 if !adv.exhausted {
                     return Self::ok_or_warning(warned);
                 }
                 let why = format!(
-                    "fmi2DoStep from t = {t} with h = {h} stopped at t = {} after the most work one \
+                    "{name} from t = {t} with h = {h} stopped at t = {} after the most work one \
                      call may do ({} solver steps): the model needs very small steps here (stiff \
                      dynamics or extreme parameters); take shorter communication steps or check \
                      the parameters",
@@ -1232,7 +1230,7 @@ impl<M: Model> Instance<M> {
                 self.core.lifecycle = Lifecycle::Error;
                 self.fail(
                     Status::Error,
-                    format!("fmi2DoStep from t = {t} with h = {h} failed: {msg}"),
+                    format!("{name} from t = {t} with h = {h} failed: {msg}"),
                 )
             }
         }
@@ -1351,17 +1349,6 @@ impl<M: Model> Instance<M> {
             .collect()
     }
 
-    /// Model Exchange calls are refused by Co-Simulation instances.
-    fn require_me(&mut self, call: &str, allowed: &[Lifecycle]) -> Result<(), Status> {
-        if self.core.interface != Interface::ModelExchange {
-            return Err(self.fail(
-                Status::Error,
-                format!("{call}: this instance was created for Co-Simulation; Model Exchange calls need fmuType fmi2ModelExchange"),
-            ));
-        }
-        self.require(call, allowed)
-    }
-
     /// Checks an array length against what the model has.
     fn require_len(
         &mut self,
@@ -1381,12 +1368,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_time(&mut self, t: f64) -> Status {
-        let call = "fmi2SetTime";
-        if let Err(s) =
-            self.require_me(call, &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode])
-        {
+        if let Err(s) = self.require(Call::SetTime) {
             return s;
         }
+        let call = self.name_of(Call::SetTime);
         if !t.is_finite() {
             return self.fail(Status::Error, format!("{call}: time {t} is not finite"));
         }
@@ -1397,12 +1382,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        let call = "fmi2SetContinuousStates";
-        // Both tables (FMI 2.0 section 3.2.3, FMI 3.0 section 3.2) allow it in continuous-time
-        // mode only: event mode changes states through the model's event handling.
-        if let Err(s) = self.require_me(call, &[Lifecycle::ContinuousTimeMode]) {
+        if let Err(s) = self.require(Call::SetContinuousStates) {
             return s;
         }
+        let call = self.name_of(Call::SetContinuousStates);
         if let Err(s) = self.require_len(call, "states", x.len(), M::N_STATES) {
             return s;
         }
@@ -1422,15 +1405,6 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// The lifecycle states in which the continuous part can be read.
-    const READABLE: [Lifecycle; 5] = [
-        Lifecycle::InitializationMode,
-        Lifecycle::EventMode,
-        Lifecycle::ContinuousTimeMode,
-        Lifecycle::Terminated,
-        Lifecycle::Error,
-    ];
-
     /// Brings the model up to date for reading its continuous part (initialization mode runs
     /// `initialize` first).
     fn prepare_read(&mut self, call: &str) -> Result<(), Status> {
@@ -1447,9 +1421,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
-        let call = "fmi2GetContinuousStates";
+        let call = self.name_of(Call::GetContinuousStates);
         if let Err(s) = self
-            .require_me(call, &Self::READABLE)
+            .require(Call::GetContinuousStates)
             .and_then(|()| self.require_len(call, "states", out.len(), M::N_STATES))
             .and_then(|()| self.prepare_read(call))
         {
@@ -1460,9 +1434,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
-        let call = "fmi2GetDerivatives";
+        let call = self.name_of(Call::GetDerivatives);
         if let Err(s) = self
-            .require_me(call, &Self::READABLE)
+            .require(Call::GetDerivatives)
             .and_then(|()| self.require_len(call, "derivatives", out.len(), M::N_STATES))
             .and_then(|()| self.prepare_read(call))
         {
@@ -1476,10 +1450,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
-        let call = "fmi2GetEventIndicators";
-        if let Err(s) = self.require_me(call, &Self::READABLE) {
+        if let Err(s) = self.require(Call::GetEventIndicators) {
             return s;
         }
+        let call = self.name_of(Call::GetEventIndicators);
         self.indicators_into(call, out)
     }
 
@@ -1502,27 +1476,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
-        let call = "fmi2GetNominalsOfContinuousStates";
-        // FMI 2.0's table allows it once instantiated, but not in initialization mode; FMI 3.0
-        // from Initialization Mode on.
-        let allowed: &[Lifecycle] = match self.api {
-            Api::Fmi2 => &[
-                Lifecycle::Instantiated,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-            Api::Fmi3 => &[
-                Lifecycle::InitializationMode,
-                Lifecycle::EventMode,
-                Lifecycle::ContinuousTimeMode,
-                Lifecycle::Terminated,
-                Lifecycle::Error,
-            ],
-        };
+        let call = self.name_of(Call::GetNominals);
         if let Err(s) = self
-            .require_me(call, allowed)
+            .require(Call::GetNominals)
             .and_then(|()| self.require_len(call, "nominals", out.len(), M::N_STATES))
         {
             return s;
@@ -1534,18 +1490,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Status {
-        let call = "fmi2EnterEventMode";
-        // FMI 2.0's table leaves a call in event mode open; FMI 3.0's Event Mode does not list it.
-        let allowed: &[Lifecycle] = match (self.core.interface, self.api) {
-            (Interface::ModelExchange, Api::Fmi2) => {
-                &[Lifecycle::EventMode, Lifecycle::ContinuousTimeMode]
-            }
-            (Interface::ModelExchange, Api::Fmi3) => &[Lifecycle::ContinuousTimeMode],
-            (Interface::CoSimulation, _) => &[Lifecycle::StepComplete],
-        };
-        if let Err(s) = self.require(call, allowed) {
+        if let Err(s) = self.require(Call::EnterEventMode) {
             return s;
         }
+        let call = self.name_of(Call::EnterEventMode);
         if self.core.interface == Interface::CoSimulation && !self.event_mode_used {
             return self.fail(
                 Status::Error,
@@ -1562,11 +1510,11 @@ impl<M: Model> Instance<M> {
     /// the last event handling) and the announced time event. The model handles an instant in
     /// one call, so no further iteration is ever needed.
     pub fn new_discrete_states(&mut self) -> (Status, EventInfo) {
-        let call = "fmi2NewDiscreteStates";
         let mut info = EventInfo::default();
-        if let Err(s) = self.require(call, &[Lifecycle::EventMode]) {
+        if let Err(s) = self.require(Call::UpdateDiscreteStates) {
             return (s, info);
         }
+        let call = self.name_of(Call::UpdateDiscreteStates);
         if self.core.interface == Interface::CoSimulation {
             // Co-Simulation (FMI 3.0 event mode): the events of the step were handled inside
             // it; only the next time event is reported.
@@ -1648,8 +1596,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        let call = "fmi2EnterContinuousTimeMode";
-        if let Err(s) = self.require_me(call, &[Lifecycle::EventMode]) {
+        let call = self.name_of(Call::EnterContinuousTimeMode);
+        if let Err(s) = self.require(Call::EnterContinuousTimeMode) {
             return s;
         }
         self.trace(|| call.into());
@@ -1659,8 +1607,8 @@ impl<M: Model> Instance<M> {
 
     /// FMI 3.0 Co-Simulation: back from event mode to stepping.
     pub fn enter_step_mode(&mut self) -> Status {
-        let call = "fmi2EnterStepMode";
-        if let Err(s) = self.require(call, &[Lifecycle::EventMode]) {
+        let call = self.name_of(Call::EnterStepMode);
+        if let Err(s) = self.require(Call::EnterStepMode) {
             return s;
         }
         if self.core.interface != Interface::CoSimulation {
@@ -1676,8 +1624,7 @@ impl<M: Model> Instance<M> {
     /// Returns `(status, enter_event_mode, terminate_simulation)`. The model has no step
     /// events: its events are state and time events the host locates.
     pub fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
-        let call = "fmi2CompletedIntegratorStep";
-        if let Err(s) = self.require_me(call, &[Lifecycle::ContinuousTimeMode]) {
+        if let Err(s) = self.require(Call::CompletedIntegratorStep) {
             return (s, false, false);
         }
         (Status::Ok, false, false)
@@ -1692,9 +1639,12 @@ impl<M: Model> Instance<M> {
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
-        let call = "fmi2GetDirectionalDerivative";
+        let call = self.name_of(Call::GetDirectionalDerivative);
         let checked = self
-            .require_derivatives(call, "providesDirectionalDerivative")
+            .require_derivatives(
+                Call::GetDirectionalDerivative,
+                "providesDirectionalDerivative",
+            )
             .and_then(|()| {
                 self.check_seed(call, ("knowns", knowns), ("unknowns", unknowns), seed, out)
             })
@@ -1761,9 +1711,10 @@ impl<M: Model> Instance<M> {
 
     /// The lifecycle and capability check of the derivative calls; `flag` names the
     /// capability attribute in the message.
-    fn require_derivatives(&mut self, call: &str, flag: &str) -> Result<(), Status> {
-        self.require(call, AFTER_INSTANTIATION)?;
+    fn require_derivatives(&mut self, call: Call, flag: &str) -> Result<(), Status> {
+        self.require(call)?;
         if !M::INFO.capabilities.provides_directional_derivative {
+            let call = self.name_of(call);
             return Err(self.fail(
                 Status::Error,
                 format!("{call} is not supported: {flag} is false"),
@@ -1806,54 +1757,71 @@ impl<M: Model> Instance<M> {
 
     /// A copy of everything an FMU state holds.
     pub fn get_state(&mut self) -> Result<Core<M>, Status> {
-        self.require("fmi2GetFMUstate", NOT_FATAL)?;
+        self.require(Call::GetFmuState)?;
+        let call = self.name_of(Call::GetFmuState);
         if !M::INFO.capabilities.can_get_and_set_fmu_state {
-            return Err(self.fail(Status::Error, "fmi2GetFMUstate: this FMU does not support FMU states (canGetAndSetFMUstate=false)"));
+            return Err(self.no_fmu_states(call));
         }
         let t = self.core.time;
-        self.trace(|| format!("fmi2GetFMUstate at t = {t}"));
+        self.trace(|| format!("{call} at t = {t}"));
         Ok(self.core.clone())
     }
 
     /// Restores a state taken with [`Instance::get_state`] (also leaves the error state).
     pub fn set_state(&mut self, state: &Core<M>) -> Status {
-        if let Err(s) = self.require("fmi2SetFMUstate", NOT_FATAL) {
+        if let Err(s) = self.require(Call::SetFmuState) {
             return s;
         }
+        let call = self.name_of(Call::SetFmuState);
         if !M::INFO.capabilities.can_get_and_set_fmu_state {
-            return self.fail(Status::Error, "fmi2SetFMUstate: this FMU does not support FMU states (canGetAndSetFMUstate=false)");
+            return self.no_fmu_states(call);
         }
         if state.interface != self.core.interface {
             return self.fail(
                 Status::Error,
                 format!(
-                    "fmi2SetFMUstate: the state was taken from a {} instance; this one is {}",
+                    "{call}: the state was taken from a {} instance; this one is {}",
                     state.interface.describe(),
                     self.core.interface.describe()
                 ),
             );
         }
-        self.trace(|| format!("fmi2SetFMUstate to t = {}", state.time));
+        self.trace(|| format!("{call} to t = {}", state.time));
         self.core = state.clone();
         self.outputs_dirty = true;
         Status::Ok
     }
 
-    /// Checks that serialization is allowed now (capability and lifecycle).
-    pub fn require_serialization(&mut self, call: &str) -> Result<(), Status> {
-        self.require(call, NOT_FATAL)?;
+    /// The refusal of the FMU-state calls by an FMU without FMU states.
+    fn no_fmu_states(&mut self, call: &str) -> Status {
+        let message = format!(
+            "{call}: this FMU does not support FMU states (canGetAndSet{}=false)",
+            self.api.fmu_state()
+        );
+        self.fail(Status::Error, message)
+    }
+
+    /// Checks that serialization is allowed now (lifecycle and capability).
+    pub fn require_serialization(&mut self, call: Call) -> Result<(), Status> {
+        self.require(call)?;
         if !M::INFO.capabilities.can_serialize_fmu_state {
-            return Err(self.fail(
-                Status::Error,
-                format!("{call}: this FMU does not support serialized FMU states (canSerializeFMUstate=false)"),
-            ));
+            let message = format!(
+                "{}: this FMU does not support serialized FMU states (canSerialize{}=false)",
+                self.name_of(call),
+                self.api.fmu_state()
+            );
+            return Err(self.fail(Status::Error, message));
         }
         Ok(())
     }
 
-    /// Rejects a call that this FMU does not provide, saying why.
-    pub fn unsupported(&mut self, call: &str, why: &str) -> Status {
-        self.fail(Status::Error, format!("{call} is not supported: {why}"))
+    /// Rejects a call that this FMU does not provide, saying why (after its state rule).
+    pub fn unsupported(&mut self, call: Call, why: &str) -> Status {
+        if let Err(s) = self.require(call) {
+            return s;
+        }
+        let message = format!("{} is not supported: {why}", self.name_of(call));
+        self.fail(Status::Error, message)
     }
 
     /// FMI 3.0 `fmi3GetAdjointDerivative`: `out = J^T seed`, the transpose product with the
@@ -1867,9 +1835,13 @@ impl<M: Model> Instance<M> {
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
-        let call = "fmi3GetAdjointDerivative";
+        let id = Call::GetAdjointDerivative;
+        let call = self.name_of(id);
         let checked = self
-            .check_seed(call, ("unknowns", unknowns), ("knowns", knowns), seed, out)
+            .require_derivatives(id, "providesAdjointDerivatives")
+            .and_then(|()| {
+                self.check_seed(call, ("unknowns", unknowns), ("knowns", knowns), seed, out)
+            })
             .and_then(|()| self.jacobian_of(call, unknowns, knowns));
         let jac = match checked {
             Ok(j) => j,
@@ -1901,7 +1873,6 @@ impl<M: Model> Instance<M> {
         unknowns: &[u32],
         knowns: &[u32],
     ) -> Result<DMatrix<f64>, Status> {
-        self.require_derivatives(call, "providesAdjointDerivatives")?;
         let parts = self.jacobian_parts(call, unknowns, knowns, "derivatives")?;
         let n = M::N_STATES;
         let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
@@ -1995,10 +1966,11 @@ impl<M: Model> Instance<M> {
 
     /// FMI 3.0: the event indicators read as variables (`eventIndicator_<k>`), in any
     /// interface, as `fmi2GetEventIndicators` computes them.
-    pub fn read_event_indicators(&mut self, call: &str, out: &mut [f64]) -> Status {
-        if let Err(s) = self.require(call, AFTER_INSTANTIATION) {
+    pub fn read_event_indicators(&mut self, call: Call, out: &mut [f64]) -> Status {
+        if let Err(s) = self.require(call) {
             return s;
         }
+        let call = self.name_of(call);
         self.indicators_into(call, out)
     }
 }
