@@ -2,10 +2,10 @@
 //!
 //! Each function here is called by the `#[unsafe(no_mangle)]` symbol that
 //! [`crate::export_fmi3!`] emits for a model. They check what C can get wrong (NULL pointers
-//! with a non-zero count, array sizes, a state pointer this instance never issued), map the
-//! FMI 3.0 types onto the model's (Enumeration variables are Int64 in FMI 3.0 and `i32` in the
-//! model; `fmi3Boolean` is a byte), serve the variables FMI 3.0 adds (`time`, the event
-//! indicators) and leave every FMI rule to the instance. Every entry point runs inside
+//! with a non-zero count, array sizes, a state pointer this instance never issued), convert
+//! `fmi3Boolean` bytes, and pass the [`Call`] to the instance, which holds every FMI rule
+//! (including FMI 3.0's own: the `time` and event-indicator variables, enumerations accessed
+//! as Int64, the intermediate update inside a step). Every entry point runs inside
 //! `catch_unwind`: a panic becomes `fmi3Error` with a logged message, never an abort of the
 //! host.
 

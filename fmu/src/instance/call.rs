@@ -6,7 +6,9 @@
 //! the Reference FMUs' per-call masks. The instance checks a call against it before anything
 //! else, so a call in a wrong state is refused even when it has nothing to do.
 
-use super::{Interface, Lifecycle};
+use super::{Instance, Interface, Lifecycle};
+use crate::log::Status;
+use crate::model::Model;
 
 /// The FMI version whose C ABI drives the instance: only the call names in messages differ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -380,6 +382,66 @@ impl Call {
             // FMI 2.0 only.
             SetInputDerivatives | CancelStep | GetStatus(_) => self.fmi2_name(),
         }
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// The rules of `call` that come before anything else it does: the interface of a
+    /// Model Exchange call, then the lifecycle state (an empty call in a wrong state is
+    /// refused too). See [`Call::allowed`].
+    #[inline]
+    pub fn require(&mut self, call: Call) -> Result<(), Status> {
+        if call.model_exchange_only() && self.core.interface != Interface::ModelExchange {
+            return Err(self.refuse_interface(call));
+        }
+        if call
+            .allowed(self.core.interface, self.api)
+            .contains(self.core.lifecycle)
+        {
+            return Ok(());
+        }
+        Err(self.refuse(call))
+    }
+
+    /// The refusal of a Model Exchange call by a Co-Simulation instance.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn refuse_interface(&mut self, call: Call) -> Status {
+        let how = match self.api {
+            Api::Fmi2 => "fmuType fmi2ModelExchange",
+            Api::Fmi3 => "fmi3InstantiateModelExchange",
+        };
+        let message = format!(
+            "{}: this instance was created for Co-Simulation; Model Exchange calls need {how}",
+            self.name_of(call)
+        );
+        self.fail(Status::Error, message)
+    }
+
+    /// The refusal of [`Instance::require`] for the state, out of the callers' fast path.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn refuse(&mut self, call: Call) -> Status {
+        let now = self.core.lifecycle;
+        let allowed = call.allowed(self.core.interface, self.api);
+        let names: Vec<&str> = allowed.iter().map(|l| l.describe()).collect();
+        let why = if now == Lifecycle::Error {
+            format!(
+                " (an earlier call failed: values can be read, and {}, {} or {} lead on)",
+                self.name_of(Call::SetFmuState),
+                self.name_of(Call::Reset),
+                self.name_of(Call::FreeInstance)
+            )
+        } else {
+            String::new()
+        };
+        let message = format!(
+            "{} is not allowed in state {}{why}; allowed in: {}",
+            self.name_of(call),
+            now.describe(),
+            names.join(", ")
+        );
+        self.fail(Status::Error, message)
     }
 }
 
