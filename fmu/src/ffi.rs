@@ -87,7 +87,7 @@ impl<W> Handle<W> {
     }
 
     /// Marks the instance busy; false (and the refusal logged) if it already was.
-    fn enter(&self, call: &str) -> bool {
+    fn enter(&self, call: Call, api: Api) -> bool {
         if !self.busy.swap(true, Ordering::Acquire) {
             return true;
         }
@@ -96,9 +96,10 @@ impl<W> Handle<W> {
                 Status::Error,
                 Category::StatusError,
                 &format!(
-                    "{call} was called while another call of this instance is still running \
+                    "{} was called while another call of this instance is still running \
                      (from inside a callback, such as the intermediate update or the logger, or \
-                     from another thread): not allowed, the call is refused"
+                     from another thread): not allowed, the call is refused",
+                    call.name(api)
                 ),
             );
         }
@@ -129,7 +130,7 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
     // SAFETY: per this function's contract `c` is a live handle; only a shared reference to it
     // is made here, which an overlapping call may hold too (the wrapper sits in an UnsafeCell).
     let handle = unsafe { &*c.cast::<Handle<W>>() };
-    if !handle.enter(call.name(api)) {
+    if !handle.enter(call, api) {
         return Some(Status::Error);
     }
     let p = handle.inner.get();
@@ -167,7 +168,7 @@ pub unsafe fn free_handle<W>(c: *mut c_void, api: Api) {
     }
     // SAFETY: a live handle per this function's contract; shared reference as in `guarded`.
     let handle = unsafe { &*c.cast::<Handle<W>>() };
-    if !handle.enter(Call::FreeInstance.name(api)) {
+    if !handle.enter(Call::FreeInstance, api) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {

@@ -471,6 +471,99 @@ mod tests {
         assert!(ev.allowed(me, Api::Fmi2).contains(EVENT));
         assert!(!ev.allowed(me, Api::Fmi3).contains(EVENT));
         assert_eq!(Call::DoStep.allowed(cs, Api::Fmi3).iter().count(), 1);
+        for (i, api) in [(cs, Api::Fmi2), (me, Api::Fmi2), (me, Api::Fmi3)] {
+            assert_eq!(
+                Call::DoStep.allowed(i, api),
+                Call::DoStep.allowed(cs, Api::Fmi3)
+            );
+        }
+    }
+
+    /// The calls with a parameter, each once.
+    fn parameterised_calls() -> Vec<Call> {
+        use Call::*;
+        let types = [
+            ValueType::Float32,
+            ValueType::Float64,
+            ValueType::Int8,
+            ValueType::UInt8,
+            ValueType::Int16,
+            ValueType::UInt16,
+            ValueType::Int32,
+            ValueType::UInt32,
+            ValueType::Int64,
+            ValueType::UInt64,
+            ValueType::Boolean,
+            ValueType::String,
+            ValueType::Binary,
+            ValueType::Clock,
+        ];
+        let timings = [
+            ClockTiming::IntervalDecimal,
+            ClockTiming::IntervalFraction,
+            ClockTiming::ShiftDecimal,
+            ClockTiming::ShiftFraction,
+        ];
+        let kinds = [
+            StatusKind::Status,
+            StatusKind::Real,
+            StatusKind::Integer,
+            StatusKind::Boolean,
+            StatusKind::String,
+        ];
+        let mut all: Vec<Call> = types.iter().flat_map(|&t| [Get(t), Set(t)]).collect();
+        all.extend(timings.iter().flat_map(|&t| [GetTiming(t), SetTiming(t)]));
+        all.extend(kinds.iter().map(|&k| GetStatus(k)));
+        all
+    }
+
+    /// Each parameterised call has its own name in each version, and the calls FMI 3.0
+    /// renamed have the FMI 3.0 spelling.
+    #[test]
+    fn names_are_distinct_and_spelled_per_version() {
+        let all = parameterised_calls();
+        for api in [Api::Fmi2, Api::Fmi3] {
+            let mut names: Vec<&str> = all.iter().map(|c| c.name(api)).collect();
+            assert!(
+                names
+                    .iter()
+                    .all(|n| n.starts_with("fmi2") || n.starts_with("fmi3"))
+            );
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), all.len(), "{api:?}: {names:?}");
+        }
+        let renamed = [
+            (Call::GetFmuState, "fmi2GetFMUstate", "fmi3GetFMUState"),
+            (
+                Call::DeserializeFmuState,
+                "fmi2DeSerializeFMUstate",
+                "fmi3DeserializeFMUState",
+            ),
+            (
+                Call::UpdateDiscreteStates,
+                "fmi2NewDiscreteStates",
+                "fmi3UpdateDiscreteStates",
+            ),
+            (
+                Call::SetupExperiment,
+                "fmi2SetupExperiment",
+                "fmi3EnterInitializationMode",
+            ),
+            (
+                Call::Get(ValueType::Int32),
+                "fmi2GetInteger",
+                "fmi3GetInt32",
+            ),
+            (
+                Call::SetInputDerivatives,
+                "fmi2SetRealInputDerivatives",
+                "fmi2SetRealInputDerivatives",
+            ),
+        ];
+        for (call, fmi2, fmi3) in renamed {
+            assert_eq!((call.name(Api::Fmi2), call.name(Api::Fmi3)), (fmi2, fmi3));
+        }
     }
 
     #[test]

@@ -1,10 +1,15 @@
 //! Co-Simulation: the communication step, and FMI 3.0's step mode after event mode.
 
+use super::{Api, States};
 use super::{
     Call, Instance, Interface, Lifecycle, Logged, MAX_CONTINUATIONS, StepInfo, TIME_MATCH_TOLERANCE,
 };
 use crate::log::Status;
 use crate::model::Model;
+
+/// Where a step may start: [`Call::DoStep`]'s row of the table, taken once (it is the same
+/// for every interface and version), so that the step's one precondition branch tests a mask.
+const STEP_STATES: States = Call::DoStep.allowed(Interface::CoSimulation, Api::Fmi2);
 
 impl<M: Model> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
@@ -122,9 +127,7 @@ impl<M: Model> Instance<M> {
         // Every rule in one branch on the way in; the refusal, out of line, says which failed.
         let now = self.core.time;
         let t_end = t + h;
-        let acceptable = Call::DoStep
-            .allowed(self.core.interface, self.api)
-            .contains(self.core.lifecycle)
+        let acceptable = STEP_STATES.contains(self.core.lifecycle)
             && self.core.interface == Interface::CoSimulation
             && t.is_finite()
             && h.is_finite()
@@ -137,8 +140,11 @@ impl<M: Model> Instance<M> {
         if !acceptable {
             return self.refuse_step(t, h);
         }
-        let name = self.name_of(Call::DoStep);
-        self.trace(|| format!("{name}(currentCommunicationPoint={t}, communicationStepSize={h})"));
+        let api = self.api;
+        self.trace(|| {
+            let name = Call::DoStep.name(api);
+            format!("{name}(currentCommunicationPoint={t}, communicationStepSize={h})")
+        });
         // Adopt the master's time (within the tolerance), so that t = n*h masters work.
         self.core.time = t;
         let tolerance = self.tolerance();
@@ -164,17 +170,21 @@ impl<M: Model> Instance<M> {
                     self.core.lifecycle = Lifecycle::StepFailed;
                     return self.fail(
                         Status::Discard,
-                        format!("{name} from t = {t} with h = {h}: {msg}"),
+                        format!(
+                            "{} from t = {t} with h = {h}: {msg}",
+                            Call::DoStep.name(api)
+                        ),
                     );
                 }
                 if !adv.exhausted {
                     return Self::ok_or_warning(warned);
                 }
                 let why = format!(
-                    "{name} from t = {t} with h = {h} stopped at t = {} after the most work one \
+                    "{} from t = {t} with h = {h} stopped at t = {} after the most work one \
                      call may do ({} solver steps): the model needs very small steps here (stiff \
                      dynamics or extreme parameters); take shorter communication steps or check \
                      the parameters",
+                    Call::DoStep.name(api),
                     adv.time,
                     crate::solve::WORK_BUDGET
                 );
@@ -190,7 +200,10 @@ impl<M: Model> Instance<M> {
                 self.core.lifecycle = Lifecycle::Error;
                 self.fail(
                     Status::Error,
-                    format!("{name} from t = {t} with h = {h} failed: {msg}"),
+                    format!(
+                        "{} from t = {t} with h = {h} failed: {msg}",
+                        Call::DoStep.name(api)
+                    ),
                 )
             }
         }
