@@ -454,3 +454,53 @@ fn model_exchange_overflow_is_a_discard() {
     assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
     assert_eq!(dx[1], -16.0 * 0.5);
 }
+
+/// FMI 3.0's own rules are the instance's, behind version-neutral calls: the state rule comes
+/// first, then the value type's access rule; `time` is a Float64 variable.
+#[test]
+fn fmi3_rules_live_in_the_instance() {
+    let log: Log = Arc::default();
+    let mut i = Instance::<Oscillator>::create(
+        "osc",
+        Interface::CoSimulation,
+        fmu::instance::Api::Fmi3,
+        false,
+        Box::new(Shared(log.clone())),
+    )
+    .unwrap();
+    let mode = vr("forceMode");
+    assert_eq!(i.get_int64(&[mode], &mut [0]), Status::Error);
+    assert!(
+        last(&log).contains("fmi3GetInt64 is not allowed in state instantiated"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(i.set::<i32>(&[mode], &[1]), Status::Error);
+    assert!(
+        last(&log).contains("is an enumeration; FMI 3.0 accesses enumerations with fmi3SetInt64"),
+        "{}",
+        last(&log)
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(
+        i.set_int64(&[mode], &[i64::from(i32::MAX) + 1]),
+        Status::Error
+    );
+    assert!(last(&log).contains("is not an item"), "{}", last(&log));
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(
+        i.enter_initialization_mode_with(None, 0.5, None),
+        Status::Ok
+    );
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    let time_vr = fmu::description::fmi3_vars::<Oscillator>().unwrap().time_vr;
+    let mut out = [0.0, 0.0];
+    assert_eq!(i.get(&[time_vr, vr("x")], &mut out), Status::Ok);
+    assert_eq!(out[0], 0.5);
+    assert_eq!(i.set(&[time_vr], &[1.0]), Status::Error);
+    assert!(
+        last(&log).contains("independent variable"),
+        "{}",
+        last(&log)
+    );
+}
