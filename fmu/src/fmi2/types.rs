@@ -1,71 +1,50 @@
-//! The C types of `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h` this layer needs.
+//! The C types of `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h` this layer needs, declared
+//! once for the exporter and the importer in `fmi_common`.
 
 pub use crate::ffi::status_code;
-use crate::log::Status;
-use std::ffi::{c_char, c_int, c_void};
+pub use fmi_common::fmi2::{
+    FMI2_CO_SIMULATION, FMI2_DISCARD, FMI2_DO_STEP_STATUS, FMI2_ERROR, FMI2_FALSE, FMI2_FATAL,
+    FMI2_LAST_SUCCESSFUL_TIME, FMI2_MODEL_EXCHANGE, FMI2_OK, FMI2_PENDING_STATUS, FMI2_TERMINATED,
+    FMI2_TRUE, FMI2_WARNING, Fmi2Boolean, Fmi2Byte, Fmi2CallbackFunctions, Fmi2CallbackLogger,
+    Fmi2Component, Fmi2ComponentEnvironment, Fmi2EventInfo, Fmi2FmuState, Fmi2Integer, Fmi2Real,
+    Fmi2Status, Fmi2StatusKind, Fmi2String, Fmi2Type, Fmi2ValueReference, boolean,
+};
 
-pub type Fmi2Component = *mut c_void;
-pub type Fmi2ComponentEnvironment = *mut c_void;
-pub type Fmi2FmuState = *mut c_void;
-pub type Fmi2String = *const c_char;
-pub type Fmi2Real = f64;
-pub type Fmi2Integer = c_int;
-pub type Fmi2Boolean = c_int;
-pub type Fmi2Byte = c_char;
-pub type Fmi2ValueReference = u32;
-pub type Fmi2Status = c_int;
-pub type Fmi2Type = c_int;
-pub type Fmi2StatusKind = c_int;
+#[cfg(test)]
+mod tests {
+    use crate::ffi::status_code;
+    use crate::log::Status;
+    use fmi_common::{fmi2, fmi3};
 
-pub const FMI2_OK: Fmi2Status = status_code(Status::Ok);
-pub const FMI2_WARNING: Fmi2Status = status_code(Status::Warning);
-pub const FMI2_DISCARD: Fmi2Status = status_code(Status::Discard);
-pub const FMI2_ERROR: Fmi2Status = status_code(Status::Error);
-pub const FMI2_FATAL: Fmi2Status = status_code(Status::Fatal);
-
-pub const FMI2_MODEL_EXCHANGE: Fmi2Type = 0;
-pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
-
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-
-pub const FMI2_DO_STEP_STATUS: Fmi2StatusKind = 0;
-pub const FMI2_PENDING_STATUS: Fmi2StatusKind = 1;
-pub const FMI2_LAST_SUCCESSFUL_TIME: Fmi2StatusKind = 2;
-pub const FMI2_TERMINATED: Fmi2StatusKind = 3;
-
-/// The host's logger: C-variadic. Calling one is stable Rust; it is always called with the
-/// format `"%s"` so that a `%` in a message cannot be misread.
-pub type Fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        Fmi2ComponentEnvironment,
-        Fmi2String,
-        Fmi2Status,
-        Fmi2String,
-        Fmi2String,
-        ...
-    ),
->;
-
-#[repr(C)]
-pub struct Fmi2CallbackFunctions {
-    pub logger: Fmi2CallbackLogger,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status)>,
-    pub component_environment: Fmi2ComponentEnvironment,
-}
-
-#[repr(C)]
-pub struct Fmi2EventInfo {
-    pub new_discrete_states_needed: Fmi2Boolean,
-    pub terminate_simulation: Fmi2Boolean,
-    pub nominals_of_continuous_states_changed: Fmi2Boolean,
-    pub values_of_continuous_states_changed: Fmi2Boolean,
-    pub next_event_time_defined: Fmi2Boolean,
-    pub next_event_time: Fmi2Real,
-}
-
-pub fn boolean(b: bool) -> Fmi2Boolean {
-    if b { FMI2_TRUE } else { FMI2_FALSE }
+    #[test]
+    fn the_exporters_status_codes_are_the_shared_ones() {
+        let codes = [
+            Status::Ok,
+            Status::Warning,
+            Status::Discard,
+            Status::Error,
+            Status::Fatal,
+        ]
+        .map(status_code);
+        assert_eq!(
+            codes,
+            [
+                fmi2::FMI2_OK,
+                fmi2::FMI2_WARNING,
+                fmi2::FMI2_DISCARD,
+                fmi2::FMI2_ERROR,
+                fmi2::FMI2_FATAL
+            ]
+        );
+        assert_eq!(
+            codes,
+            [
+                fmi3::FMI3_OK,
+                fmi3::FMI3_WARNING,
+                fmi3::FMI3_DISCARD,
+                fmi3::FMI3_ERROR,
+                fmi3::FMI3_FATAL
+            ]
+        );
+    }
 }
