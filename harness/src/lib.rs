@@ -1,5 +1,6 @@
-//! The elastic-fmu harness: an FMI 2.0 Co-Simulation importer, simulation of single FMUs,
-//! packaging of the project's models, verification against closed forms and benchmarks.
+//! The elastic-fmu harness: simulation of single FMUs and systems through the importer (crate
+//! `fmi_import`, here as [`import`]), packaging of the project's models, verification against
+//! closed forms and benchmarks.
 
 pub mod bench;
 pub mod binary_deps;

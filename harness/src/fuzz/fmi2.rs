@@ -13,8 +13,9 @@ use libloading::Library;
 
 use super::call::{Op, Outcome, Token, Ty, materialize};
 use super::session::{Session, Setup};
-use crate::import::ffi::{CallbackFunctions, Component, Functions, fmi2_bool};
-use crate::import::logger::{self, LogSink, LoggerEnv};
+use crate::import::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2Component, Functions, boolean};
+use crate::import::fmi2::logger::{self, LoggerEnv};
+use crate::import::log::LogSink;
 
 /// `fmi2EventInfo`, laid out as in fmi2FunctionTypes.h.
 #[repr(C)]
@@ -28,18 +29,18 @@ struct EventInfo {
     next_event_time: f64,
 }
 
-type Arr = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
+type Arr = unsafe extern "C" fn(Fmi2Component, *mut f64, usize) -> c_int;
 
 /// The Model Exchange functions (fmi2FunctionTypes.h).
 #[derive(Clone, Copy)]
 struct Me {
-    enter_event_mode: unsafe extern "C" fn(Component) -> c_int,
-    new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> c_int,
-    enter_continuous_time_mode: unsafe extern "C" fn(Component) -> c_int,
+    enter_event_mode: unsafe extern "C" fn(Fmi2Component) -> c_int,
+    new_discrete_states: unsafe extern "C" fn(Fmi2Component, *mut EventInfo) -> c_int,
+    enter_continuous_time_mode: unsafe extern "C" fn(Fmi2Component) -> c_int,
     completed_integrator_step:
-        unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int,
-    set_time: unsafe extern "C" fn(Component, f64) -> c_int,
-    set_continuous_states: unsafe extern "C" fn(Component, *const f64, usize) -> c_int,
+        unsafe extern "C" fn(Fmi2Component, c_int, *mut c_int, *mut c_int) -> c_int,
+    set_time: unsafe extern "C" fn(Fmi2Component, f64) -> c_int,
+    set_continuous_states: unsafe extern "C" fn(Fmi2Component, *const f64, usize) -> c_int,
     get_derivatives: Arr,
     get_event_indicators: Arr,
     get_continuous_states: Arr,
@@ -84,7 +85,7 @@ impl Me {
 pub struct Session2 {
     f: Functions,
     me: Option<Me>,
-    component: Component,
+    component: Fmi2Component,
     states: [*mut c_void; 3],
     buffers: Vec<Vec<u8>>,
     foreign: Vec<u8>,
@@ -95,7 +96,7 @@ pub struct Session2 {
     resource_uri: CString,
     // The FMU may keep pointers to the callbacks and the environment: they live as long as
     // the session, which outlives every instance.
-    callbacks: Box<CallbackFunctions>,
+    callbacks: Box<Fmi2CallbackFunctions>,
     _env: Box<LoggerEnv>,
     sink: Arc<LogSink>,
     _library: Library,
@@ -117,7 +118,7 @@ impl Session2 {
         let me = unsafe { Me::resolve(&library) };
         let sink = Arc::new(LogSink::new(setup.echo));
         let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-        let callbacks = Box::new(CallbackFunctions {
+        let callbacks = Box::new(Fmi2CallbackFunctions {
             logger: Some(logger::host_logger()),
             allocate_memory: Some(logger::harness_fmi2_allocate),
             free_memory: Some(logger::harness_fmi2_free),
@@ -197,8 +198,8 @@ impl Session for Session2 {
                         token,
                         self.resource_uri.as_ptr(),
                         &*self.callbacks,
-                        fmi2_bool(*visible),
-                        fmi2_bool(*logging_on),
+                        boolean(*visible),
+                        boolean(*logging_on),
                     )
                 };
                 self.component = component;
@@ -212,7 +213,7 @@ impl Session for Session2 {
                 let ptrs: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr()).collect();
                 // SAFETY: `ptrs` holds `ptrs.len()` strings alive during the call.
                 Self::status(unsafe {
-                    (f.set_debug_logging)(c, fmi2_bool(*on), ptrs.len(), ptrs.as_ptr())
+                    (f.set_debug_logging)(c, boolean(*on), ptrs.len(), ptrs.as_ptr())
                 })
             }
             Op::SetupExperiment {
@@ -224,10 +225,10 @@ impl Session for Session2 {
                 Self::status(unsafe {
                     (f.setup_experiment)(
                         c,
-                        fmi2_bool(tolerance.is_some()),
+                        boolean(tolerance.is_some()),
                         tolerance.unwrap_or(0.0),
                         *start,
-                        fmi2_bool(stop.is_some()),
+                        boolean(stop.is_some()),
                         stop.unwrap_or(0.0),
                     )
                 })
@@ -315,7 +316,7 @@ impl Session for Session2 {
             }
             Op::DoStep { t, h, no_set_prior } => {
                 // SAFETY: plain values only.
-                Self::status(unsafe { (f.do_step)(c, *t, *h, fmi2_bool(*no_set_prior)) })
+                Self::status(unsafe { (f.do_step)(c, *t, *h, boolean(*no_set_prior)) })
             }
             // SAFETY: the instance handle only.
             Op::CancelStep => Self::status(unsafe { (f.cancel_step)(c) }),
@@ -476,7 +477,7 @@ impl Session for Session2 {
 }
 
 /// The Model Exchange calls.
-fn me_call(me: &Me, c: Component, op: &Op) -> Outcome {
+fn me_call(me: &Me, c: Fmi2Component, op: &Op) -> Outcome {
     let arr = |g: Arr, n: usize| {
         let mut out = vec![0.0; n];
         // SAFETY: `out` holds the `n` values passed as its length.
@@ -503,7 +504,7 @@ fn me_call(me: &Me, c: Component, op: &Op) -> Outcome {
             Session2::status(unsafe {
                 (me.completed_integrator_step)(
                     c,
-                    fmi2_bool(*no_set_prior),
+                    boolean(*no_set_prior),
                     &mut enter,
                     &mut terminate,
                 )

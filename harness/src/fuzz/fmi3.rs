@@ -11,9 +11,11 @@ use libloading::Library;
 
 use super::call::{Op, Outcome, Reentry, ReentryResult, Token, Ty, materialize};
 use super::session::{Session, Setup};
-use crate::import::fmi3::ffi::{Fmi3Instance, Functions, IntermediateUpdateCallback, OutBool};
+use crate::import::fmi3::ffi::{
+    Fmi3Boolean, Fmi3Instance, Fmi3IntermediateUpdateCallbackFn, Functions, OutBool,
+};
 use crate::import::fmi3::{LogEnv, log_callback};
-use crate::import::logger::LogSink;
+use crate::import::log::LogSink;
 
 type Arr = unsafe extern "C" fn(Fmi3Instance, *mut f64, usize) -> c_int;
 type InstantiateMe = unsafe extern "C" fn(
@@ -23,7 +25,7 @@ type InstantiateMe = unsafe extern "C" fn(
     bool,
     bool,
     *mut c_void,
-    Option<crate::import::fmi3::ffi::LogMessageCallback>,
+    crate::import::fmi3::ffi::Fmi3LogMessageCallback,
 ) -> Fmi3Instance;
 
 /// The Model Exchange functions (fmi3FunctionTypes.h).
@@ -223,13 +225,15 @@ impl Session3 {
 unsafe extern "C" fn intermediate_update(
     env: *mut c_void,
     time: f64,
-    set_requested: bool,
-    get_allowed: bool,
-    _step_finished: bool,
-    can_return_early: bool,
+    set_requested: Fmi3Boolean,
+    get_allowed: Fmi3Boolean,
+    _step_finished: Fmi3Boolean,
+    can_return_early: Fmi3Boolean,
     early_return_requested: *mut OutBool,
     early_return_time: *mut f64,
 ) {
+    let (set_requested, get_allowed, can_return_early) =
+        (set_requested != 0, get_allowed != 0, can_return_early != 0);
     let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         if env.is_null() {
             return;
@@ -347,7 +351,8 @@ impl Session for Session3 {
                             0,
                             self.env_ptr(),
                             Some(log_callback()),
-                            reentry.map(|_| intermediate_update as IntermediateUpdateCallback),
+                            reentry
+                                .map(|_| intermediate_update as Fmi3IntermediateUpdateCallbackFn),
                         )
                     }
                 };

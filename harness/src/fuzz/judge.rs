@@ -688,12 +688,9 @@ mod tests {
 
     #[test]
     fn the_table_names_every_function_of_the_header() {
-        // The importer's lists come from fmi2Functions.h, not from this table.
+        // The shared list comes from fmi2Functions.h, not from this table.
         let names: Vec<&str> = FMI2_TABLE.iter().map(|(f, _)| *f).collect();
-        for f in crate::import::REQUIRED_FUNCTIONS
-            .iter()
-            .chain(crate::import::MODEL_EXCHANGE_FUNCTIONS)
-        {
+        for f in fmi_common::fmi2::FUNCTIONS.iter() {
             assert!(names.contains(f), "{f} has no row");
         }
     }

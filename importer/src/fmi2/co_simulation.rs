@@ -1,4 +1,4 @@
-//! The FMI 2.0 side of [`super::Instance`]: one FMI 2.0 Co-Simulation instance.
+//! One FMI 2.0 Co-Simulation instance, the FMI 2.0 [`Slave`] behind [`crate::Instance`].
 //!
 //! Every call checks the returned status: fmi2OK and fmi2Warning are success, anything else is
 //! an [`ImportError::Call`] naming the function, the instance, the status and the messages the
@@ -7,16 +7,18 @@
 use std::ffi::c_int;
 use std::sync::Arc;
 
-use super::Binary;
-use super::description::ModelDescription;
-use super::error::{Result, Status};
 use super::ffi::{
-    CallbackFunctions, Component, FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
-    Fmi2Boolean, Fmi2String, Functions, ValueReference, fmi2_bool,
+    FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED, Fmi2Boolean,
+    Fmi2CallbackFunctions, Fmi2Component, Fmi2String, Functions, boolean,
 };
-use super::instance::{InstanceOptions, cstring};
-use super::instance_core::{InstanceCore, Names};
-use super::logger::{self, LogSink, LoggerEnv};
+use super::logger::{self, LoggerEnv};
+use crate::ValueReference;
+use crate::description::ModelDescription;
+use crate::error::{Result, Status};
+use crate::handle::{InstanceHandle, Names, cstring};
+use crate::host::KeepAlive;
+use crate::log::LogSink;
+use crate::slave::{CoSimulationOptions, InstanceOptions, Slave, StepOutcome};
 
 /// The FMI 2.0 spelling of the names in messages.
 static NAMES: Names = Names {
@@ -31,42 +33,42 @@ static NAMES: Names = Names {
 };
 
 /// One FMI 2.0 instance. Dropping it calls fmi2FreeInstance.
-pub struct Instance2 {
+pub struct Fmi2Slave {
     // First, so that fmi2FreeInstance runs while the callbacks and the library still exist.
-    core: InstanceCore,
+    handle: InstanceHandle,
     // Must outlive the component: the FMU may keep pointers to both.
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<Fmi2CallbackFunctions>,
     _env: Box<LoggerEnv>,
     functions: Functions,
     // Keeps the library loaded while the instance exists.
-    _binary: Arc<Binary>,
+    _binary: KeepAlive,
 }
 
 // SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not concurrent;
 // `&mut self` on every call guarantees that, and the log sink is behind a Mutex.
-unsafe impl Send for Instance2 {}
+unsafe impl Send for Fmi2Slave {}
 
-impl std::fmt::Debug for Instance2 {
+impl std::fmt::Debug for Fmi2Slave {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.core.debug(f, "Instance2")
+        self.handle.debug(f, "Fmi2Slave")
     }
 }
 
-impl Instance2 {
-    pub(super) fn new(
-        binary: Arc<Binary>,
+impl Fmi2Slave {
+    pub(crate) fn new(
+        binary: KeepAlive,
         functions: Functions,
         description: Arc<ModelDescription>,
         name: &str,
         resource_uri: &str,
         options: InstanceOptions,
-    ) -> Result<Instance2> {
+    ) -> Result<Fmi2Slave> {
         let c_name = cstring(name, "instance name", name)?;
         let c_guid = cstring(&description.guid, "guid", name)?;
         let c_resources = cstring(resource_uri, "resource location", name)?;
         let sink = Arc::new(LogSink::new(options.echo_log));
         let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-        let callbacks = Box::new(CallbackFunctions {
+        let callbacks = Box::new(Fmi2CallbackFunctions {
             logger: Some(logger::host_logger()),
             allocate_memory: Some(logger::harness_fmi2_allocate),
             free_memory: Some(logger::harness_fmi2_free),
@@ -82,11 +84,11 @@ impl Instance2 {
                 c_guid.as_ptr(),
                 c_resources.as_ptr(),
                 &*callbacks,
-                fmi2_bool(options.visible),
-                fmi2_bool(options.logging_on),
+                boolean(options.visible),
+                boolean(options.logging_on),
             )
         };
-        let core = InstanceCore::new(
+        let handle = InstanceHandle::new(
             component,
             "fmi2Instantiate",
             name,
@@ -95,8 +97,8 @@ impl Instance2 {
             functions.shared(),
             &NAMES,
         )?;
-        Ok(Instance2 {
-            core,
+        Ok(Fmi2Slave {
+            handle,
             _callbacks: callbacks,
             _env: env,
             functions,
@@ -104,105 +106,18 @@ impl Instance2 {
         })
     }
 
-    pub(super) fn core(&self) -> &InstanceCore {
-        &self.core
-    }
-
-    pub(super) fn core_mut(&mut self) -> &mut InstanceCore {
-        &mut self.core
-    }
-
     /// Runs one FMI call and turns its status into a `Result`.
     fn call(
         &mut self,
         function: &'static str,
-        f: impl FnOnce(&Functions, Component) -> c_int,
+        f: impl FnOnce(&Functions, Fmi2Component) -> c_int,
     ) -> Result<Status> {
         let functions = &self.functions;
-        self.core.call(function, |c| f(functions, c))
+        self.handle.call(function, |c| f(functions, c))
     }
 
     fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        self.core.check_lengths(function, vrs, values)
-    }
-
-    /// fmi2SetDebugLogging; an empty `categories` means all categories.
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let ptrs = self.core.c_strings(categories, "log category")?;
-        self.call("fmi2SetDebugLogging", |f, c| {
-            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
-            unsafe { (f.set_debug_logging)(c, fmi2_bool(logging_on), ptrs.len(), ptrs.as_ptr()) }
-        })?;
-        Ok(())
-    }
-
-    /// fmi2SetupExperiment.
-    pub fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start_time: f64,
-        stop_time: Option<f64>,
-    ) -> Result<()> {
-        self.call("fmi2SetupExperiment", |f, c| {
-            // SAFETY: scalar arguments on a live component.
-            unsafe {
-                (f.setup_experiment)(
-                    c,
-                    fmi2_bool(tolerance.is_some()),
-                    tolerance.unwrap_or(0.0),
-                    start_time,
-                    fmi2_bool(stop_time.is_some()),
-                    stop_time.unwrap_or(0.0),
-                )
-            }
-        })?;
-        Ok(())
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi2EnterInitializationMode", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.enter_initialization_mode)(c) }
-        })?;
-        Ok(())
-    }
-
-    pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi2ExitInitializationMode", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.exit_initialization_mode)(c) }
-        })?;
-        Ok(())
-    }
-
-    pub fn terminate(&mut self) -> Result<()> {
-        self.call("fmi2Terminate", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.terminate)(c) }
-        })?;
-        Ok(())
-    }
-
-    pub fn reset(&mut self) -> Result<()> {
-        self.call("fmi2Reset", |f, c| {
-            // SAFETY: a live component, no other arguments.
-            unsafe { (f.reset)(c) }
-        })?;
-        Ok(())
-    }
-
-    /// fmi2DoStep from `current_time` over `step`.
-    pub fn do_step(
-        &mut self,
-        current_time: f64,
-        step: f64,
-        no_set_fmu_state_prior: bool,
-    ) -> Result<()> {
-        self.call("fmi2DoStep", |f, c| {
-            // SAFETY: scalar arguments on a live component.
-            unsafe { (f.do_step)(c, current_time, step, fmi2_bool(no_set_fmu_state_prior)) }
-        })?;
-        Ok(())
+        self.handle.check_lengths(function, vrs, values)
     }
 
     /// fmi2CancelStep (only meaningful for asynchronous FMUs).
@@ -213,9 +128,116 @@ impl Instance2 {
         })?;
         Ok(())
     }
+}
+
+impl Slave for Fmi2Slave {
+    fn co_simulation_options(&self) -> CoSimulationOptions {
+        CoSimulationOptions::default()
+    }
+
+    /// A plain fmi2DoStep that reached the end of the step.
+    fn do_step_reporting(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<StepOutcome> {
+        self.do_step(current_time, step, no_set_fmu_state_prior)?;
+        Ok(StepOutcome {
+            last_successful_time: current_time + step,
+            ..StepOutcome::default()
+        })
+    }
+
+    fn handle(&self) -> &InstanceHandle {
+        &self.handle
+    }
+
+    fn handle_mut(&mut self) -> &mut InstanceHandle {
+        &mut self.handle
+    }
+
+    /// fmi2SetDebugLogging; an empty `categories` means all categories.
+    fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
+        let ptrs = self.handle.c_strings(categories, "log category")?;
+        self.call("fmi2SetDebugLogging", |f, c| {
+            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
+            unsafe { (f.set_debug_logging)(c, boolean(logging_on), ptrs.len(), ptrs.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment.
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        self.call("fmi2SetupExperiment", |f, c| {
+            // SAFETY: scalar arguments on a live component.
+            unsafe {
+                (f.setup_experiment)(
+                    c,
+                    boolean(tolerance.is_some()),
+                    tolerance.unwrap_or(0.0),
+                    start_time,
+                    boolean(stop_time.is_some()),
+                    stop_time.unwrap_or(0.0),
+                )
+            }
+        })?;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<()> {
+        self.call("fmi2EnterInitializationMode", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.enter_initialization_mode)(c) }
+        })?;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<()> {
+        self.call("fmi2ExitInitializationMode", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.exit_initialization_mode)(c) }
+        })?;
+        Ok(())
+    }
+
+    fn terminate(&mut self) -> Result<()> {
+        self.call("fmi2Terminate", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.terminate)(c) }
+        })?;
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Result<()> {
+        self.call("fmi2Reset", |f, c| {
+            // SAFETY: a live component, no other arguments.
+            unsafe { (f.reset)(c) }
+        })?;
+        Ok(())
+    }
+
+    /// fmi2DoStep from `current_time` over `step`.
+    fn do_step(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<()> {
+        self.call("fmi2DoStep", |f, c| {
+            // SAFETY: scalar arguments on a live component.
+            unsafe { (f.do_step)(c, current_time, step, boolean(no_set_fmu_state_prior)) }
+        })?;
+        Ok(())
+    }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
-    pub fn last_successful_time(&mut self) -> Result<f64> {
+    fn last_successful_time(&mut self) -> Result<f64> {
         let mut t = 0.0;
         self.call("fmi2GetRealStatus", |f, c| {
             // SAFETY: `t` is a valid out pointer for the duration of the call.
@@ -225,7 +247,7 @@ impl Instance2 {
     }
 
     /// fmi2GetBooleanStatus(fmi2Terminated): the FMU wants the simulation to end.
-    pub fn terminated(&mut self) -> Result<bool> {
+    fn terminated(&mut self) -> Result<bool> {
         let mut b: Fmi2Boolean = 0;
         self.call("fmi2GetBooleanStatus", |f, c| {
             // SAFETY: `b` is a valid out pointer for the duration of the call.
@@ -237,7 +259,7 @@ impl Instance2 {
     // ----- values by value reference -----
 
     /// fmi2GetReal into `out` (same length as `vrs`); no allocation, for tight loops.
-    pub fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
+    fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
         self.check_lengths("fmi2GetReal", vrs.len(), out.len())?;
         self.call("fmi2GetReal", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements; `out` is writable.
@@ -246,7 +268,7 @@ impl Instance2 {
         Ok(())
     }
 
-    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
+    fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
         self.check_lengths("fmi2SetReal", vrs.len(), values.len())?;
         self.call("fmi2SetReal", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements.
@@ -255,7 +277,7 @@ impl Instance2 {
         Ok(())
     }
 
-    pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
+    fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
         let mut out = vec![0; vrs.len()];
         self.call("fmi2GetInteger", |f, c| {
             // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
@@ -264,7 +286,7 @@ impl Instance2 {
         Ok(out)
     }
 
-    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
+    fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
         self.check_lengths("fmi2SetInteger", vrs.len(), values.len())?;
         self.call("fmi2SetInteger", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements.
@@ -273,7 +295,7 @@ impl Instance2 {
         Ok(())
     }
 
-    pub fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
+    fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
         let mut out: Vec<Fmi2Boolean> = vec![0; vrs.len()];
         self.call("fmi2GetBoolean", |f, c| {
             // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
@@ -282,9 +304,9 @@ impl Instance2 {
         Ok(out.into_iter().map(|b| b != 0).collect())
     }
 
-    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
+    fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
         self.check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
-        let raw: Vec<Fmi2Boolean> = values.iter().map(|&b| fmi2_bool(b)).collect();
+        let raw: Vec<Fmi2Boolean> = values.iter().map(|&b| boolean(b)).collect();
         self.call("fmi2SetBoolean", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements.
             unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
@@ -292,18 +314,18 @@ impl Instance2 {
         Ok(())
     }
 
-    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
+    fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
         let mut ptrs: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
         self.call("fmi2GetString", |f, c| {
             // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr()) }
         })?;
-        self.core.copy_strings("fmi2GetString", vrs, ptrs)
+        self.handle.copy_strings("fmi2GetString", vrs, ptrs)
     }
 
-    pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
+    fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
         self.check_lengths("fmi2SetString", vrs.len(), values.len())?;
-        let ptrs = self.core.c_strings(values, "string value")?;
+        let ptrs = self.handle.c_strings(values, "string value")?;
         self.call("fmi2SetString", |f, c| {
             // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
             unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }

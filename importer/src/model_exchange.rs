@@ -2,8 +2,8 @@
 //! the same for both versions ([`MeInstance`]).
 //!
 //! It exists so that one FMU's binaries for several platforms (native, Windows under wine,
-//! aarch64 under qemu) can be run through the same host loop ([`crate::me_loop`]) and their
-//! results compared; the Co-Simulation importer ([`super::Instance`]) never calls the ME
+//! aarch64 under qemu) can be run through the same host loop (the harness's `me_loop`) and
+//! their results compared; the Co-Simulation importer ([`crate::Instance`]) never calls the ME
 //! functions. The binary is loaded here, not through [`Fmu::load`], because that table holds
 //! only the common and Co-Simulation functions.
 //!
@@ -18,16 +18,16 @@ use std::sync::Arc;
 
 use libloading::Library;
 
-use super::Fmu;
-use super::archive::ExtractedDir;
-use super::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
-use super::error::{ImportError, Result, Status};
-use super::ffi::{CallbackFunctions, fmi2_bool};
-use super::fmi3::DiscreteStates;
-use super::fmi3::ffi::LogMessageCallback;
-use super::instance::{InstanceOptions, cstring};
-use super::instance_core::{Handle, InstanceCore, Names, SharedFunctions, StatePtr};
-use super::logger::{self, LogMessage, LogSink, LoggerEnv};
+use crate::archive::ExtractedDir;
+use crate::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
+use crate::error::{ImportError, Result, Status};
+use crate::fmi2::ffi::{Fmi2CallbackFunctions as CallbackFunctions, boolean as fmi2_bool};
+use crate::fmi2::logger::{self, LoggerEnv};
+use crate::fmi3::ffi::Fmi3LogMessageCallbackFn as LogMessageCallback;
+use crate::fmu_file::Fmu;
+use crate::handle::{Handle, InstanceHandle, Names, SharedFunctions, StatePtr, cstring};
+use crate::log::{LogMessage, LogSink};
+use crate::slave::{DiscreteStates, InstanceOptions};
 
 /// `fmi2Type` value for Model Exchange.
 const FMI2_MODEL_EXCHANGE: c_int = 0;
@@ -87,7 +87,7 @@ macro_rules! me_table {
                 }
             }
 
-            /// The functions [`InstanceCore`](super::InstanceCore) calls (free, FMU state).
+            /// The functions [`InstanceHandle`](super::InstanceHandle) calls (free, FMU state).
             pub(super) fn shared(&self) -> super::SharedFunctions {
                 super::SharedFunctions {
                     free_instance: self.free_instance,
@@ -237,7 +237,7 @@ pub struct IntegratorStep {
 /// (fmi2FreeInstance / fmi3FreeInstance).
 pub struct MeInstance {
     // First, so that the free function runs while the callbacks and the library still exist.
-    core: InstanceCore,
+    handle: InstanceHandle,
     backend: Backend,
     n_states: usize,
     n_indicators: usize,
@@ -250,7 +250,7 @@ pub struct MeInstance {
 
 impl std::fmt::Debug for MeInstance {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.core.debug(f, "MeInstance")
+        self.handle.debug(f, "MeInstance")
     }
 }
 
@@ -357,7 +357,7 @@ impl MeInstance {
             }
         };
         let sink = Arc::new(LogSink::new(options.echo_log));
-        let (core, backend) = match description.fmi {
+        let (handle, backend) = match description.fmi {
             FmiVersion::Fmi2 => {
                 // SAFETY: the description says FMI 2.0, so the library follows
                 // fmi2FunctionTypes.h and the symbols are typed as there.
@@ -396,7 +396,7 @@ impl MeInstance {
                         fmi2_bool(options.logging_on),
                     )
                 };
-                let core = InstanceCore::new(
+                let handle = InstanceHandle::new(
                     handle,
                     "fmi2Instantiate",
                     name,
@@ -410,7 +410,7 @@ impl MeInstance {
                     _callbacks: callbacks,
                     _env: env,
                 };
-                (core, backend)
+                (handle, backend)
             }
             FmiVersion::Fmi3 => {
                 // SAFETY: the description says FMI 3.0, so the library follows
@@ -442,7 +442,7 @@ impl MeInstance {
                         Some(super::fmi3::log_callback()),
                     )
                 };
-                let core = InstanceCore::new(
+                let handle = InstanceHandle::new(
                     handle,
                     "fmi3InstantiateModelExchange",
                     name,
@@ -461,11 +461,11 @@ impl MeInstance {
                     types,
                     _env: env,
                 };
-                (core, backend)
+                (handle, backend)
             }
         };
         let mut instance = MeInstance {
-            core,
+            handle,
             backend,
             n_states,
             n_indicators,
@@ -486,18 +486,18 @@ impl MeInstance {
         let f = **functions;
         let mut nx = 0usize;
         // SAFETY: `nx` is a valid out pointer for the call.
-        self.core
+        self.handle
             .call("fmi3GetNumberOfContinuousStates", |c| unsafe {
                 (f.get_number_of_continuous_states)(c, &mut nx)
             })?;
         let mut nz = 0usize;
         // SAFETY: `nz` is a valid out pointer for the call.
-        self.core
+        self.handle
             .call("fmi3GetNumberOfEventIndicators", |c| unsafe {
                 (f.get_number_of_event_indicators)(c, &mut nz)
             })?;
         if nx != self.n_states || nz != self.n_indicators {
-            return Err(self.core.usage(format!(
+            return Err(self.handle.usage(format!(
                 "the FMU reports {nx} continuous states and {nz} event indicators, the model \
                  description {} and {}",
                 self.n_states, self.n_indicators
@@ -507,11 +507,11 @@ impl MeInstance {
     }
 
     pub fn name(&self) -> &str {
-        self.core.name()
+        self.handle.name()
     }
 
     pub fn description(&self) -> &ModelDescription {
-        self.core.description()
+        self.handle.description()
     }
 
     pub fn fmi_version(&self) -> FmiVersion {
@@ -537,17 +537,17 @@ impl MeInstance {
 
     /// All messages the FMU logged that are still kept (the most recent 200).
     pub fn log(&self) -> Vec<LogMessage> {
-        self.core.log()
+        self.handle.log()
     }
 
     /// The most recent `n` messages, for errors raised by the host rather than by a call.
     pub fn last_messages(&self, n: usize) -> Vec<LogMessage> {
-        self.core.last_messages(n)
+        self.handle.last_messages(n)
     }
 
     /// A usage error of this instance (a request the host cannot make of this FMU).
     pub fn usage(&self, message: impl Into<String>) -> ImportError {
-        self.core.usage(message)
+        self.handle.usage(message)
     }
 
     /// Runs one FMI 2.0 call; an FMI 3.0 instance never gets here (callers match first).
@@ -559,7 +559,7 @@ impl MeInstance {
         match &self.backend {
             Backend::Fmi2 { functions, .. } => {
                 let functions: &me2::Functions = functions;
-                self.core.call(function, |c| f(functions, c))
+                self.handle.call(function, |c| f(functions, c))
             }
             Backend::Fmi3 { .. } => Err(self.wrong_version(function)),
         }
@@ -574,14 +574,14 @@ impl MeInstance {
         match &self.backend {
             Backend::Fmi3 { functions, .. } => {
                 let functions: &me3::Functions = functions;
-                self.core.call(function, |c| f(functions, c))
+                self.handle.call(function, |c| f(functions, c))
             }
             Backend::Fmi2 { .. } => Err(self.wrong_version(function)),
         }
     }
 
     fn wrong_version(&self, function: &str) -> ImportError {
-        self.core.usage(format!(
+        self.handle.usage(format!(
             "{function} called on an instance of the other FMI version"
         ))
     }
@@ -602,7 +602,7 @@ impl MeInstance {
         if got == want {
             Ok(())
         } else {
-            Err(self.core.usage(format!(
+            Err(self.handle.usage(format!(
                 "{function}: {got} {what} passed, the model has {want}"
             )))
         }
@@ -941,7 +941,7 @@ impl MeInstance {
     /// Real values (FMI 3.0: Float64 or Float32, one type per call) into `out`.
     pub fn get_real_into(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2GetReal", vrs.len(), out.len())?;
             self.call2("fmi2GetReal", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements; `out` is writable.
@@ -949,7 +949,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3GetFloat64", vrs.len(), out.len())?;
         match self.fmi3_group(vrs, "Real")? {
             None => Ok(()),
@@ -979,7 +979,7 @@ impl MeInstance {
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetReal", vrs.len(), values.len())?;
             self.call2("fmi2SetReal", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
@@ -987,7 +987,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetFloat64", vrs.len(), values.len())?;
         match self.fmi3_group(vrs, "Real")? {
             None => Ok(()),
@@ -1056,7 +1056,7 @@ impl MeInstance {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetInteger", vrs.len(), values.len())?;
             self.call2("fmi2SetInteger", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
@@ -1064,7 +1064,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetInt32", vrs.len(), values.len())?;
         match self.fmi3_group(vrs, "Integer")? {
             None => {}
@@ -1108,7 +1108,7 @@ impl MeInstance {
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
             let raw: Vec<c_int> = values.iter().map(|&b| fmi2_bool(b)).collect();
             self.call2("fmi2SetBoolean", |f, c| {
@@ -1117,7 +1117,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetBoolean", vrs.len(), values.len())?;
         self.call3("fmi3SetBoolean", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements; Rust bool is C bool.
@@ -1150,12 +1150,12 @@ mod tests {
     #[test]
     fn the_tables_list_every_model_exchange_function() {
         // Every ME function of the FMI 2.0 header except the nominals is resolved.
-        for name in super::super::MODEL_EXCHANGE_FUNCTIONS {
+        for name in &crate::fmi2::MODEL_EXCHANGE_FUNCTIONS {
             if *name != "fmi2GetNominalsOfContinuousStates" {
                 assert!(me2::NAMES.contains(name), "{name}");
             }
         }
-        for name in super::super::fmi3::OTHER_INTERFACE_FUNCTIONS {
+        for name in &crate::fmi3::OTHER_INTERFACE_FUNCTIONS {
             let wanted = !matches!(
                 *name,
                 "fmi3InstantiateScheduledExecution"

@@ -1,8 +1,8 @@
 //! The table of C functions resolved from an FMU's shared library, generated from one list per
 //! version so that both resolve every symbol and report the missing ones the same way.
 
-/// Declares `Functions` (one typed pointer per entry), `REQUIRED_FUNCTIONS` (their names) and
-/// `Functions::resolve`.
+/// Declares `Functions` (one typed pointer per entry), `REQUIRED_FUNCTIONS` (their names),
+/// `Functions::resolve` and `Functions::signatures`.
 macro_rules! function_table {
     ($header:literal; $( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
         #[doc = concat!(
@@ -49,9 +49,19 @@ macro_rules! function_table {
                 }
             }
 
+            /// The C signature of every function, as the Rust declaration above has it.
+            pub fn signatures() -> Vec<fmi_common::c_type::Signature> {
+                use fmi_common::c_type::CType;
+                vec![$(fmi_common::c_type::Signature {
+                    name: $symbol.to_string(),
+                    result: <function_table!(@result $($ret)?)>::c_type(),
+                    args: vec![$(<$arg>::c_type()),*],
+                }),*]
+            }
+
             /// The functions whose signature is the same in FMI 2.0 and 3.0.
-            pub(in crate::import) fn shared(&self) -> crate::import::instance_core::SharedFunctions {
-                crate::import::instance_core::SharedFunctions {
+            pub(crate) fn shared(&self) -> crate::handle::SharedFunctions {
+                crate::handle::SharedFunctions {
                     free_instance: self.free_instance,
                     get_fmu_state: self.get_fmu_state,
                     set_fmu_state: self.set_fmu_state,
@@ -63,9 +73,11 @@ macro_rules! function_table {
             }
         }
     };
+    (@result) => { () };
+    (@result $ret:ty) => { $ret };
 }
 
-pub(super) use function_table;
+pub(crate) use function_table;
 
 /// Which of `names` the library does not export.
 pub fn missing_symbols(library: &libloading::Library, names: &[&str]) -> Vec<String> {

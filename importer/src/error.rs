@@ -3,58 +3,9 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use super::logger::LogMessage;
+pub use fmi_common::Status;
 
-/// FMI status codes as returned by the FMU (the same numbers in FMI 2.0 and 3.0; 3.0 has no
-/// Pending).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
-    /// A value outside the standard's enumeration (a broken FMU).
-    Invalid(i32),
-}
-
-impl Status {
-    pub fn from_raw(raw: i32) -> Status {
-        match raw {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
-            other => Status::Invalid(other),
-        }
-    }
-
-    pub fn name(self) -> String {
-        self.name_in("fmi2")
-    }
-
-    /// The status's C name with the given prefix (`fmi2` or `fmi3`).
-    pub fn name_in(self, prefix: &str) -> String {
-        match self {
-            Status::Ok => format!("{prefix}OK"),
-            Status::Warning => format!("{prefix}Warning"),
-            Status::Discard => format!("{prefix}Discard"),
-            Status::Error => format!("{prefix}Error"),
-            Status::Fatal => format!("{prefix}Fatal"),
-            Status::Pending => format!("{prefix}Pending"),
-            Status::Invalid(v) => format!("invalid status {v}"),
-        }
-    }
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.name())
-    }
-}
+use crate::log::LogMessage;
 
 /// Everything that can go wrong while opening, loading or driving an FMU.
 #[derive(Debug)]

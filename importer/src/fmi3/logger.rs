@@ -4,8 +4,8 @@
 
 use std::ffi::c_char;
 
-use super::ffi::{Fmi3Status, InstanceEnvironment, LogMessageCallback};
-use crate::import::logger::LogSink;
+use super::ffi::{Fmi3InstanceEnvironment, Fmi3LogMessageCallbackFn, Fmi3Status};
+use crate::log::LogSink;
 
 /// The `instanceEnvironment` handed to the FMU. FMI 3.0 does not pass the instance name to the
 /// callback, so it is kept here.
@@ -26,12 +26,12 @@ impl LogEnv {
 }
 
 /// The callback to pass to fmi3InstantiateCoSimulation.
-pub fn callback() -> LogMessageCallback {
+pub fn callback() -> Fmi3LogMessageCallbackFn {
     log_message
 }
 
 unsafe extern "C" fn log_message(
-    env: InstanceEnvironment,
+    env: Fmi3InstanceEnvironment,
     status: Fmi3Status,
     category: *const c_char,
     message: *const c_char,
@@ -57,7 +57,7 @@ unsafe extern "C" fn log_message(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::import::error::Status;
+    use crate::error::Status;
     use std::ffi::CString;
 
     #[test]

@@ -1,4 +1,4 @@
-//! The FMI 3.0 side of [`crate::import::Instance`]: one FMI 3.0 Co-Simulation instance.
+//! One FMI 3.0 Co-Simulation instance, the FMI 3.0 [`Slave`] behind [`crate::Instance`].
 //!
 //! It offers the FMI 2.0-shaped calls (so that every caller works unchanged) on top of the FMI
 //! 3.0 ones: the experiment given to `setup_experiment` goes into fmi3EnterInitializationMode,
@@ -9,16 +9,17 @@ use std::collections::HashMap;
 use std::ffi::c_int;
 use std::sync::Arc;
 
-use super::ffi::{Fmi3Instance, Fmi3String, Functions, OutBool, ValueReference};
+use super::ffi::{Fmi3Instance, Fmi3String, Functions, OutBool};
 use super::logger::{self, LogEnv};
-use crate::import::Binary;
-use crate::import::description::{Fmi3Type, ModelDescription};
-use crate::import::error::{ImportError, Result, Status};
-use crate::import::instance::{
-    CoSimulationOptions, EventUpdate, InstanceOptions, StepOutcome, cstring,
+use crate::ValueReference;
+use crate::description::{Fmi3Type, ModelDescription};
+use crate::error::{ImportError, Result, Status};
+use crate::handle::{InstanceHandle, Names, cstring};
+use crate::host::KeepAlive;
+use crate::log::LogSink;
+use crate::slave::{
+    CoSimulationOptions, DiscreteStates, EventUpdate, InstanceOptions, Slave, StepOutcome,
 };
-use crate::import::instance_core::{InstanceCore, Names};
-use crate::import::logger::LogSink;
 
 /// How many consecutive early returns without progress `do_step` tolerates before it reports
 /// the FMU as stuck.
@@ -28,7 +29,7 @@ const MAX_EVENT_ITERATIONS: usize = 1000;
 
 /// What fmi3InstantiateCoSimulation needs besides the instance's own settings.
 pub struct Setup<'a> {
-    pub binary: Arc<Binary>,
+    pub binary: KeepAlive,
     pub functions: Functions,
     pub description: Arc<ModelDescription>,
     pub name: &'a str,
@@ -59,9 +60,9 @@ static NAMES: Names = Names {
 };
 
 /// One FMI 3.0 instance. Dropping it calls fmi3FreeInstance.
-pub struct Instance3 {
+pub struct Fmi3Slave {
     // First, so that fmi3FreeInstance runs while the log environment and the library exist.
-    core: InstanceCore,
+    handle: InstanceHandle,
     functions: Functions,
     /// The exact type of every value reference the description declares.
     types: HashMap<ValueReference, Fmi3Type>,
@@ -77,16 +78,16 @@ pub struct Instance3 {
     // Must outlive the instance: the FMU keeps a pointer to it.
     _env: Box<LogEnv>,
     // Keeps the library loaded while the instance exists.
-    _binary: Arc<Binary>,
+    _binary: KeepAlive,
 }
 
 // SAFETY: an FMI 3.0 instance may be used from any thread as long as calls are not concurrent;
 // `&mut self` on every call guarantees that, and the log sink is behind a Mutex.
-unsafe impl Send for Instance3 {}
+unsafe impl Send for Fmi3Slave {}
 
-impl std::fmt::Debug for Instance3 {
+impl std::fmt::Debug for Fmi3Slave {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.core.debug(f, "Instance3")
+        self.handle.debug(f, "Fmi3Slave")
     }
 }
 
@@ -94,8 +95,8 @@ fn flag(b: OutBool) -> bool {
     b != 0
 }
 
-impl Instance3 {
-    pub fn new(setup: Setup<'_>) -> Result<Instance3> {
+impl Fmi3Slave {
+    pub fn new(setup: Setup<'_>) -> Result<Fmi3Slave> {
         let Setup {
             binary,
             functions,
@@ -129,7 +130,7 @@ impl Instance3 {
                 None,
             )
         };
-        let core = InstanceCore::new(
+        let handle = InstanceHandle::new(
             instance,
             "fmi3InstantiateCoSimulation",
             name,
@@ -159,8 +160,8 @@ impl Instance3 {
             )
         });
         let start = description.default_experiment.start_time.unwrap_or(0.0);
-        Ok(Instance3 {
-            core,
+        Ok(Fmi3Slave {
+            handle,
             functions,
             types,
             reals_are_float64,
@@ -179,20 +180,8 @@ impl Instance3 {
         })
     }
 
-    pub(in crate::import) fn core(&self) -> &InstanceCore {
-        &self.core
-    }
-
-    pub(in crate::import) fn core_mut(&mut self) -> &mut InstanceCore {
-        &mut self.core
-    }
-
-    pub fn options(&self) -> CoSimulationOptions {
-        self.options
-    }
-
     fn usage(&self, message: impl Into<String>) -> ImportError {
-        self.core.usage(message)
+        self.handle.usage(message)
     }
 
     /// Runs one FMI call and turns its status into a `Result`.
@@ -202,103 +191,20 @@ impl Instance3 {
         f: impl FnOnce(&Functions, Fmi3Instance) -> c_int,
     ) -> Result<Status> {
         let functions = &self.functions;
-        self.core.call(function, |c| f(functions, c))
+        self.handle.call(function, |c| f(functions, c))
     }
 
     fn terminated_error(&self, function: &'static str, time: f64) -> ImportError {
         ImportError::Terminated {
             function,
-            instance: self.core.name().to_string(),
+            instance: self.handle.name().to_string(),
             time,
-            log: self.core.last_messages(5),
+            log: self.handle.last_messages(5),
         }
     }
 
     fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        self.core.check_lengths(function, vrs, values)
-    }
-
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let ptrs = self.core.c_strings(categories, "log category")?;
-        self.call("fmi3SetDebugLogging", |f, c| {
-            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
-            unsafe { (f.set_debug_logging)(c, logging_on, ptrs.len(), ptrs.as_ptr()) }
-        })?;
-        Ok(())
-    }
-
-    /// FMI 3.0 has no fmi3SetupExperiment: the values are kept for
-    /// fmi3EnterInitializationMode.
-    pub fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start_time: f64,
-        stop_time: Option<f64>,
-    ) -> Result<()> {
-        self.experiment = Experiment {
-            tolerance,
-            start: start_time,
-            stop: stop_time,
-        };
-        self.last_successful_time = start_time;
-        Ok(())
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        let e = self.experiment;
-        self.call("fmi3EnterInitializationMode", |f, c| {
-            // SAFETY: scalar arguments on a live instance.
-            unsafe {
-                (f.enter_initialization_mode)(
-                    c,
-                    e.tolerance.is_some(),
-                    e.tolerance.unwrap_or(0.0),
-                    e.start,
-                    e.stop.is_some(),
-                    e.stop.unwrap_or(0.0),
-                )
-            }
-        })?;
-        Ok(())
-    }
-
-    /// fmi3ExitInitializationMode; with Event Mode in use the FMU is then in Event Mode, so the
-    /// event iteration runs and the instance enters Step Mode.
-    pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi3ExitInitializationMode", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.exit_initialization_mode)(c) }
-        })?;
-        if self.options.event_mode_used {
-            let update = self.iterate_discrete_states()?;
-            if update.terminate_simulation {
-                self.terminated = true;
-                return Err(
-                    self.terminated_error("fmi3UpdateDiscreteStates", self.last_successful_time)
-                );
-            }
-            self.enter_step_mode()?;
-        }
-        Ok(())
-    }
-
-    pub fn terminate(&mut self) -> Result<()> {
-        self.call("fmi3Terminate", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.terminate)(c) }
-        })?;
-        Ok(())
-    }
-
-    pub fn reset(&mut self) -> Result<()> {
-        self.call("fmi3Reset", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.reset)(c) }
-        })?;
-        self.terminated = false;
-        self.next_event_time = None;
-        self.last_successful_time = self.experiment.start;
-        Ok(())
+        self.handle.check_lengths(function, vrs, values)
     }
 
     /// One fmi3DoStep, as the FMU reports it, without event handling.
@@ -359,73 +265,6 @@ impl Instance3 {
             event_handling_needed: flag(event),
             event: None,
         })
-    }
-
-    /// fmi3DoStep; with Event Mode in use an event the FMU reports is handled before this
-    /// returns (the outcome's `event`).
-    pub fn do_step_reporting(
-        &mut self,
-        current_time: f64,
-        step: f64,
-        no_set_fmu_state_prior: bool,
-    ) -> Result<StepOutcome> {
-        let mut outcome = self.raw_step(current_time, step, no_set_fmu_state_prior)?;
-        if outcome.event_handling_needed
-            && self.options.event_mode_used
-            && !outcome.terminate_simulation
-        {
-            let update = self.handle_event()?;
-            outcome.terminate_simulation |= update.terminate_simulation;
-            outcome.event = Some(update);
-        }
-        Ok(outcome)
-    }
-
-    /// fmi3DoStep over the whole interval, as fmi2DoStep does: after an early return it steps
-    /// on from the last time reached (handling events in between when Event Mode is used).
-    pub fn do_step(
-        &mut self,
-        current_time: f64,
-        step: f64,
-        no_set_fmu_state_prior: bool,
-    ) -> Result<()> {
-        let target = current_time + step;
-        let mut outcome = self.do_step_reporting(current_time, step, no_set_fmu_state_prior)?;
-        let mut stalled = 0;
-        let mut reached = current_time;
-        while !outcome.terminate_simulation
-            && outcome.early_return
-            && outcome.last_successful_time < target
-        {
-            let t = outcome.last_successful_time;
-            if t > reached {
-                stalled = 0;
-                reached = t;
-            } else {
-                stalled += 1;
-                if stalled > MAX_STALLED_RETURNS {
-                    return Err(self.usage(format!(
-                        "fmi3DoStep keeps returning early at t = {t:?} without progress"
-                    )));
-                }
-            }
-            outcome = self.do_step_reporting(t, target - t, no_set_fmu_state_prior)?;
-        }
-        if outcome.terminate_simulation {
-            return Err(self.terminated_error("fmi3DoStep", outcome.last_successful_time));
-        }
-        Ok(())
-    }
-
-    /// fmi3GetFloat64 cannot fail like fmi2GetRealStatus; the time is the one fmi3DoStep
-    /// reported last (the end of the step unless it returned early).
-    pub fn last_successful_time(&self) -> f64 {
-        self.last_successful_time
-    }
-
-    /// Whether the FMU asked to end the simulation (terminateSimulation) so far.
-    pub fn terminated(&self) -> bool {
-        self.terminated
     }
 
     /// The next time event the FMU announced in its last event iteration.
@@ -574,8 +413,178 @@ impl Instance3 {
         Ok(out)
     }
 
+    fn wrong_family(&self, vrs: &[ValueReference], t: Fmi3Type, family: &str) -> ImportError {
+        self.usage(format!(
+            "value reference(s) {vrs:?} are {t} variables, not {family}"
+        ))
+    }
+}
+
+impl Slave for Fmi3Slave {
+    fn handle(&self) -> &InstanceHandle {
+        &self.handle
+    }
+
+    fn handle_mut(&mut self) -> &mut InstanceHandle {
+        &mut self.handle
+    }
+
+    fn co_simulation_options(&self) -> CoSimulationOptions {
+        self.options
+    }
+
+    fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
+        let ptrs = self.handle.c_strings(categories, "log category")?;
+        self.call("fmi3SetDebugLogging", |f, c| {
+            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
+            unsafe { (f.set_debug_logging)(c, logging_on, ptrs.len(), ptrs.as_ptr()) }
+        })?;
+        Ok(())
+    }
+
+    /// FMI 3.0 has no fmi3SetupExperiment: the values are kept for
+    /// fmi3EnterInitializationMode.
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        self.experiment = Experiment {
+            tolerance,
+            start: start_time,
+            stop: stop_time,
+        };
+        self.last_successful_time = start_time;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<()> {
+        let e = self.experiment;
+        self.call("fmi3EnterInitializationMode", |f, c| {
+            // SAFETY: scalar arguments on a live instance.
+            unsafe {
+                (f.enter_initialization_mode)(
+                    c,
+                    e.tolerance.is_some(),
+                    e.tolerance.unwrap_or(0.0),
+                    e.start,
+                    e.stop.is_some(),
+                    e.stop.unwrap_or(0.0),
+                )
+            }
+        })?;
+        Ok(())
+    }
+
+    /// fmi3ExitInitializationMode; with Event Mode in use the FMU is then in Event Mode, so the
+    /// event iteration runs and the instance enters Step Mode.
+    fn exit_initialization_mode(&mut self) -> Result<()> {
+        self.call("fmi3ExitInitializationMode", |f, c| {
+            // SAFETY: a live instance, no other arguments.
+            unsafe { (f.exit_initialization_mode)(c) }
+        })?;
+        if self.options.event_mode_used {
+            let update = self.iterate_discrete_states()?;
+            if update.terminate_simulation {
+                self.terminated = true;
+                return Err(
+                    self.terminated_error("fmi3UpdateDiscreteStates", self.last_successful_time)
+                );
+            }
+            self.enter_step_mode()?;
+        }
+        Ok(())
+    }
+
+    fn terminate(&mut self) -> Result<()> {
+        self.call("fmi3Terminate", |f, c| {
+            // SAFETY: a live instance, no other arguments.
+            unsafe { (f.terminate)(c) }
+        })?;
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Result<()> {
+        self.call("fmi3Reset", |f, c| {
+            // SAFETY: a live instance, no other arguments.
+            unsafe { (f.reset)(c) }
+        })?;
+        self.terminated = false;
+        self.next_event_time = None;
+        self.last_successful_time = self.experiment.start;
+        Ok(())
+    }
+
+    /// fmi3DoStep; with Event Mode in use an event the FMU reports is handled before this
+    /// returns (the outcome's `event`).
+    fn do_step_reporting(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<StepOutcome> {
+        let mut outcome = self.raw_step(current_time, step, no_set_fmu_state_prior)?;
+        if outcome.event_handling_needed
+            && self.options.event_mode_used
+            && !outcome.terminate_simulation
+        {
+            let update = self.handle_event()?;
+            outcome.terminate_simulation |= update.terminate_simulation;
+            outcome.event = Some(update);
+        }
+        Ok(outcome)
+    }
+
+    /// fmi3DoStep over the whole interval, as fmi2DoStep does: after an early return it steps
+    /// on from the last time reached (handling events in between when Event Mode is used).
+    fn do_step(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<()> {
+        let target = current_time + step;
+        let mut outcome = self.do_step_reporting(current_time, step, no_set_fmu_state_prior)?;
+        let mut stalled = 0;
+        let mut reached = current_time;
+        while !outcome.terminate_simulation
+            && outcome.early_return
+            && outcome.last_successful_time < target
+        {
+            let t = outcome.last_successful_time;
+            if t > reached {
+                stalled = 0;
+                reached = t;
+            } else {
+                stalled += 1;
+                if stalled > MAX_STALLED_RETURNS {
+                    return Err(self.usage(format!(
+                        "fmi3DoStep keeps returning early at t = {t:?} without progress"
+                    )));
+                }
+            }
+            outcome = self.do_step_reporting(t, target - t, no_set_fmu_state_prior)?;
+        }
+        if outcome.terminate_simulation {
+            return Err(self.terminated_error("fmi3DoStep", outcome.last_successful_time));
+        }
+        Ok(())
+    }
+
+    /// fmi3GetFloat64 cannot fail like fmi2GetRealStatus; the time is the one fmi3DoStep
+    /// reported last (the end of the step unless it returned early).
+    fn last_successful_time(&mut self) -> Result<f64> {
+        Ok(self.last_successful_time)
+    }
+
+    /// Whether the FMU asked to end the simulation (terminateSimulation) so far.
+    fn terminated(&mut self) -> Result<bool> {
+        Ok(self.terminated)
+    }
+
     /// Float64 (and Float32) values into `out`; no allocation when the model has no Float32.
-    pub fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
+    fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
         self.check_lengths("fmi3GetFloat64", vrs.len(), out.len())?;
         if self.reals_are_float64 {
             return self.get_float64_raw(vrs, out);
@@ -602,13 +611,7 @@ impl Instance3 {
         Ok(())
     }
 
-    fn wrong_family(&self, vrs: &[ValueReference], t: Fmi3Type, family: &str) -> ImportError {
-        self.usage(format!(
-            "value reference(s) {vrs:?} are {t} variables, not {family}"
-        ))
-    }
-
-    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
+    fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
         self.check_lengths("fmi3SetFloat64", vrs.len(), values.len())?;
         let groups = self.group(vrs, Fmi3Type::Float64, self.reals_are_float64);
         for (t, positions) in groups {
@@ -634,7 +637,7 @@ impl Instance3 {
         Ok(())
     }
 
-    pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
+    fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
         let mut out = vec![0i32; vrs.len()];
         let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
         macro_rules! get_as {
@@ -692,7 +695,7 @@ impl Instance3 {
         Ok(out)
     }
 
-    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
+    fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
         self.check_lengths("fmi3SetInt32", vrs.len(), values.len())?;
         let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
         macro_rules! set_as {
@@ -733,7 +736,7 @@ impl Instance3 {
         Ok(())
     }
 
-    pub fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
+    fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
         let mut out: Vec<OutBool> = vec![0; vrs.len()];
         self.call("fmi3GetBoolean", |f, c| {
             // SAFETY: both buffers have `vrs.len()` elements; `out` is writable bytes, the size
@@ -743,7 +746,7 @@ impl Instance3 {
         Ok(out.into_iter().map(flag).collect())
     }
 
-    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
+    fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
         self.check_lengths("fmi3SetBoolean", vrs.len(), values.len())?;
         self.call("fmi3SetBoolean", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements; Rust bool is C bool.
@@ -752,32 +755,22 @@ impl Instance3 {
         Ok(())
     }
 
-    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
+    fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
         let mut ptrs: Vec<Fmi3String> = vec![std::ptr::null(); vrs.len()];
         self.call("fmi3GetString", |f, c| {
             // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr(), ptrs.len()) }
         })?;
-        self.core.copy_strings("fmi3GetString", vrs, ptrs)
+        self.handle.copy_strings("fmi3GetString", vrs, ptrs)
     }
 
-    pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
+    fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
         self.check_lengths("fmi3SetString", vrs.len(), values.len())?;
-        let ptrs = self.core.c_strings(values, "string value")?;
+        let ptrs = self.handle.c_strings(values, "string value")?;
         self.call("fmi3SetString", |f, c| {
             // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
             unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr(), ptrs.len()) }
         })?;
         Ok(())
     }
-}
-
-/// What one fmi3UpdateDiscreteStates call reported.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DiscreteStates {
-    pub discrete_states_need_update: bool,
-    pub terminate_simulation: bool,
-    pub nominals_of_continuous_states_changed: bool,
-    pub values_of_continuous_states_changed: bool,
-    pub next_event_time: Option<f64>,
 }

@@ -24,36 +24,7 @@ use std::fmt;
 
 pub use convert::DescriptionError;
 
-/// FMI causality of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    /// FMI 3.0 only: a parameter that may change the structure (e.g. array sizes).
-    StructuralParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-/// FMI variability of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// FMI `initial` attribute.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
+pub use fmi_common::{Causality, Initial, Variability};
 
 /// The type element of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -134,34 +105,13 @@ pub enum FmiVersion {
     Fmi3,
 }
 
-macro_rules! display_as_xml {
-    ($ty:ty { $($variant:ident => $text:literal),* $(,)? }) => {
-        impl $ty {
-            /// The attribute value as written in the XML.
-            pub fn as_xml(self) -> &'static str {
-                match self { $(<$ty>::$variant => $text),* }
-            }
-        }
-        impl fmt::Display for $ty {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str(self.as_xml())
-            }
-        }
-    };
-}
-display_as_xml!(Causality { Parameter => "parameter", CalculatedParameter => "calculatedParameter",
-    StructuralParameter => "structuralParameter",
-    Input => "input", Output => "output", Local => "local", Independent => "independent" });
-display_as_xml!(Variability { Constant => "constant", Fixed => "fixed", Tunable => "tunable",
-    Discrete => "discrete", Continuous => "continuous" });
-display_as_xml!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
-display_as_xml!(VariableType { Real => "Real", Integer => "Integer", Boolean => "Boolean",
+fmi_common::display_as_xml!(VariableType { Real => "Real", Integer => "Integer", Boolean => "Boolean",
     String => "String", Enumeration => "Enumeration" });
-display_as_xml!(Fmi3Type { Float32 => "Float32", Float64 => "Float64", Int8 => "Int8",
+fmi_common::display_as_xml!(Fmi3Type { Float32 => "Float32", Float64 => "Float64", Int8 => "Int8",
     UInt8 => "UInt8", Int16 => "Int16", UInt16 => "UInt16", Int32 => "Int32", UInt32 => "UInt32",
     Int64 => "Int64", UInt64 => "UInt64", Boolean => "Boolean", String => "String",
     Enumeration => "Enumeration" });
-display_as_xml!(FmiVersion { Fmi2 => "2.0", Fmi3 => "3.0" });
+fmi_common::display_as_xml!(FmiVersion { Fmi2 => "2.0", Fmi3 => "3.0" });
 
 /// A value of any FMI 2.0 base type.
 #[derive(Debug, Clone, PartialEq)]

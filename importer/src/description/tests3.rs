@@ -1,5 +1,6 @@
 use super::*;
-use crate::c_fmu::DECAY3_XML;
+/// The hand-written description of the harness's C test FMU.
+const DECAY3_XML: &str = include_str!("../../../harness/tests/c_fmu3/modelDescription.xml");
 
 fn with(from: &str, to: &str) -> String {
     assert!(DECAY3_XML.contains(from), "test fixture lacks {from}");

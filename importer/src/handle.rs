@@ -7,19 +7,33 @@ use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::NonNull;
 use std::sync::Arc;
 
-use super::description::ModelDescription;
-use super::error::{ImportError, Result, Status};
-use super::instance::{FmuState, cstring};
-use super::logger::{LogMessage, LogSink};
+use crate::description::ModelDescription;
+use crate::error::{ImportError, Result, Status};
+use crate::log::{LogMessage, LogSink};
+
+/// A saved FMU state; free it with [`crate::Instance::free_fmu_state`] (freeing the instance frees the
+/// ones left over).
+#[derive(Debug)]
+#[must_use]
+pub struct FmuState {
+    pub(crate) ptr: NonNull<std::ffi::c_void>,
+}
+
+pub(crate) fn cstring(text: &str, what: &str, instance: &str) -> Result<CString> {
+    CString::new(text).map_err(|_| ImportError::Usage {
+        instance: instance.to_string(),
+        message: format!("{what} contains a NUL character"),
+    })
+}
 
 /// `fmi2Component` / `fmi3Instance`.
-pub(super) type Handle = *mut c_void;
+pub(crate) type Handle = *mut c_void;
 /// `fmi2FMUstate` / `fmi3FMUState`.
-pub(super) type StatePtr = *mut c_void;
+pub(crate) type StatePtr = *mut c_void;
 
 /// The functions of a version's table that have the same C signature in FMI 2.0 and 3.0.
 #[derive(Clone, Copy)]
-pub(super) struct SharedFunctions {
+pub(crate) struct SharedFunctions {
     pub free_instance: unsafe extern "C" fn(Handle),
     pub get_fmu_state: unsafe extern "C" fn(Handle, *mut StatePtr) -> c_int,
     pub set_fmu_state: unsafe extern "C" fn(Handle, StatePtr) -> c_int,
@@ -31,7 +45,7 @@ pub(super) struct SharedFunctions {
 }
 
 /// The C names errors quote; the versions spell them differently (`FMUstate`, `FMUState`).
-pub(super) struct Names {
+pub(crate) struct Names {
     pub get_fmu_state: &'static str,
     pub set_fmu_state: &'static str,
     pub free_fmu_state: &'static str,
@@ -43,7 +57,7 @@ pub(super) struct Names {
 }
 
 /// C strings built from Rust ones, kept alive with the array of pointers the FMU reads.
-pub(super) struct CStrings {
+pub(crate) struct CStrings {
     _owned: Vec<CString>,
     ptrs: Vec<*const c_char>,
 }
@@ -73,7 +87,7 @@ impl CStrings {
 
 /// A live instance with its name, description and log. Dropping it frees the instance, so an
 /// owner declares it before whatever the FMU may still use while being freed.
-pub(super) struct InstanceCore {
+pub(crate) struct InstanceHandle {
     handle: NonNull<c_void>,
     name: String,
     description: Arc<ModelDescription>,
@@ -82,7 +96,7 @@ pub(super) struct InstanceCore {
     names: &'static Names,
 }
 
-impl InstanceCore {
+impl InstanceHandle {
     /// Takes over what an instantiate function returned; NULL is an
     /// [`ImportError::Instantiate`] with what the FMU logged.
     pub fn new(
@@ -93,7 +107,7 @@ impl InstanceCore {
         sink: Arc<LogSink>,
         functions: SharedFunctions,
         names: &'static Names,
-    ) -> Result<InstanceCore> {
+    ) -> Result<InstanceHandle> {
         let Some(handle) = NonNull::new(handle) else {
             return Err(ImportError::Instantiate {
                 function,
@@ -102,7 +116,7 @@ impl InstanceCore {
                 log: sink.messages(),
             });
         };
-        Ok(InstanceCore {
+        Ok(InstanceHandle {
             handle,
             name: name.to_string(),
             description,
@@ -317,7 +331,7 @@ impl InstanceCore {
     }
 }
 
-impl Drop for InstanceCore {
+impl Drop for InstanceHandle {
     fn drop(&mut self) {
         // SAFETY: the handle is live and freed exactly once, here; what the FMU may use while
         // being freed (callbacks, log environment, the library) is owned by fields of the

@@ -1,13 +1,13 @@
-//! The host side of FMU logging: a per-instance buffer fed by the C shim in `logger.c`.
+//! The host side of FMU logging: a per-instance buffer of the messages an FMU logged, fed by
+//! each version's logger (`fmi2::logger`, `fmi3::logger`).
 
 use std::collections::VecDeque;
-use std::ffi::{CStr, c_char, c_int, c_void};
+use std::ffi::{CStr, c_char, c_int};
 use std::fmt;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use super::error::Status;
-use super::ffi::LoggerFn;
+use crate::error::Status;
 
 /// One message logged by an FMU.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,50 +125,11 @@ impl LogSink {
     }
 }
 
-type ForwardFn =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// The `componentEnvironment` handed to the FMU; layout shared with `harness_logger_env` in
-/// logger.c.
-#[repr(C)]
-pub struct LoggerEnv {
-    forward: ForwardFn,
-    sink: *const LogSink,
-}
-
-impl LoggerEnv {
-    /// An environment forwarding to `sink`, which must outlive every use by the FMU.
-    pub fn new(sink: *const LogSink) -> LoggerEnv {
-        LoggerEnv {
-            forward: forward_message,
-            sink,
-        }
-    }
-}
-
-unsafe extern "C" {
-    fn harness_fmi2_logger(
-        component_environment: *mut c_void,
-        instance_name: *const c_char,
-        status: c_int,
-        category: *const c_char,
-        message: *const c_char,
-        ...
-    );
-    pub fn harness_fmi2_allocate(nobj: usize, size: usize) -> *mut c_void;
-    pub fn harness_fmi2_free(obj: *mut c_void);
-}
-
-/// The variadic logger to put into `fmi2CallbackFunctions`.
-pub fn host_logger() -> LoggerFn {
-    harness_fmi2_logger
-}
-
 /// Copies a C string the FMU passed; NULL becomes empty, invalid UTF-8 is replaced.
 ///
 /// # Safety
 /// `p` is NULL or points to a NUL-terminated string valid for the duration of the call.
-unsafe fn text(p: *const c_char) -> String {
+pub(crate) unsafe fn text(p: *const c_char) -> String {
     if p.is_null() {
         return String::new();
     }
@@ -176,82 +137,9 @@ unsafe fn text(p: *const c_char) -> String {
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
-unsafe extern "C" fn forward_message(
-    sink: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(|| {
-        if sink.is_null() {
-            return;
-        }
-        // SAFETY: `sink` comes from the instance's LoggerEnv, whose LogSink lives in an Arc held
-        // by the instance until after fmi2FreeInstance returned.
-        let sink = unsafe { &*(sink as *const LogSink) };
-        // SAFETY: the C shim passes the strings it received from the FMU (valid during the
-        // logger call) and the message it formatted itself.
-        unsafe { sink.push_c(text(instance_name), status, category, message) };
-    });
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::ffi::CString;
-
-    #[test]
-    fn the_c_shim_formats_varargs_and_forwards_them() {
-        let sink = LogSink::new(false);
-        let mut env = LoggerEnv::new(&sink);
-        let name = CString::new("inst").unwrap();
-        let cat = CString::new("logEvents").unwrap();
-        let fmt = CString::new("k = %d, x = %.3f, s = %s, 100%%").unwrap();
-        let s = CString::new("abc").unwrap();
-        let mark = sink.mark();
-        // SAFETY: the arguments match the format string; env outlives the call.
-        unsafe {
-            harness_fmi2_logger(
-                (&mut env as *mut LoggerEnv).cast(),
-                name.as_ptr(),
-                1,
-                cat.as_ptr(),
-                fmt.as_ptr(),
-                42 as c_int,
-                1.5f64,
-                s.as_ptr(),
-            );
-        }
-        let got = sink.since(mark);
-        assert_eq!(got.len(), 1);
-        assert_eq!(got[0].message, "k = 42, x = 1.500, s = abc, 100%");
-        assert_eq!(got[0].category, "logEvents");
-        assert_eq!(got[0].instance, "inst");
-        assert_eq!(got[0].status, Status::Warning);
-    }
-
-    #[test]
-    fn long_messages_are_not_truncated() {
-        let sink = LogSink::new(false);
-        let mut env = LoggerEnv::new(&sink);
-        let long = "x".repeat(5000);
-        let arg = CString::new(long.clone()).unwrap();
-        let fmt = CString::new("<%s>").unwrap();
-        // SAFETY: one string argument for one %s; NULL instance and category are allowed.
-        unsafe {
-            harness_fmi2_logger(
-                (&mut env as *mut LoggerEnv).cast(),
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                fmt.as_ptr(),
-                arg.as_ptr(),
-            );
-        }
-        assert_eq!(sink.messages()[0].message, format!("<{long}>"));
-    }
 
     #[test]
     fn since_returns_only_new_messages_and_capacity_is_bounded() {

@@ -1,37 +1,24 @@
-//! The FMI 3.0 C types (fmi3PlatformTypes.h) and the table of functions resolved from an FMU's
-//! shared library (fmi3FunctionTypes.h).
+//! The table of FMI 3.0 functions resolved from an FMU's shared library, typed with the C types
+//! of `fmi_common::fmi3`.
 //!
-//! `fmi3Boolean` is C `bool`; out-arguments the FMU writes are received as `u8` so that a byte
-//! other than 0 or 1 from a broken FMU is not undefined behaviour on the Rust side.
+//! `fmi3Boolean` is C `bool`; out-arguments the FMU writes are received as `u8`
+//! ([`OutBool`]) so that a byte other than 0 or 1 from a broken FMU is not undefined behaviour
+//! on the Rust side. Booleans the importer passes in are Rust `bool`s.
 
-use std::ffi::{c_char, c_int, c_void};
+pub use fmi_common::fmi3::*;
 
-use crate::import::function_table::function_table;
+use crate::function_table::function_table;
 
-pub type Fmi3Instance = *mut c_void;
-pub type InstanceEnvironment = *mut c_void;
-pub type FmuStatePtr = *mut c_void;
-pub type ValueReference = u32;
-pub type Fmi3Status = c_int;
-pub type Fmi3String = *const c_char;
 /// An `fmi3Boolean` written by the FMU.
-pub type OutBool = u8;
+pub type OutBool = Fmi3Boolean;
 
-/// `fmi3LogMessageCallback`: not variadic, unlike FMI 2.0's logger.
-pub type LogMessageCallback =
-    unsafe extern "C" fn(InstanceEnvironment, Fmi3Status, Fmi3String, Fmi3String);
-
-/// `fmi3IntermediateUpdateCallback`; the importer passes NULL.
-pub type IntermediateUpdateCallback =
-    unsafe extern "C" fn(InstanceEnvironment, f64, bool, bool, bool, bool, *mut OutBool, *mut f64);
-
-type Vrs = *const ValueReference;
+type Vrs = *const Fmi3ValueReference;
 
 function_table! {
     "fmi3Functions.h";
-    get_version = "fmi3GetVersion": fn() -> *const c_char;
+    get_version = "fmi3GetVersion": fn() -> Fmi3String;
     set_debug_logging = "fmi3SetDebugLogging": fn(Fmi3Instance, bool, usize, *const Fmi3String) -> Fmi3Status;
-    instantiate_co_simulation = "fmi3InstantiateCoSimulation": fn(Fmi3String, Fmi3String, Fmi3String, bool, bool, bool, bool, Vrs, usize, InstanceEnvironment, Option<LogMessageCallback>, Option<IntermediateUpdateCallback>) -> Fmi3Instance;
+    instantiate_co_simulation = "fmi3InstantiateCoSimulation": fn(Fmi3String, Fmi3String, Fmi3String, bool, bool, bool, bool, Vrs, usize, Fmi3InstanceEnvironment, Fmi3LogMessageCallback, Fmi3IntermediateUpdateCallback) -> Fmi3Instance;
     free_instance = "fmi3FreeInstance": fn(Fmi3Instance);
     enter_initialization_mode = "fmi3EnterInitializationMode": fn(Fmi3Instance, bool, f64, f64, bool, f64) -> Fmi3Status;
     exit_initialization_mode = "fmi3ExitInitializationMode": fn(Fmi3Instance) -> Fmi3Status;
@@ -66,20 +53,20 @@ function_table! {
     set_string = "fmi3SetString": fn(Fmi3Instance, Vrs, usize, *const Fmi3String, usize) -> Fmi3Status;
     set_binary = "fmi3SetBinary": fn(Fmi3Instance, Vrs, usize, *const usize, *const *const u8, usize) -> Fmi3Status;
     set_clock = "fmi3SetClock": fn(Fmi3Instance, Vrs, usize, *const bool) -> Fmi3Status;
-    get_number_of_variable_dependencies = "fmi3GetNumberOfVariableDependencies": fn(Fmi3Instance, ValueReference, *mut usize) -> Fmi3Status;
-    get_variable_dependencies = "fmi3GetVariableDependencies": fn(Fmi3Instance, ValueReference, *mut usize, *mut ValueReference, *mut usize, *mut c_int, usize) -> Fmi3Status;
-    get_fmu_state = "fmi3GetFMUState": fn(Fmi3Instance, *mut FmuStatePtr) -> Fmi3Status;
-    set_fmu_state = "fmi3SetFMUState": fn(Fmi3Instance, FmuStatePtr) -> Fmi3Status;
-    free_fmu_state = "fmi3FreeFMUState": fn(Fmi3Instance, *mut FmuStatePtr) -> Fmi3Status;
-    serialized_fmu_state_size = "fmi3SerializedFMUStateSize": fn(Fmi3Instance, FmuStatePtr, *mut usize) -> Fmi3Status;
-    serialize_fmu_state = "fmi3SerializeFMUState": fn(Fmi3Instance, FmuStatePtr, *mut u8, usize) -> Fmi3Status;
-    deserialize_fmu_state = "fmi3DeserializeFMUState": fn(Fmi3Instance, *const u8, usize, *mut FmuStatePtr) -> Fmi3Status;
+    get_number_of_variable_dependencies = "fmi3GetNumberOfVariableDependencies": fn(Fmi3Instance, Fmi3ValueReference, *mut usize) -> Fmi3Status;
+    get_variable_dependencies = "fmi3GetVariableDependencies": fn(Fmi3Instance, Fmi3ValueReference, *mut usize, *mut Fmi3ValueReference, *mut usize, *mut Fmi3DependencyKind, usize) -> Fmi3Status;
+    get_fmu_state = "fmi3GetFMUState": fn(Fmi3Instance, *mut Fmi3FmuState) -> Fmi3Status;
+    set_fmu_state = "fmi3SetFMUState": fn(Fmi3Instance, Fmi3FmuState) -> Fmi3Status;
+    free_fmu_state = "fmi3FreeFMUState": fn(Fmi3Instance, *mut Fmi3FmuState) -> Fmi3Status;
+    serialized_fmu_state_size = "fmi3SerializedFMUStateSize": fn(Fmi3Instance, Fmi3FmuState, *mut usize) -> Fmi3Status;
+    serialize_fmu_state = "fmi3SerializeFMUState": fn(Fmi3Instance, Fmi3FmuState, *mut Fmi3Byte, usize) -> Fmi3Status;
+    deserialize_fmu_state = "fmi3DeserializeFMUState": fn(Fmi3Instance, *const Fmi3Byte, usize, *mut Fmi3FmuState) -> Fmi3Status;
     get_directional_derivative = "fmi3GetDirectionalDerivative": fn(Fmi3Instance, Vrs, usize, Vrs, usize, *const f64, usize, *mut f64, usize) -> Fmi3Status;
     get_adjoint_derivative = "fmi3GetAdjointDerivative": fn(Fmi3Instance, Vrs, usize, Vrs, usize, *const f64, usize, *mut f64, usize) -> Fmi3Status;
     enter_configuration_mode = "fmi3EnterConfigurationMode": fn(Fmi3Instance) -> Fmi3Status;
     exit_configuration_mode = "fmi3ExitConfigurationMode": fn(Fmi3Instance) -> Fmi3Status;
-    get_interval_decimal = "fmi3GetIntervalDecimal": fn(Fmi3Instance, Vrs, usize, *mut f64, *mut c_int) -> Fmi3Status;
-    get_interval_fraction = "fmi3GetIntervalFraction": fn(Fmi3Instance, Vrs, usize, *mut u64, *mut u64, *mut c_int) -> Fmi3Status;
+    get_interval_decimal = "fmi3GetIntervalDecimal": fn(Fmi3Instance, Vrs, usize, *mut f64, *mut Fmi3IntervalQualifier) -> Fmi3Status;
+    get_interval_fraction = "fmi3GetIntervalFraction": fn(Fmi3Instance, Vrs, usize, *mut u64, *mut u64, *mut Fmi3IntervalQualifier) -> Fmi3Status;
     get_shift_decimal = "fmi3GetShiftDecimal": fn(Fmi3Instance, Vrs, usize, *mut f64) -> Fmi3Status;
     get_shift_fraction = "fmi3GetShiftFraction": fn(Fmi3Instance, Vrs, usize, *mut u64, *mut u64) -> Fmi3Status;
     set_interval_decimal = "fmi3SetIntervalDecimal": fn(Fmi3Instance, Vrs, usize, *const f64) -> Fmi3Status;
@@ -95,18 +82,11 @@ function_table! {
 
 /// Functions of the other interfaces (Model Exchange, Scheduled Execution). A Co-Simulation
 /// FMU need not export them, so they are only reported, never required.
-pub const OTHER_INTERFACE_FUNCTIONS: &[&str] = &[
-    "fmi3InstantiateModelExchange",
-    "fmi3InstantiateScheduledExecution",
-    "fmi3EnterContinuousTimeMode",
-    "fmi3CompletedIntegratorStep",
-    "fmi3SetTime",
-    "fmi3SetContinuousStates",
-    "fmi3GetContinuousStateDerivatives",
-    "fmi3GetEventIndicators",
-    "fmi3GetContinuousStates",
-    "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators",
-    "fmi3GetNumberOfContinuousStates",
-    "fmi3ActivateModelPartition",
-];
+pub const OTHER_INTERFACE_FUNCTIONS: [&str; 13] = fmi_common::concat(&[
+    &[
+        "fmi3InstantiateModelExchange",
+        "fmi3InstantiateScheduledExecution",
+    ],
+    &MODEL_EXCHANGE_FUNCTIONS,
+    &SCHEDULED_EXECUTION_FUNCTIONS,
+]);

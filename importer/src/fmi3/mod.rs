@@ -1,0 +1,9 @@
+//! FMI 3.0: the function table, the log callback and the Co-Simulation slave.
+
+mod co_simulation;
+pub mod ffi;
+pub mod logger;
+
+pub use co_simulation::{Fmi3Slave, Setup};
+pub use ffi::{Functions, OTHER_INTERFACE_FUNCTIONS, REQUIRED_FUNCTIONS};
+pub use logger::{LogEnv, callback as log_callback};
