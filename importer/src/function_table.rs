@@ -1,14 +1,15 @@
-//! The table of C functions resolved from an FMU's shared library, generated from one list per
-//! version so that both resolve every symbol and report the missing ones the same way.
+//! The tables of C functions resolved from an FMU's shared library (Co-Simulation and Model
+//! Exchange, each version), generated from one list each so that all resolve every symbol, report
+//! the missing ones and state their C signatures the same way.
 
 /// Declares `Functions` (one typed pointer per entry), `REQUIRED_FUNCTIONS` (their names),
 /// `Functions::resolve` and `Functions::signatures`.
 macro_rules! function_table {
-    ($header:literal; $( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
+    ($header:literal, $what:literal; $( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
         #[doc = concat!(
-            "The common and Co-Simulation functions of ", $header, ", resolved once when the \
-             binary is loaded. All are resolved, also those the safe API does not wrap, so that \
-             a non-conforming binary is reported at load time."
+            "The ", $what, " functions of ", $header, ", resolved once when the binary is \
+             loaded. All are resolved, also those the safe API does not wrap, so that a \
+             non-conforming binary is reported at load time."
         )]
         #[allow(dead_code)]
         #[derive(Clone, Copy)]
@@ -17,6 +18,7 @@ macro_rules! function_table {
         }
 
         /// Names of the functions in [`Functions`], in the header's order.
+        #[allow(dead_code)] // the Model Exchange tables' names are read by tests only
         pub const REQUIRED_FUNCTIONS: &[&str] = &[$($symbol),*];
 
         impl Functions {

@@ -21,96 +21,39 @@ use libloading::Library;
 use crate::archive::ExtractedDir;
 use crate::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
 use crate::error::{ImportError, Result, Status};
-use crate::fmi2::ffi::{Fmi2CallbackFunctions as CallbackFunctions, boolean as fmi2_bool};
+use crate::fmi2::ffi::{
+    Fmi2CallbackFunctions as CallbackFunctions, Fmi2EventInfo, boolean as fmi2_bool,
+};
 use crate::fmi2::logger::{self, LoggerEnv};
 use crate::fmi3::ffi::Fmi3LogMessageCallbackFn as LogMessageCallback;
 use crate::fmu_file::Fmu;
-use crate::handle::{Handle, InstanceHandle, Names, SharedFunctions, StatePtr, cstring};
+use crate::handle::{Handle, InstanceHandle, Names, StatePtr, cstring};
 use crate::log::{LogMessage, LogSink};
 use crate::slave::{DiscreteStates, InstanceOptions};
 
 /// `fmi2Type` value for Model Exchange.
 const FMI2_MODEL_EXCHANGE: c_int = 0;
 
-/// `fmi2EventInfo`, laid out as in fmi2FunctionTypes.h.
-#[repr(C)]
-#[derive(Debug, Default, Clone, Copy)]
-struct EventInfo2 {
-    new_discrete_states_needed: c_int,
-    terminate_simulation: c_int,
-    nominals_of_continuous_states_changed: c_int,
-    values_of_continuous_states_changed: c_int,
-    next_event_time_defined: c_int,
-    next_event_time: f64,
-}
-
-/// Declares `Functions` (one typed pointer per entry) and `Functions::resolve`, which reports
-/// every missing symbol at once. Like the Co-Simulation table, but with the ME functions.
-macro_rules! me_table {
-    ($( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        #[derive(Clone, Copy)]
-        pub(super) struct Functions {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        /// Names of the functions in [`Functions`].
-        #[cfg(test)]
-        pub(super) const NAMES: &[&str] = &[$($symbol),*];
-
-        impl Functions {
-            /// Resolves every function; `Err` lists the names that are missing.
-            ///
-            /// # Safety
-            /// `library` must follow the standard's header: each symbol found is taken to have
-            /// the signature given here.
-            pub(super) unsafe fn resolve(
-                library: &libloading::Library,
-            ) -> std::result::Result<Functions, Vec<String>> {
-                let mut missing = Vec::new();
-                $(
-                    // SAFETY: the caller guarantees the library follows the header, so the
-                    // symbol (if present) has exactly this signature.
-                    let $field = unsafe {
-                        library.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                            concat!($symbol, "\0").as_bytes(),
-                        )
-                    }
-                    .ok()
-                    .map(|s| *s);
-                    if $field.is_none() {
-                        missing.push($symbol.to_string());
-                    }
-                )*
-                match ($($field,)*) {
-                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
-                    _ => Err(missing),
-                }
-            }
-
-            /// The functions [`InstanceHandle`](super::InstanceHandle) calls (free, FMU state).
-            pub(super) fn shared(&self) -> super::SharedFunctions {
-                super::SharedFunctions {
-                    free_instance: self.free_instance,
-                    get_fmu_state: self.get_fmu_state,
-                    set_fmu_state: self.set_fmu_state,
-                    free_fmu_state: self.free_fmu_state,
-                    serialized_fmu_state_size: self.serialized_fmu_state_size,
-                    serialize_fmu_state: self.serialize_fmu_state,
-                    deserialize_fmu_state: self.deserialize_fmu_state,
-                }
-            }
-        }
-    };
+/// The C signatures of the functions a Model Exchange instance of version `fmi` resolves, for
+/// the comparison with the standard's headers.
+pub fn function_signatures(fmi: FmiVersion) -> Vec<fmi_common::c_type::Signature> {
+    match fmi {
+        FmiVersion::Fmi2 => me2::Functions::signatures(),
+        FmiVersion::Fmi3 => me3::Functions::signatures(),
+    }
 }
 
 /// The FMI 2.0 functions a Model Exchange host calls (fmi2FunctionTypes.h).
 mod me2 {
-    use super::{CallbackFunctions, EventInfo2, Handle, StatePtr};
+    use super::{CallbackFunctions, Handle, StatePtr};
+    use crate::fmi2::ffi::Fmi2EventInfo;
+    use crate::function_table::function_table;
     use std::ffi::{c_char, c_int};
 
     type Vrs = *const u32;
 
-    me_table! {
+    function_table! {
+        "fmi2Functions.h", "Model Exchange host's";
         get_version = "fmi2GetVersion": fn() -> *const c_char;
         instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Handle;
         free_instance = "fmi2FreeInstance": fn(Handle);
@@ -131,7 +74,7 @@ mod me2 {
         serialize_fmu_state = "fmi2SerializeFMUstate": fn(Handle, StatePtr, *mut u8, usize) -> c_int;
         deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Handle, *const u8, usize, *mut StatePtr) -> c_int;
         enter_event_mode = "fmi2EnterEventMode": fn(Handle) -> c_int;
-        new_discrete_states = "fmi2NewDiscreteStates": fn(Handle, *mut EventInfo2) -> c_int;
+        new_discrete_states = "fmi2NewDiscreteStates": fn(Handle, *mut Fmi2EventInfo) -> c_int;
         enter_continuous_time_mode = "fmi2EnterContinuousTimeMode": fn(Handle) -> c_int;
         completed_integrator_step = "fmi2CompletedIntegratorStep": fn(Handle, c_int, *mut c_int, *mut c_int) -> c_int;
         set_time = "fmi2SetTime": fn(Handle, f64) -> c_int;
@@ -146,11 +89,13 @@ mod me2 {
 /// writes are received as `u8`, so that a byte other than 0 or 1 is not undefined behaviour.
 mod me3 {
     use super::{Handle, LogMessageCallback, StatePtr};
+    use crate::function_table::function_table;
     use std::ffi::{c_char, c_int, c_void};
 
     type Vrs = *const u32;
 
-    me_table! {
+    function_table! {
+        "fmi3Functions.h", "Model Exchange host's";
         get_version = "fmi3GetVersion": fn() -> *const c_char;
         instantiate_model_exchange = "fmi3InstantiateModelExchange": fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<LogMessageCallback>) -> Handle;
         free_instance = "fmi3FreeInstance": fn(Handle);
@@ -691,7 +636,7 @@ impl MeInstance {
     /// `newDiscreteStatesNeeded` is `discrete_states_need_update`).
     pub fn update_discrete_states(&mut self) -> Result<DiscreteStates> {
         if self.is_fmi2() {
-            let mut info = EventInfo2::default();
+            let mut info = Fmi2EventInfo::default();
             self.call2("fmi2NewDiscreteStates", |f, c| {
                 // SAFETY: `info` is a valid fmi2EventInfo for the FMU to fill.
                 unsafe { (f.new_discrete_states)(c, &mut info) }
@@ -1152,7 +1097,7 @@ mod tests {
         // Every ME function of the FMI 2.0 header except the nominals is resolved.
         for name in &crate::fmi2::MODEL_EXCHANGE_FUNCTIONS {
             if *name != "fmi2GetNominalsOfContinuousStates" {
-                assert!(me2::NAMES.contains(name), "{name}");
+                assert!(me2::REQUIRED_FUNCTIONS.contains(name), "{name}");
             }
         }
         for name in &crate::fmi3::OTHER_INTERFACE_FUNCTIONS {
@@ -1162,9 +1107,13 @@ mod tests {
                     | "fmi3ActivateModelPartition"
                     | "fmi3GetNominalsOfContinuousStates"
             );
-            assert_eq!(me3::NAMES.contains(name), wanted, "{name}");
+            assert_eq!(me3::REQUIRED_FUNCTIONS.contains(name), wanted, "{name}");
         }
-        let mut all: Vec<&str> = me2::NAMES.iter().chain(me3::NAMES).copied().collect();
+        let mut all: Vec<&str> = me2::REQUIRED_FUNCTIONS
+            .iter()
+            .chain(me3::REQUIRED_FUNCTIONS)
+            .copied()
+            .collect();
         let n = all.len();
         all.sort_unstable();
         all.dedup();
@@ -1174,8 +1123,8 @@ mod tests {
     #[test]
     fn event_info_has_the_c_layout() {
         // Five fmi2Boolean (int) then a double, aligned to 8.
-        assert_eq!(std::mem::size_of::<EventInfo2>(), 5 * 4 + 4 + 8);
-        assert_eq!(std::mem::offset_of!(EventInfo2, next_event_time), 24);
+        assert_eq!(std::mem::size_of::<Fmi2EventInfo>(), 5 * 4 + 4 + 8);
+        assert_eq!(std::mem::offset_of!(Fmi2EventInfo, next_event_time), 24);
     }
 
     #[test]
@@ -1184,7 +1133,7 @@ mod tests {
         let library: Library = libloading::os::unix::Library::this().into();
         // SAFETY: only looked up; nothing is found, so nothing is called.
         let missing = unsafe { me2::Functions::resolve(&library) }.err().unwrap();
-        assert_eq!(missing.len(), me2::NAMES.len());
+        assert_eq!(missing.len(), me2::REQUIRED_FUNCTIONS.len());
         assert_eq!(missing[0], "fmi2GetVersion");
     }
 }

@@ -29,6 +29,20 @@ fn the_fmi3_table_has_the_signatures_of_fmi3_function_types_h() {
 }
 
 #[test]
+fn the_model_exchange_tables_have_the_headers_signatures() {
+    use fmi_import::FmiVersion;
+    let fmi2 = fmi_import::model_exchange::function_signatures(FmiVersion::Fmi2);
+    assert!(fmi2.iter().any(|s| s.name == "fmi2NewDiscreteStates"));
+    check(2, &fmi2);
+    let fmi3 = fmi_import::model_exchange::function_signatures(FmiVersion::Fmi3);
+    assert!(
+        fmi3.iter()
+            .any(|s| s.name == "fmi3InstantiateModelExchange")
+    );
+    check(3, &fmi3);
+}
+
+#[test]
 fn a_drifted_signature_is_reported() {
     // fmi2SetReal with the values as Integers, and fmi3DoStep without its last argument.
     let dir = headers::find_dir().unwrap_or_else(|e| panic!("{e}"));

@@ -7,7 +7,7 @@ pub use fmi_common::fmi2::*;
 use crate::function_table::function_table;
 
 function_table! {
-    "fmi2Functions.h";
+    "fmi2Functions.h", "common and Co-Simulation";
     get_types_platform = "fmi2GetTypesPlatform": fn() -> Fmi2String;
     get_version = "fmi2GetVersion": fn() -> Fmi2String;
     set_debug_logging = "fmi2SetDebugLogging": fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;

@@ -15,7 +15,7 @@ pub type OutBool = Fmi3Boolean;
 type Vrs = *const Fmi3ValueReference;
 
 function_table! {
-    "fmi3Functions.h";
+    "fmi3Functions.h", "common and Co-Simulation";
     get_version = "fmi3GetVersion": fn() -> Fmi3String;
     set_debug_logging = "fmi3SetDebugLogging": fn(Fmi3Instance, bool, usize, *const Fmi3String) -> Fmi3Status;
     instantiate_co_simulation = "fmi3InstantiateCoSimulation": fn(Fmi3String, Fmi3String, Fmi3String, bool, bool, bool, bool, Vrs, usize, Fmi3InstanceEnvironment, Fmi3LogMessageCallback, Fmi3IntermediateUpdateCallback) -> Fmi3Instance;
