@@ -21,11 +21,9 @@ use libloading::Library;
 use crate::archive::ExtractedDir;
 use crate::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
 use crate::error::{ImportError, Result, Status};
-use crate::fmi2::ffi::{
-    Fmi2CallbackFunctions as CallbackFunctions, Fmi2EventInfo, boolean as fmi2_bool,
-};
+use crate::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2EventInfo, boolean as fmi2_boolean};
 use crate::fmi2::logger::{self, LoggerEnv};
-use crate::fmi3::ffi::Fmi3LogMessageCallbackFn as LogMessageCallback;
+use crate::fmi3::ffi::Fmi3LogMessageCallbackFn;
 use crate::fmu_file::Fmu;
 use crate::handle::{Handle, InstanceHandle, Names, StatePtr, cstring};
 use crate::log::{LogMessage, LogSink};
@@ -45,7 +43,7 @@ pub fn function_signatures(fmi: FmiVersion) -> Vec<fmi_common::c_type::Signature
 
 /// The FMI 2.0 functions a Model Exchange host calls (fmi2FunctionTypes.h).
 mod me2 {
-    use super::{CallbackFunctions, Handle, StatePtr};
+    use super::{Fmi2CallbackFunctions, Handle, StatePtr};
     use crate::fmi2::ffi::Fmi2EventInfo;
     use crate::function_table::function_table;
     use std::ffi::{c_char, c_int};
@@ -55,7 +53,7 @@ mod me2 {
     function_table! {
         "fmi2Functions.h", "Model Exchange host's";
         get_version = "fmi2GetVersion": fn() -> *const c_char;
-        instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Handle;
+        instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char, *const Fmi2CallbackFunctions, c_int, c_int) -> Handle;
         free_instance = "fmi2FreeInstance": fn(Handle);
         setup_experiment = "fmi2SetupExperiment": fn(Handle, c_int, f64, f64, c_int, f64) -> c_int;
         enter_initialization_mode = "fmi2EnterInitializationMode": fn(Handle) -> c_int;
@@ -88,7 +86,7 @@ mod me2 {
 /// The FMI 3.0 functions a Model Exchange host calls (fmi3FunctionTypes.h). Booleans the FMU
 /// writes are received as `u8`, so that a byte other than 0 or 1 is not undefined behaviour.
 mod me3 {
-    use super::{Handle, LogMessageCallback, StatePtr};
+    use super::{Fmi3LogMessageCallbackFn, Handle, StatePtr};
     use crate::function_table::function_table;
     use std::ffi::{c_char, c_int, c_void};
 
@@ -97,7 +95,7 @@ mod me3 {
     function_table! {
         "fmi3Functions.h", "Model Exchange host's";
         get_version = "fmi3GetVersion": fn() -> *const c_char;
-        instantiate_model_exchange = "fmi3InstantiateModelExchange": fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<LogMessageCallback>) -> Handle;
+        instantiate_model_exchange = "fmi3InstantiateModelExchange": fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<Fmi3LogMessageCallbackFn>) -> Handle;
         free_instance = "fmi3FreeInstance": fn(Handle);
         enter_initialization_mode = "fmi3EnterInitializationMode": fn(Handle, bool, f64, f64, bool, f64) -> c_int;
         exit_initialization_mode = "fmi3ExitInitializationMode": fn(Handle) -> c_int;
@@ -159,7 +157,7 @@ static NAMES3: Names = Names {
 enum Backend {
     Fmi2 {
         functions: Box<me2::Functions>,
-        _callbacks: Box<CallbackFunctions>,
+        _callbacks: Box<Fmi2CallbackFunctions>,
         _env: Box<LoggerEnv>,
     },
     Fmi3 {
@@ -320,10 +318,10 @@ impl MeInstance {
                 let c_guid = cstring(&description.guid, "guid", name)?;
                 let c_resources = cstring(&fmu.resource_uri(), "resource location", name)?;
                 let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-                let callbacks = Box::new(CallbackFunctions {
+                let callbacks = Box::new(Fmi2CallbackFunctions {
                     logger: Some(logger::host_logger()),
-                    allocate_memory: Some(logger::harness_fmi2_allocate),
-                    free_memory: Some(logger::harness_fmi2_free),
+                    allocate_memory: Some(logger::fmi_import_fmi2_allocate),
+                    free_memory: Some(logger::fmi_import_fmi2_free),
                     step_finished: None,
                     component_environment: (&mut *env as *mut LoggerEnv).cast(),
                 });
@@ -337,8 +335,8 @@ impl MeInstance {
                         c_guid.as_ptr(),
                         c_resources.as_ptr(),
                         &*callbacks,
-                        fmi2_bool(options.visible),
-                        fmi2_bool(options.logging_on),
+                        fmi2_boolean(options.visible),
+                        fmi2_boolean(options.logging_on),
                     )
                 };
                 let handle = InstanceHandle::new(
@@ -571,10 +569,10 @@ impl MeInstance {
                 unsafe {
                     (f.setup_experiment)(
                         c,
-                        fmi2_bool(tol_defined),
+                        fmi2_boolean(tol_defined),
                         tol,
                         start_time,
-                        fmi2_bool(stop_defined),
+                        fmi2_boolean(stop_defined),
                         stop,
                     )
                 }
@@ -705,7 +703,7 @@ impl MeInstance {
                 unsafe {
                     (f.completed_integrator_step)(
                         c,
-                        fmi2_bool(no_set_fmu_state_prior),
+                        fmi2_boolean(no_set_fmu_state_prior),
                         &mut event,
                         &mut terminate,
                     )
@@ -1055,7 +1053,7 @@ impl MeInstance {
         if self.is_fmi2() {
             self.handle
                 .check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
-            let raw: Vec<c_int> = values.iter().map(|&b| fmi2_bool(b)).collect();
+            let raw: Vec<c_int> = values.iter().map(|&b| fmi2_boolean(b)).collect();
             self.call2("fmi2SetBoolean", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
                 unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }

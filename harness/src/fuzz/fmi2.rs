@@ -120,8 +120,8 @@ impl Session2 {
         let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
         let callbacks = Box::new(Fmi2CallbackFunctions {
             logger: Some(logger::host_logger()),
-            allocate_memory: Some(logger::harness_fmi2_allocate),
-            free_memory: Some(logger::harness_fmi2_free),
+            allocate_memory: Some(logger::fmi_import_fmi2_allocate),
+            free_memory: Some(logger::fmi_import_fmi2_free),
             step_finished: None,
             component_environment: (&mut *env as *mut LoggerEnv).cast(),
         });

@@ -48,7 +48,7 @@ unsafe fn text(p: *const c_char) -> String {
 // The harness's C shim formats FMI 2.0's variadic logger calls (stable Rust cannot define a
 // C-variadic function) and forwards them through the environment below.
 unsafe extern "C" {
-    fn harness_fmi2_logger(
+    fn fmi_import_fmi2_logger(
         component_environment: *mut c_void,
         instance_name: *const c_char,
         status: c_int,
@@ -200,7 +200,7 @@ impl RawFmu {
             forward: forward2,
             sink,
         });
-        let logger2: Logger2 = harness_fmi2_logger;
+        let logger2: Logger2 = fmi_import_fmi2_logger;
         let callbacks = Box::new(Callbacks2 {
             logger: (!bend.no_logger).then_some(logger2),
             allocate: None,

@@ -8,18 +8,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*harness_log_forward)(void *sink, const char *instance_name, int status,
+typedef void (*fmi_import_log_forward)(void *sink, const char *instance_name, int status,
                                     const char *category, const char *message);
 
 /* Layout shared with `LoggerEnv` in logger.rs (#[repr(C)]). */
 typedef struct {
-    harness_log_forward forward;
+    fmi_import_log_forward forward;
     void *sink;
-} harness_logger_env;
+} fmi_import_logger_env;
 
-void harness_fmi2_logger(void *component_environment, const char *instance_name, int status,
+void fmi_import_fmi2_logger(void *component_environment, const char *instance_name, int status,
                          const char *category, const char *message, ...) {
-    harness_logger_env *env = (harness_logger_env *)component_environment;
+    fmi_import_logger_env *env = (fmi_import_logger_env *)component_environment;
     char small[1024];
     char *text = small;
     char *large = NULL;
@@ -53,10 +53,10 @@ void harness_fmi2_logger(void *component_environment, const char *instance_name,
 }
 
 /* Memory callbacks handed to FMUs that use them. */
-void *harness_fmi2_allocate(size_t nobj, size_t size) {
+void *fmi_import_fmi2_allocate(size_t nobj, size_t size) {
     return calloc(nobj, size);
 }
 
-void harness_fmi2_free(void *obj) {
+void fmi_import_fmi2_free(void *obj) {
     free(obj);
 }

@@ -9,7 +9,7 @@ use crate::log::{LogSink, text};
 type ForwardFn =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
 
-/// The `componentEnvironment` handed to the FMU; layout shared with `harness_logger_env` in
+/// The `componentEnvironment` handed to the FMU; layout shared with `fmi_import_logger_env` in
 /// logger.c.
 #[repr(C)]
 pub struct LoggerEnv {
@@ -28,7 +28,7 @@ impl LoggerEnv {
 }
 
 unsafe extern "C" {
-    fn harness_fmi2_logger(
+    fn fmi_import_fmi2_logger(
         component_environment: *mut c_void,
         instance_name: *const c_char,
         status: c_int,
@@ -36,13 +36,13 @@ unsafe extern "C" {
         message: *const c_char,
         ...
     );
-    pub fn harness_fmi2_allocate(nobj: usize, size: usize) -> *mut c_void;
-    pub fn harness_fmi2_free(obj: *mut c_void);
+    pub fn fmi_import_fmi2_allocate(nobj: usize, size: usize) -> *mut c_void;
+    pub fn fmi_import_fmi2_free(obj: *mut c_void);
 }
 
 /// The variadic logger to put into `fmi2CallbackFunctions`.
 pub fn host_logger() -> Fmi2CallbackLoggerFn {
-    harness_fmi2_logger
+    fmi_import_fmi2_logger
 }
 
 unsafe extern "C" fn forward_message(
@@ -83,7 +83,7 @@ mod tests {
         let mark = sink.mark();
         // SAFETY: the arguments match the format string; env outlives the call.
         unsafe {
-            harness_fmi2_logger(
+            fmi_import_fmi2_logger(
                 (&mut env as *mut LoggerEnv).cast(),
                 name.as_ptr(),
                 1,
@@ -111,7 +111,7 @@ mod tests {
         let fmt = CString::new("<%s>").unwrap();
         // SAFETY: one string argument for one %s; NULL instance and category are allowed.
         unsafe {
-            harness_fmi2_logger(
+            fmi_import_fmi2_logger(
                 (&mut env as *mut LoggerEnv).cast(),
                 std::ptr::null(),
                 0,
