@@ -7,7 +7,8 @@
 //! - `handle` and [`slave`]: an instance handle with the FMU-state calls, and the `Slave`
 //!   trait, the calls both versions' Co-Simulation instances offer (like fmpy's `FMU2Slave`
 //!   and `FMU3Slave`);
-//! - [`fmi2`] and [`fmi3`]: each version's C function table, logger and Co-Simulation slave;
+//! - [`fmi2`] and [`fmi3`]: each version's C function tables (Co-Simulation, Model Exchange),
+//!   logger and Co-Simulation slave;
 //! - [`Binary`], [`Instance`] (one Co-Simulation instance of either version), [`Fmu`] and the
 //!   [`model_exchange`] instance on top.
 //!

@@ -23,9 +23,10 @@ use crate::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, Scala
 use crate::error::{ImportError, Result, Status};
 use crate::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2EventInfo, boolean as fmi2_boolean};
 use crate::fmi2::logger::{self, LoggerEnv};
-use crate::fmi3::ffi::Fmi3LogMessageCallbackFn;
+use crate::fmi2::model_exchange as me2;
+use crate::fmi3::model_exchange as me3;
 use crate::fmu_file::Fmu;
-use crate::handle::{Handle, InstanceHandle, Names, StatePtr, cstring};
+use crate::handle::{Handle, InstanceHandle, Names, cstring};
 use crate::log::{LogMessage, LogSink};
 use crate::slave::{DiscreteStates, InstanceOptions};
 
@@ -38,95 +39,6 @@ pub fn function_signatures(fmi: FmiVersion) -> Vec<fmi_common::c_type::Signature
     match fmi {
         FmiVersion::Fmi2 => me2::Functions::signatures(),
         FmiVersion::Fmi3 => me3::Functions::signatures(),
-    }
-}
-
-/// The FMI 2.0 functions a Model Exchange host calls (fmi2FunctionTypes.h).
-mod me2 {
-    use super::{Fmi2CallbackFunctions, Handle, StatePtr};
-    use crate::fmi2::ffi::Fmi2EventInfo;
-    use crate::function_table::function_table;
-    use std::ffi::{c_char, c_int};
-
-    type Vrs = *const u32;
-
-    function_table! {
-        "fmi2Functions.h", "Model Exchange host's";
-        get_version = "fmi2GetVersion": fn() -> *const c_char;
-        instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char, *const Fmi2CallbackFunctions, c_int, c_int) -> Handle;
-        free_instance = "fmi2FreeInstance": fn(Handle);
-        setup_experiment = "fmi2SetupExperiment": fn(Handle, c_int, f64, f64, c_int, f64) -> c_int;
-        enter_initialization_mode = "fmi2EnterInitializationMode": fn(Handle) -> c_int;
-        exit_initialization_mode = "fmi2ExitInitializationMode": fn(Handle) -> c_int;
-        terminate = "fmi2Terminate": fn(Handle) -> c_int;
-        get_real = "fmi2GetReal": fn(Handle, Vrs, usize, *mut f64) -> c_int;
-        get_integer = "fmi2GetInteger": fn(Handle, Vrs, usize, *mut c_int) -> c_int;
-        get_boolean = "fmi2GetBoolean": fn(Handle, Vrs, usize, *mut c_int) -> c_int;
-        set_real = "fmi2SetReal": fn(Handle, Vrs, usize, *const f64) -> c_int;
-        set_integer = "fmi2SetInteger": fn(Handle, Vrs, usize, *const c_int) -> c_int;
-        set_boolean = "fmi2SetBoolean": fn(Handle, Vrs, usize, *const c_int) -> c_int;
-        get_fmu_state = "fmi2GetFMUstate": fn(Handle, *mut StatePtr) -> c_int;
-        set_fmu_state = "fmi2SetFMUstate": fn(Handle, StatePtr) -> c_int;
-        free_fmu_state = "fmi2FreeFMUstate": fn(Handle, *mut StatePtr) -> c_int;
-        serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(Handle, StatePtr, *mut usize) -> c_int;
-        serialize_fmu_state = "fmi2SerializeFMUstate": fn(Handle, StatePtr, *mut u8, usize) -> c_int;
-        deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Handle, *const u8, usize, *mut StatePtr) -> c_int;
-        enter_event_mode = "fmi2EnterEventMode": fn(Handle) -> c_int;
-        new_discrete_states = "fmi2NewDiscreteStates": fn(Handle, *mut Fmi2EventInfo) -> c_int;
-        enter_continuous_time_mode = "fmi2EnterContinuousTimeMode": fn(Handle) -> c_int;
-        completed_integrator_step = "fmi2CompletedIntegratorStep": fn(Handle, c_int, *mut c_int, *mut c_int) -> c_int;
-        set_time = "fmi2SetTime": fn(Handle, f64) -> c_int;
-        set_continuous_states = "fmi2SetContinuousStates": fn(Handle, *const f64, usize) -> c_int;
-        get_continuous_states = "fmi2GetContinuousStates": fn(Handle, *mut f64, usize) -> c_int;
-        get_derivatives = "fmi2GetDerivatives": fn(Handle, *mut f64, usize) -> c_int;
-        get_event_indicators = "fmi2GetEventIndicators": fn(Handle, *mut f64, usize) -> c_int;
-    }
-}
-
-/// The FMI 3.0 functions a Model Exchange host calls (fmi3FunctionTypes.h). Booleans the FMU
-/// writes are received as `u8`, so that a byte other than 0 or 1 is not undefined behaviour.
-mod me3 {
-    use super::{Fmi3LogMessageCallbackFn, Handle, StatePtr};
-    use crate::function_table::function_table;
-    use std::ffi::{c_char, c_int, c_void};
-
-    type Vrs = *const u32;
-
-    function_table! {
-        "fmi3Functions.h", "Model Exchange host's";
-        get_version = "fmi3GetVersion": fn() -> *const c_char;
-        instantiate_model_exchange = "fmi3InstantiateModelExchange": fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<Fmi3LogMessageCallbackFn>) -> Handle;
-        free_instance = "fmi3FreeInstance": fn(Handle);
-        enter_initialization_mode = "fmi3EnterInitializationMode": fn(Handle, bool, f64, f64, bool, f64) -> c_int;
-        exit_initialization_mode = "fmi3ExitInitializationMode": fn(Handle) -> c_int;
-        terminate = "fmi3Terminate": fn(Handle) -> c_int;
-        get_float32 = "fmi3GetFloat32": fn(Handle, Vrs, usize, *mut f32, usize) -> c_int;
-        get_float64 = "fmi3GetFloat64": fn(Handle, Vrs, usize, *mut f64, usize) -> c_int;
-        get_int32 = "fmi3GetInt32": fn(Handle, Vrs, usize, *mut i32, usize) -> c_int;
-        get_int64 = "fmi3GetInt64": fn(Handle, Vrs, usize, *mut i64, usize) -> c_int;
-        get_boolean = "fmi3GetBoolean": fn(Handle, Vrs, usize, *mut u8, usize) -> c_int;
-        set_float32 = "fmi3SetFloat32": fn(Handle, Vrs, usize, *const f32, usize) -> c_int;
-        set_float64 = "fmi3SetFloat64": fn(Handle, Vrs, usize, *const f64, usize) -> c_int;
-        set_int32 = "fmi3SetInt32": fn(Handle, Vrs, usize, *const i32, usize) -> c_int;
-        set_int64 = "fmi3SetInt64": fn(Handle, Vrs, usize, *const i64, usize) -> c_int;
-        set_boolean = "fmi3SetBoolean": fn(Handle, Vrs, usize, *const bool, usize) -> c_int;
-        get_fmu_state = "fmi3GetFMUState": fn(Handle, *mut StatePtr) -> c_int;
-        set_fmu_state = "fmi3SetFMUState": fn(Handle, StatePtr) -> c_int;
-        free_fmu_state = "fmi3FreeFMUState": fn(Handle, *mut StatePtr) -> c_int;
-        serialized_fmu_state_size = "fmi3SerializedFMUStateSize": fn(Handle, StatePtr, *mut usize) -> c_int;
-        serialize_fmu_state = "fmi3SerializeFMUState": fn(Handle, StatePtr, *mut u8, usize) -> c_int;
-        deserialize_fmu_state = "fmi3DeserializeFMUState": fn(Handle, *const u8, usize, *mut StatePtr) -> c_int;
-        enter_event_mode = "fmi3EnterEventMode": fn(Handle) -> c_int;
-        update_discrete_states = "fmi3UpdateDiscreteStates": fn(Handle, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
-        enter_continuous_time_mode = "fmi3EnterContinuousTimeMode": fn(Handle) -> c_int;
-        completed_integrator_step = "fmi3CompletedIntegratorStep": fn(Handle, bool, *mut u8, *mut u8) -> c_int;
-        set_time = "fmi3SetTime": fn(Handle, f64) -> c_int;
-        set_continuous_states = "fmi3SetContinuousStates": fn(Handle, *const f64, usize) -> c_int;
-        get_continuous_states = "fmi3GetContinuousStates": fn(Handle, *mut f64, usize) -> c_int;
-        get_continuous_state_derivatives = "fmi3GetContinuousStateDerivatives": fn(Handle, *mut f64, usize) -> c_int;
-        get_event_indicators = "fmi3GetEventIndicators": fn(Handle, *mut f64, usize) -> c_int;
-        get_number_of_continuous_states = "fmi3GetNumberOfContinuousStates": fn(Handle, *mut usize) -> c_int;
-        get_number_of_event_indicators = "fmi3GetNumberOfEventIndicators": fn(Handle, *mut usize) -> c_int;
     }
 }
 
