@@ -1,7 +1,7 @@
-//! The elastic-fmu harness: an FMI 2.0 and 3.0 importer (Co-Simulation, and Model Exchange
-//! through a host loop), simulation and co-simulation, packaging of the project's models
-//! (registered in [`registry`]), verification against closed forms, the papers' figures and
-//! benchmarks.
+//! The elastic-fmu harness: simulation and co-simulation of FMUs through the FMI 2.0 and 3.0
+//! importer (crate `fmi_import`, here as [`import`]; Co-Simulation, and Model Exchange through a
+//! host loop), packaging of the project's models (registered in [`registry`]), verification
+//! against closed forms, the papers' figures and benchmarks.
 
 pub mod bench;
 pub mod binary_deps;

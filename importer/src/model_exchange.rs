@@ -2,8 +2,8 @@
 //! the same for both versions ([`MeInstance`]).
 //!
 //! It exists so that one FMU's binaries for several platforms (native, Windows under wine,
-//! aarch64 under qemu) can be run through the same host loop ([`crate::me_loop`]) and their
-//! results compared; the Co-Simulation importer ([`super::Instance`]) never calls the ME
+//! aarch64 under qemu) can be run through the same host loop (the harness's `me_loop`) and
+//! their results compared; the Co-Simulation importer ([`crate::Instance`]) never calls the ME
 //! functions. The binary is loaded here, not through [`Fmu::load`], because that table holds
 //! only the common and Co-Simulation functions.
 //!
@@ -18,172 +18,27 @@ use std::sync::Arc;
 
 use libloading::Library;
 
-use super::Fmu;
-use super::archive::ExtractedDir;
-use super::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
-use super::error::{ImportError, Result, Status};
-use super::ffi::{CallbackFunctions, fmi2_bool};
-use super::fmi3::DiscreteStates;
-use super::fmi3::ffi::LogMessageCallback;
-use super::instance::{InstanceOptions, cstring};
-use super::instance_core::{Handle, InstanceCore, Names, SharedFunctions, StatePtr};
-use super::logger::{self, LogMessage, LogSink, LoggerEnv};
+use crate::archive::ExtractedDir;
+use crate::description::{BaseType, Fmi3Type, FmiVersion, ModelDescription, ScalarVariable, Value};
+use crate::error::{ImportError, Result, Status};
+use crate::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2EventInfo, boolean as fmi2_boolean};
+use crate::fmi2::logger::{self, LoggerEnv};
+use crate::fmi2::model_exchange as me2;
+use crate::fmi3::model_exchange as me3;
+use crate::fmu_file::Fmu;
+use crate::handle::{Handle, InstanceHandle, Names, cstring};
+use crate::log::{LogMessage, LogSink};
+use crate::slave::{DiscreteStates, InstanceOptions};
 
 /// `fmi2Type` value for Model Exchange.
 const FMI2_MODEL_EXCHANGE: c_int = 0;
 
-/// `fmi2EventInfo`, laid out as in fmi2FunctionTypes.h.
-#[repr(C)]
-#[derive(Debug, Default, Clone, Copy)]
-struct EventInfo2 {
-    new_discrete_states_needed: c_int,
-    terminate_simulation: c_int,
-    nominals_of_continuous_states_changed: c_int,
-    values_of_continuous_states_changed: c_int,
-    next_event_time_defined: c_int,
-    next_event_time: f64,
-}
-
-/// Declares `Functions` (one typed pointer per entry) and `Functions::resolve`, which reports
-/// every missing symbol at once. Like the Co-Simulation table, but with the ME functions.
-macro_rules! me_table {
-    ($( $field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        #[derive(Clone, Copy)]
-        pub(super) struct Functions {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        /// Names of the functions in [`Functions`].
-        #[cfg(test)]
-        pub(super) const NAMES: &[&str] = &[$($symbol),*];
-
-        impl Functions {
-            /// Resolves every function; `Err` lists the names that are missing.
-            ///
-            /// # Safety
-            /// `library` must follow the standard's header: each symbol found is taken to have
-            /// the signature given here.
-            pub(super) unsafe fn resolve(
-                library: &libloading::Library,
-            ) -> std::result::Result<Functions, Vec<String>> {
-                let mut missing = Vec::new();
-                $(
-                    // SAFETY: the caller guarantees the library follows the header, so the
-                    // symbol (if present) has exactly this signature.
-                    let $field = unsafe {
-                        library.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                            concat!($symbol, "\0").as_bytes(),
-                        )
-                    }
-                    .ok()
-                    .map(|s| *s);
-                    if $field.is_none() {
-                        missing.push($symbol.to_string());
-                    }
-                )*
-                match ($($field,)*) {
-                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
-                    _ => Err(missing),
-                }
-            }
-
-            /// The functions [`InstanceCore`](super::InstanceCore) calls (free, FMU state).
-            pub(super) fn shared(&self) -> super::SharedFunctions {
-                super::SharedFunctions {
-                    free_instance: self.free_instance,
-                    get_fmu_state: self.get_fmu_state,
-                    set_fmu_state: self.set_fmu_state,
-                    free_fmu_state: self.free_fmu_state,
-                    serialized_fmu_state_size: self.serialized_fmu_state_size,
-                    serialize_fmu_state: self.serialize_fmu_state,
-                    deserialize_fmu_state: self.deserialize_fmu_state,
-                }
-            }
-        }
-    };
-}
-
-/// The FMI 2.0 functions a Model Exchange host calls (fmi2FunctionTypes.h).
-mod me2 {
-    use super::{CallbackFunctions, EventInfo2, Handle, StatePtr};
-    use std::ffi::{c_char, c_int};
-
-    type Vrs = *const u32;
-
-    me_table! {
-        get_version = "fmi2GetVersion": fn() -> *const c_char;
-        instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Handle;
-        free_instance = "fmi2FreeInstance": fn(Handle);
-        setup_experiment = "fmi2SetupExperiment": fn(Handle, c_int, f64, f64, c_int, f64) -> c_int;
-        enter_initialization_mode = "fmi2EnterInitializationMode": fn(Handle) -> c_int;
-        exit_initialization_mode = "fmi2ExitInitializationMode": fn(Handle) -> c_int;
-        terminate = "fmi2Terminate": fn(Handle) -> c_int;
-        get_real = "fmi2GetReal": fn(Handle, Vrs, usize, *mut f64) -> c_int;
-        get_integer = "fmi2GetInteger": fn(Handle, Vrs, usize, *mut c_int) -> c_int;
-        get_boolean = "fmi2GetBoolean": fn(Handle, Vrs, usize, *mut c_int) -> c_int;
-        set_real = "fmi2SetReal": fn(Handle, Vrs, usize, *const f64) -> c_int;
-        set_integer = "fmi2SetInteger": fn(Handle, Vrs, usize, *const c_int) -> c_int;
-        set_boolean = "fmi2SetBoolean": fn(Handle, Vrs, usize, *const c_int) -> c_int;
-        get_fmu_state = "fmi2GetFMUstate": fn(Handle, *mut StatePtr) -> c_int;
-        set_fmu_state = "fmi2SetFMUstate": fn(Handle, StatePtr) -> c_int;
-        free_fmu_state = "fmi2FreeFMUstate": fn(Handle, *mut StatePtr) -> c_int;
-        serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(Handle, StatePtr, *mut usize) -> c_int;
-        serialize_fmu_state = "fmi2SerializeFMUstate": fn(Handle, StatePtr, *mut u8, usize) -> c_int;
-        deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Handle, *const u8, usize, *mut StatePtr) -> c_int;
-        enter_event_mode = "fmi2EnterEventMode": fn(Handle) -> c_int;
-        new_discrete_states = "fmi2NewDiscreteStates": fn(Handle, *mut EventInfo2) -> c_int;
-        enter_continuous_time_mode = "fmi2EnterContinuousTimeMode": fn(Handle) -> c_int;
-        completed_integrator_step = "fmi2CompletedIntegratorStep": fn(Handle, c_int, *mut c_int, *mut c_int) -> c_int;
-        set_time = "fmi2SetTime": fn(Handle, f64) -> c_int;
-        set_continuous_states = "fmi2SetContinuousStates": fn(Handle, *const f64, usize) -> c_int;
-        get_continuous_states = "fmi2GetContinuousStates": fn(Handle, *mut f64, usize) -> c_int;
-        get_derivatives = "fmi2GetDerivatives": fn(Handle, *mut f64, usize) -> c_int;
-        get_event_indicators = "fmi2GetEventIndicators": fn(Handle, *mut f64, usize) -> c_int;
-    }
-}
-
-/// The FMI 3.0 functions a Model Exchange host calls (fmi3FunctionTypes.h). Booleans the FMU
-/// writes are received as `u8`, so that a byte other than 0 or 1 is not undefined behaviour.
-mod me3 {
-    use super::{Handle, LogMessageCallback, StatePtr};
-    use std::ffi::{c_char, c_int, c_void};
-
-    type Vrs = *const u32;
-
-    me_table! {
-        get_version = "fmi3GetVersion": fn() -> *const c_char;
-        instantiate_model_exchange = "fmi3InstantiateModelExchange": fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<LogMessageCallback>) -> Handle;
-        free_instance = "fmi3FreeInstance": fn(Handle);
-        enter_initialization_mode = "fmi3EnterInitializationMode": fn(Handle, bool, f64, f64, bool, f64) -> c_int;
-        exit_initialization_mode = "fmi3ExitInitializationMode": fn(Handle) -> c_int;
-        terminate = "fmi3Terminate": fn(Handle) -> c_int;
-        get_float32 = "fmi3GetFloat32": fn(Handle, Vrs, usize, *mut f32, usize) -> c_int;
-        get_float64 = "fmi3GetFloat64": fn(Handle, Vrs, usize, *mut f64, usize) -> c_int;
-        get_int32 = "fmi3GetInt32": fn(Handle, Vrs, usize, *mut i32, usize) -> c_int;
-        get_int64 = "fmi3GetInt64": fn(Handle, Vrs, usize, *mut i64, usize) -> c_int;
-        get_boolean = "fmi3GetBoolean": fn(Handle, Vrs, usize, *mut u8, usize) -> c_int;
-        set_float32 = "fmi3SetFloat32": fn(Handle, Vrs, usize, *const f32, usize) -> c_int;
-        set_float64 = "fmi3SetFloat64": fn(Handle, Vrs, usize, *const f64, usize) -> c_int;
-        set_int32 = "fmi3SetInt32": fn(Handle, Vrs, usize, *const i32, usize) -> c_int;
-        set_int64 = "fmi3SetInt64": fn(Handle, Vrs, usize, *const i64, usize) -> c_int;
-        set_boolean = "fmi3SetBoolean": fn(Handle, Vrs, usize, *const bool, usize) -> c_int;
-        get_fmu_state = "fmi3GetFMUState": fn(Handle, *mut StatePtr) -> c_int;
-        set_fmu_state = "fmi3SetFMUState": fn(Handle, StatePtr) -> c_int;
-        free_fmu_state = "fmi3FreeFMUState": fn(Handle, *mut StatePtr) -> c_int;
-        serialized_fmu_state_size = "fmi3SerializedFMUStateSize": fn(Handle, StatePtr, *mut usize) -> c_int;
-        serialize_fmu_state = "fmi3SerializeFMUState": fn(Handle, StatePtr, *mut u8, usize) -> c_int;
-        deserialize_fmu_state = "fmi3DeserializeFMUState": fn(Handle, *const u8, usize, *mut StatePtr) -> c_int;
-        enter_event_mode = "fmi3EnterEventMode": fn(Handle) -> c_int;
-        update_discrete_states = "fmi3UpdateDiscreteStates": fn(Handle, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
-        enter_continuous_time_mode = "fmi3EnterContinuousTimeMode": fn(Handle) -> c_int;
-        completed_integrator_step = "fmi3CompletedIntegratorStep": fn(Handle, bool, *mut u8, *mut u8) -> c_int;
-        set_time = "fmi3SetTime": fn(Handle, f64) -> c_int;
-        set_continuous_states = "fmi3SetContinuousStates": fn(Handle, *const f64, usize) -> c_int;
-        get_continuous_states = "fmi3GetContinuousStates": fn(Handle, *mut f64, usize) -> c_int;
-        get_continuous_state_derivatives = "fmi3GetContinuousStateDerivatives": fn(Handle, *mut f64, usize) -> c_int;
-        get_event_indicators = "fmi3GetEventIndicators": fn(Handle, *mut f64, usize) -> c_int;
-        get_number_of_continuous_states = "fmi3GetNumberOfContinuousStates": fn(Handle, *mut usize) -> c_int;
-        get_number_of_event_indicators = "fmi3GetNumberOfEventIndicators": fn(Handle, *mut usize) -> c_int;
+/// The C signatures of the functions a Model Exchange instance of version `fmi` resolves, for
+/// the comparison with the standard's headers.
+pub fn function_signatures(fmi: FmiVersion) -> Vec<fmi_common::c_type::Signature> {
+    match fmi {
+        FmiVersion::Fmi2 => me2::Functions::signatures(),
+        FmiVersion::Fmi3 => me3::Functions::signatures(),
     }
 }
 
@@ -214,7 +69,7 @@ static NAMES3: Names = Names {
 enum Backend {
     Fmi2 {
         functions: Box<me2::Functions>,
-        _callbacks: Box<CallbackFunctions>,
+        _callbacks: Box<Fmi2CallbackFunctions>,
         _env: Box<LoggerEnv>,
     },
     Fmi3 {
@@ -237,7 +92,7 @@ pub struct IntegratorStep {
 /// (fmi2FreeInstance / fmi3FreeInstance).
 pub struct MeInstance {
     // First, so that the free function runs while the callbacks and the library still exist.
-    core: InstanceCore,
+    handle: InstanceHandle,
     backend: Backend,
     n_states: usize,
     n_indicators: usize,
@@ -250,7 +105,7 @@ pub struct MeInstance {
 
 impl std::fmt::Debug for MeInstance {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.core.debug(f, "MeInstance")
+        self.handle.debug(f, "MeInstance")
     }
 }
 
@@ -357,7 +212,7 @@ impl MeInstance {
             }
         };
         let sink = Arc::new(LogSink::new(options.echo_log));
-        let (core, backend) = match description.fmi {
+        let (handle, backend) = match description.fmi {
             FmiVersion::Fmi2 => {
                 // SAFETY: the description says FMI 2.0, so the library follows
                 // fmi2FunctionTypes.h and the symbols are typed as there.
@@ -375,10 +230,10 @@ impl MeInstance {
                 let c_guid = cstring(&description.guid, "guid", name)?;
                 let c_resources = cstring(&fmu.resource_uri(), "resource location", name)?;
                 let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-                let callbacks = Box::new(CallbackFunctions {
+                let callbacks = Box::new(Fmi2CallbackFunctions {
                     logger: Some(logger::host_logger()),
-                    allocate_memory: Some(logger::harness_fmi2_allocate),
-                    free_memory: Some(logger::harness_fmi2_free),
+                    allocate_memory: Some(logger::fmi_import_fmi2_allocate),
+                    free_memory: Some(logger::fmi_import_fmi2_free),
                     step_finished: None,
                     component_environment: (&mut *env as *mut LoggerEnv).cast(),
                 });
@@ -392,11 +247,11 @@ impl MeInstance {
                         c_guid.as_ptr(),
                         c_resources.as_ptr(),
                         &*callbacks,
-                        fmi2_bool(options.visible),
-                        fmi2_bool(options.logging_on),
+                        fmi2_boolean(options.visible),
+                        fmi2_boolean(options.logging_on),
                     )
                 };
-                let core = InstanceCore::new(
+                let handle = InstanceHandle::new(
                     handle,
                     "fmi2Instantiate",
                     name,
@@ -410,7 +265,7 @@ impl MeInstance {
                     _callbacks: callbacks,
                     _env: env,
                 };
-                (core, backend)
+                (handle, backend)
             }
             FmiVersion::Fmi3 => {
                 // SAFETY: the description says FMI 3.0, so the library follows
@@ -442,7 +297,7 @@ impl MeInstance {
                         Some(super::fmi3::log_callback()),
                     )
                 };
-                let core = InstanceCore::new(
+                let handle = InstanceHandle::new(
                     handle,
                     "fmi3InstantiateModelExchange",
                     name,
@@ -461,11 +316,11 @@ impl MeInstance {
                     types,
                     _env: env,
                 };
-                (core, backend)
+                (handle, backend)
             }
         };
         let mut instance = MeInstance {
-            core,
+            handle,
             backend,
             n_states,
             n_indicators,
@@ -486,18 +341,18 @@ impl MeInstance {
         let f = **functions;
         let mut nx = 0usize;
         // SAFETY: `nx` is a valid out pointer for the call.
-        self.core
+        self.handle
             .call("fmi3GetNumberOfContinuousStates", |c| unsafe {
                 (f.get_number_of_continuous_states)(c, &mut nx)
             })?;
         let mut nz = 0usize;
         // SAFETY: `nz` is a valid out pointer for the call.
-        self.core
+        self.handle
             .call("fmi3GetNumberOfEventIndicators", |c| unsafe {
                 (f.get_number_of_event_indicators)(c, &mut nz)
             })?;
         if nx != self.n_states || nz != self.n_indicators {
-            return Err(self.core.usage(format!(
+            return Err(self.handle.usage(format!(
                 "the FMU reports {nx} continuous states and {nz} event indicators, the model \
                  description {} and {}",
                 self.n_states, self.n_indicators
@@ -507,11 +362,11 @@ impl MeInstance {
     }
 
     pub fn name(&self) -> &str {
-        self.core.name()
+        self.handle.name()
     }
 
     pub fn description(&self) -> &ModelDescription {
-        self.core.description()
+        self.handle.description()
     }
 
     pub fn fmi_version(&self) -> FmiVersion {
@@ -537,17 +392,17 @@ impl MeInstance {
 
     /// All messages the FMU logged that are still kept (the most recent 200).
     pub fn log(&self) -> Vec<LogMessage> {
-        self.core.log()
+        self.handle.log()
     }
 
     /// The most recent `n` messages, for errors raised by the host rather than by a call.
     pub fn last_messages(&self, n: usize) -> Vec<LogMessage> {
-        self.core.last_messages(n)
+        self.handle.last_messages(n)
     }
 
     /// A usage error of this instance (a request the host cannot make of this FMU).
     pub fn usage(&self, message: impl Into<String>) -> ImportError {
-        self.core.usage(message)
+        self.handle.usage(message)
     }
 
     /// Runs one FMI 2.0 call; an FMI 3.0 instance never gets here (callers match first).
@@ -559,7 +414,7 @@ impl MeInstance {
         match &self.backend {
             Backend::Fmi2 { functions, .. } => {
                 let functions: &me2::Functions = functions;
-                self.core.call(function, |c| f(functions, c))
+                self.handle.call(function, |c| f(functions, c))
             }
             Backend::Fmi3 { .. } => Err(self.wrong_version(function)),
         }
@@ -574,14 +429,14 @@ impl MeInstance {
         match &self.backend {
             Backend::Fmi3 { functions, .. } => {
                 let functions: &me3::Functions = functions;
-                self.core.call(function, |c| f(functions, c))
+                self.handle.call(function, |c| f(functions, c))
             }
             Backend::Fmi2 { .. } => Err(self.wrong_version(function)),
         }
     }
 
     fn wrong_version(&self, function: &str) -> ImportError {
-        self.core.usage(format!(
+        self.handle.usage(format!(
             "{function} called on an instance of the other FMI version"
         ))
     }
@@ -602,7 +457,7 @@ impl MeInstance {
         if got == want {
             Ok(())
         } else {
-            Err(self.core.usage(format!(
+            Err(self.handle.usage(format!(
                 "{function}: {got} {what} passed, the model has {want}"
             )))
         }
@@ -626,10 +481,10 @@ impl MeInstance {
                 unsafe {
                     (f.setup_experiment)(
                         c,
-                        fmi2_bool(tol_defined),
+                        fmi2_boolean(tol_defined),
                         tol,
                         start_time,
-                        fmi2_bool(stop_defined),
+                        fmi2_boolean(stop_defined),
                         stop,
                     )
                 }
@@ -691,7 +546,7 @@ impl MeInstance {
     /// `newDiscreteStatesNeeded` is `discrete_states_need_update`).
     pub fn update_discrete_states(&mut self) -> Result<DiscreteStates> {
         if self.is_fmi2() {
-            let mut info = EventInfo2::default();
+            let mut info = Fmi2EventInfo::default();
             self.call2("fmi2NewDiscreteStates", |f, c| {
                 // SAFETY: `info` is a valid fmi2EventInfo for the FMU to fill.
                 unsafe { (f.new_discrete_states)(c, &mut info) }
@@ -760,7 +615,7 @@ impl MeInstance {
                 unsafe {
                     (f.completed_integrator_step)(
                         c,
-                        fmi2_bool(no_set_fmu_state_prior),
+                        fmi2_boolean(no_set_fmu_state_prior),
                         &mut event,
                         &mut terminate,
                     )
@@ -941,7 +796,7 @@ impl MeInstance {
     /// Real values (FMI 3.0: Float64 or Float32, one type per call) into `out`.
     pub fn get_real_into(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2GetReal", vrs.len(), out.len())?;
             self.call2("fmi2GetReal", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements; `out` is writable.
@@ -949,7 +804,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3GetFloat64", vrs.len(), out.len())?;
         match self.fmi3_group(vrs, "Real")? {
             None => Ok(()),
@@ -979,7 +834,7 @@ impl MeInstance {
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetReal", vrs.len(), values.len())?;
             self.call2("fmi2SetReal", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
@@ -987,7 +842,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetFloat64", vrs.len(), values.len())?;
         match self.fmi3_group(vrs, "Real")? {
             None => Ok(()),
@@ -1056,7 +911,7 @@ impl MeInstance {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetInteger", vrs.len(), values.len())?;
             self.call2("fmi2SetInteger", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
@@ -1064,7 +919,7 @@ impl MeInstance {
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetInt32", vrs.len(), values.len())?;
         match self.fmi3_group(vrs, "Integer")? {
             None => {}
@@ -1108,16 +963,16 @@ impl MeInstance {
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
         if self.is_fmi2() {
-            self.core
+            self.handle
                 .check_lengths("fmi2SetBoolean", vrs.len(), values.len())?;
-            let raw: Vec<c_int> = values.iter().map(|&b| fmi2_bool(b)).collect();
+            let raw: Vec<c_int> = values.iter().map(|&b| fmi2_boolean(b)).collect();
             self.call2("fmi2SetBoolean", |f, c| {
                 // SAFETY: both slices have `vrs.len()` elements.
                 unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
             })?;
             return Ok(());
         }
-        self.core
+        self.handle
             .check_lengths("fmi3SetBoolean", vrs.len(), values.len())?;
         self.call3("fmi3SetBoolean", |f, c| {
             // SAFETY: both slices have `vrs.len()` elements; Rust bool is C bool.
@@ -1150,21 +1005,25 @@ mod tests {
     #[test]
     fn the_tables_list_every_model_exchange_function() {
         // Every ME function of the FMI 2.0 header except the nominals is resolved.
-        for name in super::super::MODEL_EXCHANGE_FUNCTIONS {
+        for name in &crate::fmi2::MODEL_EXCHANGE_FUNCTIONS {
             if *name != "fmi2GetNominalsOfContinuousStates" {
-                assert!(me2::NAMES.contains(name), "{name}");
+                assert!(me2::REQUIRED_FUNCTIONS.contains(name), "{name}");
             }
         }
-        for name in super::super::fmi3::OTHER_INTERFACE_FUNCTIONS {
+        for name in &crate::fmi3::OTHER_INTERFACE_FUNCTIONS {
             let wanted = !matches!(
                 *name,
                 "fmi3InstantiateScheduledExecution"
                     | "fmi3ActivateModelPartition"
                     | "fmi3GetNominalsOfContinuousStates"
             );
-            assert_eq!(me3::NAMES.contains(name), wanted, "{name}");
+            assert_eq!(me3::REQUIRED_FUNCTIONS.contains(name), wanted, "{name}");
         }
-        let mut all: Vec<&str> = me2::NAMES.iter().chain(me3::NAMES).copied().collect();
+        let mut all: Vec<&str> = me2::REQUIRED_FUNCTIONS
+            .iter()
+            .chain(me3::REQUIRED_FUNCTIONS)
+            .copied()
+            .collect();
         let n = all.len();
         all.sort_unstable();
         all.dedup();
@@ -1174,8 +1033,8 @@ mod tests {
     #[test]
     fn event_info_has_the_c_layout() {
         // Five fmi2Boolean (int) then a double, aligned to 8.
-        assert_eq!(std::mem::size_of::<EventInfo2>(), 5 * 4 + 4 + 8);
-        assert_eq!(std::mem::offset_of!(EventInfo2, next_event_time), 24);
+        assert_eq!(std::mem::size_of::<Fmi2EventInfo>(), 5 * 4 + 4 + 8);
+        assert_eq!(std::mem::offset_of!(Fmi2EventInfo, next_event_time), 24);
     }
 
     #[test]
@@ -1184,7 +1043,7 @@ mod tests {
         let library: Library = libloading::os::unix::Library::this().into();
         // SAFETY: only looked up; nothing is found, so nothing is called.
         let missing = unsafe { me2::Functions::resolve(&library) }.err().unwrap();
-        assert_eq!(missing.len(), me2::NAMES.len());
+        assert_eq!(missing.len(), me2::REQUIRED_FUNCTIONS.len());
         assert_eq!(missing[0], "fmi2GetVersion");
     }
 }
