@@ -106,10 +106,15 @@ def test_exports_every_fmi3_function(fmi3_fmu, tmp_path):
 
 
 def test_function_list_matches_the_header():
-    """fmu::fmi3::FUNCTIONS (the exporter's list) is the header's list, in the header's order."""
-    src = (Path(__file__).resolve().parents[2] / "fmu" / "src" / "fmi3" / "mod.rs").read_text()
-    body = src[src.index("pub const FUNCTIONS"):]
-    ours = re.findall(r'"(fmi3\w+)"', body[:body.index("];")])
+    """fmi_common::fmi3::FUNCTIONS (the exporter's and importer's list) is the header's list:
+    the concatenation of the per-interface lists, every name once."""
+    src = (Path(__file__).resolve().parents[2] / "fmi_common" / "src" / "fmi3.rs").read_text()
+    parts = src[src.index("pub const COMMON_FUNCTIONS"):src.index("pub const FUNCTIONS")]
+    ours = re.findall(r'"(fmi3\w+)"', parts)
+    whole = src[src.index("pub const FUNCTIONS"):]
+    joined = re.findall(r"&(\w+_FUNCTIONS)", whole[:whole.index("]);")])
+    assert joined == ["COMMON_FUNCTIONS", "MODEL_EXCHANGE_FUNCTIONS", "CO_SIMULATION_FUNCTIONS",
+                      "SCHEDULED_EXECUTION_FUNCTIONS"]
     assert set(ours) == header_functions(3) and len(ours) == len(set(ours))
 
 
