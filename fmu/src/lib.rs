@@ -11,6 +11,7 @@ pub mod documentation;
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
+pub mod group;
 pub mod instance;
 pub mod layout;
 pub mod log;
@@ -24,4 +25,5 @@ pub mod solve;
 pub mod testing;
 pub mod units;
 
+pub use group::{Group, Lens};
 pub use model::*;

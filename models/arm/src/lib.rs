@@ -11,6 +11,7 @@
 //!   energy-based limit cycle (26, corrected);
 //! - [`spring`], [`torque_control`], [`vsa`]: the VSA joints (33)-(34) and the torque
 //!   controller (37)-(39);
+//! - [`parameters`]: the FMU parameters the arm's models share, declared once;
 //! - [`memo`]: a one-entry memo of an evaluation the FMUs ask for twice in a row;
 //! - [`rk4`]: a fixed-step reference integrator used to verify the models;
 //! - [`scalar`]: the scalar type all of the above is generic over (`f64`, or a dual number for
@@ -19,6 +20,7 @@
 pub mod control;
 pub mod memo;
 pub mod modal;
+pub mod parameters;
 pub mod rigid;
 pub mod rk4;
 pub mod scalar;

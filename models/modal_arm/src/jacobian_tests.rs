@@ -1,6 +1,7 @@
 //! The exact (automatic-differentiation) Jacobian of the closed loop, and the state variables.
 
 use crate::ModalArm;
+use arm::parameters::Gravity;
 use fmu::Model;
 use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
 
@@ -15,7 +16,7 @@ fn configurations() -> Vec<ModalArm> {
                     compensate_gamma,
                     limit_cycle,
                     mode,
-                    g,
+                    gravity: Gravity { g },
                     xi2: 0.3,
                     q1_des: 0.5,
                     q2_des: 1.0,

@@ -2,9 +2,10 @@
 
 use arm::control::{ClosedLoop, EnergyControl, ModalController};
 use arm::memo::Memo;
+use arm::parameters::{Gravity, Links};
 use arm::rigid::ArmParams;
 use arm::scalar::{self, Real};
-use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use fmu::{Capabilities, Context, DefaultExperiment, Group, Model, ModelInfo, ModelResult, Var};
 use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -12,10 +13,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModalArm {
     // parameters
-    pub l1: f64,
-    pub l2: f64,
-    pub m1: f64,
-    pub m2: f64,
+    pub links: Links,
     pub k1: f64,
     pub k2: f64,
     pub xi1: f64,
@@ -31,7 +29,7 @@ pub struct ModalArm {
     pub mode: i32,
     pub h_d: f64,
     pub k_v: f64,
-    pub g: f64,
+    pub gravity: Gravity,
     // inputs
     pub uz1: f64,
     pub uz2: f64,
@@ -59,10 +57,7 @@ impl Default for ModalArm {
     /// Sec. V.A of the paper; at rest at the desired configuration (0, 0).
     fn default() -> Self {
         ModalArm {
-            l1: 0.4,
-            l2: 0.4,
-            m1: 5.0,
-            m2: 5.0,
+            links: Links::default(),
             k1: 20.0,
             k2: 10.0,
             xi1: 0.7,
@@ -78,7 +73,7 @@ impl Default for ModalArm {
             mode: 1,
             h_d: 0.08,
             k_v: 1.5,
-            g: 9.81,
+            gravity: Gravity::default(),
             uz1: 0.0,
             uz2: 0.0,
             x: [0.0; 4],
@@ -98,13 +93,7 @@ impl Default for ModalArm {
 impl ModalArm {
     /// The arm's geometry, masses and gravity.
     pub fn arm(&self) -> ArmParams {
-        ArmParams {
-            l1: self.l1,
-            l2: self.l2,
-            m1: self.m1,
-            m2: self.m2,
-            g: self.g,
-        }
+        self.links.arm(&self.gravity)
     }
 
     /// The controller (2)+(15)(+26) configured by the parameters.
@@ -141,10 +130,10 @@ impl ModalArm {
             x[3],
             self.uz1,
             self.uz2,
-            self.l1,
-            self.l2,
-            self.m1,
-            self.m2,
+            self.links.l1,
+            self.links.l2,
+            self.links.m1,
+            self.links.m2,
             self.k1,
             self.k2,
             self.xi1,
@@ -156,7 +145,7 @@ impl ModalArm {
             f64::from(self.mode),
             self.h_d,
             self.k_v,
-            self.g,
+            self.gravity.g,
         ]
     }
 
@@ -174,6 +163,8 @@ impl ModalArm {
 
 const STATE_ONLY: &[&str] = &[];
 const MODAL_INPUTS: &[&str] = &["uz1", "uz2"];
+
+fmu::lens!(ModalArm: LinksOf => links: Links, GravityOf => gravity: Gravity);
 
 impl Model for ModalArm {
     const INFO: ModelInfo = ModelInfo {
@@ -197,27 +188,8 @@ impl Model for ModalArm {
     const STATE_NAMES: &'static [&'static str] = &["q1", "q2", "dq1", "dq2"];
 
     fn variables() -> Vec<Var<Self>> {
-        vec![
-            Var::parameter("l1", "Length of link 1", |m: &mut Self| &mut m.l1)
-                .unit("m")
-                .min(0.0),
-            Var::parameter("l2", "Length of link 2", |m: &mut Self| &mut m.l2)
-                .unit("m")
-                .min(0.0),
-            Var::parameter(
-                "m1",
-                "Point mass at the middle of link 1",
-                |m: &mut Self| &mut m.m1,
-            )
-            .unit("kg")
-            .min(0.0),
-            Var::parameter(
-                "m2",
-                "Point mass at the middle of link 2",
-                |m: &mut Self| &mut m.m2,
-            )
-            .unit("kg")
-            .min(0.0),
+        let mut v = Links::variables::<Self, LinksOf>();
+        v.extend([
             Var::parameter(
                 "K1",
                 "Desired joint stiffness K_d of joint 1",
@@ -297,12 +269,9 @@ impl Model for ModalArm {
                 |m: &mut Self| &mut m.k_v,
             )
             .min(0.0),
-            Var::parameter(
-                "g",
-                "Gravitational acceleration along -y (0: horizontal plane)",
-                |m: &mut Self| &mut m.g,
-            )
-            .unit("m/s2"),
+        ]);
+        v.extend(Gravity::variables::<Self, GravityOf>());
+        v.extend([
             Var::input("uz1", "External modal input of mode 1", |m: &mut Self| {
                 &mut m.uz1
             }),
@@ -391,7 +360,8 @@ impl Model for ModalArm {
                 |m: &mut Self| &mut m.uz_total[1],
             )
             .depends_on(MODAL_INPUTS),
-        ]
+        ]);
+        v
     }
 
     fn validate(&self) -> ModelResult {

@@ -2,6 +2,7 @@
 //! against the fixed-step reference integrator.
 
 use crate::ModalArm;
+use arm::parameters::Links;
 use arm::rk4;
 use fmu::solve::Engine;
 use fmu::{Access, Context, Model};
@@ -126,7 +127,10 @@ fn validation_names_the_parameter() {
         ),
         (
             ModalArm {
-                l1: -1.0,
+                links: Links {
+                    l1: -1.0,
+                    ..Links::default()
+                },
                 ..Default::default()
             },
             "l1",

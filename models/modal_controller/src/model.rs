@@ -2,11 +2,10 @@
 
 use arm::control::{EnergyControl, ModalController};
 use arm::memo::Memo;
-use arm::rigid::ArmParams;
-use arm::spring::Spring;
+use arm::parameters::{Gravity, Links, VsaDrive};
 use arm::torque_control::TorqueGains;
-use arm::vsa::{Measurement, VsaCommand, VsaController, VsaParams, VsaState};
-use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use arm::vsa::{Measurement, VsaCommand, VsaController, VsaState};
+use fmu::{Capabilities, Context, DefaultExperiment, Group, Model, ModelInfo, ModelResult, Var};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -28,14 +27,9 @@ pub fn samples_in_step(h: f64, period: f64) -> Option<f64> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModalLimitCycleController {
     // the controller's model of the plant
-    pub l1: f64,
-    pub l2: f64,
-    pub m1: f64,
-    pub m2: f64,
-    pub g: f64,
-    pub b: [f64; 2],
-    pub k_psi: [f64; 2],
-    pub phi0: f64,
+    pub links: Links,
+    pub gravity: Gravity,
+    pub drive: VsaDrive,
     // modal controller
     pub kd: [f64; 2],
     pub xi: [f64; 2],
@@ -66,14 +60,9 @@ const MEMO_KEY: usize = 14 + 25;
 impl Default for ModalLimitCycleController {
     fn default() -> Self {
         ModalLimitCycleController {
-            l1: 0.4,
-            l2: 0.4,
-            m1: 5.0,
-            m2: 5.0,
-            g: 9.81,
-            b: [0.1, 0.1],
-            k_psi: [20.0, 10.0],
-            phi0: 0.2,
+            links: Links::default(),
+            gravity: Gravity::default(),
+            drive: VsaDrive::default(),
             kd: [20.0, 10.0],
             xi: [0.7, 0.0],
             q_des: [0.0; 2],
@@ -96,20 +85,7 @@ impl Default for ModalLimitCycleController {
 impl ModalLimitCycleController {
     pub fn controller(&self) -> VsaController {
         VsaController {
-            plant: VsaParams {
-                arm: ArmParams {
-                    l1: self.l1,
-                    l2: self.l2,
-                    m1: self.m1,
-                    m2: self.m2,
-                    g: self.g,
-                },
-                b: Vector2::from(self.b),
-                springs: [0, 1].map(|i| Spring {
-                    k_psi: self.k_psi[i],
-                    phi0: self.phi0,
-                }),
-            },
+            plant: self.drive.plant(self.links.arm(&self.gravity)),
             modal: ModalController {
                 kd: Vector2::from(self.kd),
                 xi: Vector2::from(self.xi),
@@ -174,16 +150,16 @@ impl ModalLimitCycleController {
     fn memo_key(&self) -> [f64; MEMO_KEY] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         let params = [
-            self.l1,
-            self.l2,
-            self.m1,
-            self.m2,
-            self.g,
-            self.b[0],
-            self.b[1],
-            self.k_psi[0],
-            self.k_psi[1],
-            self.phi0,
+            self.links.l1,
+            self.links.l2,
+            self.links.m1,
+            self.links.m2,
+            self.gravity.g,
+            self.drive.b1,
+            self.drive.b2,
+            self.drive.k_psi1,
+            self.drive.k_psi2,
+            self.drive.phi0,
             self.kd[0],
             self.kd[1],
             self.xi[0],
@@ -279,6 +255,12 @@ macro_rules! par {
     };
 }
 
+fmu::lens!(
+    ModalLimitCycleController: LinksOf => links: Links,
+    GravityOf => gravity: Gravity,
+    DriveOf => drive: VsaDrive,
+);
+
 impl Model for ModalLimitCycleController {
     const INFO: ModelInfo = ModelInfo {
         name: "ModalLimitCycleController",
@@ -303,52 +285,10 @@ impl Model for ModalLimitCycleController {
     const N_STATES: usize = 0;
 
     fn variables() -> Vec<Var<Self>> {
-        vec![
-            par!("l1", "Link 1 length (controller model)", l1)
-                .unit("m")
-                .min(0.0),
-            par!("l2", "Link 2 length (controller model)", l2)
-                .unit("m")
-                .min(0.0),
-            par!("m1", "Link 1 point mass (controller model)", m1)
-                .unit("kg")
-                .min(0.0),
-            par!("m2", "Link 2 point mass (controller model)", m2)
-                .unit("kg")
-                .min(0.0),
-            par!(
-                "g",
-                "Gravitational acceleration along -y (controller model)",
-                g
-            )
-            .unit("m/s2"),
-            par!("B1", "Motor inertia of joint 1 (controller model)", b[0])
-                .unit("kg.m2")
-                .min(0.0),
-            par!("B2", "Motor inertia of joint 2 (controller model)", b[1])
-                .unit("kg.m2")
-                .min(0.0),
-            par!(
-                "K_psi1",
-                "Spring stiffness preset of joint 1 (controller model)",
-                k_psi[0]
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            par!(
-                "K_psi2",
-                "Spring stiffness preset of joint 2 (controller model)",
-                k_psi[1]
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            par!(
-                "phi0",
-                "Spring stiffening deflection (controller model)",
-                phi0
-            )
-            .unit("rad")
-            .min(0.0),
+        let mut v = Links::variables::<Self, LinksOf>();
+        v.extend(Gravity::variables::<Self, GravityOf>());
+        v.extend(VsaDrive::variables::<Self, DriveOf>());
+        v.extend([
             par!("K1", "Desired joint stiffness K_d of joint 1", kd[0])
                 .unit("N.m/rad")
                 .min(0.0),
@@ -439,7 +379,8 @@ impl Model for ModalLimitCycleController {
             out!(8),
             out!(9),
             out!(10),
-        ]
+        ]);
+        v
     }
 
     fn validate(&self) -> ModelResult {

@@ -1,6 +1,7 @@
 //! The exact (automatic-differentiation) Jacobian of the VSA plant, and its state variables.
 
 use crate::VsaArm;
+use arm::parameters::{Gravity, VsaDrive};
 use fmu::Model;
 use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
 
@@ -26,9 +27,14 @@ fn jacobian_matches_finite_differences_at_random_states() {
     for g in [9.81, 0.0] {
         for _ in 0..40 {
             let m = VsaArm {
-                g,
-                b: [0.1 * (1.0 + 0.5 * r()), 0.1 * (1.0 + 0.5 * r())],
-                k_psi: [20.0 * (1.0 + 0.5 * r()), 10.0 * (1.0 + 0.5 * r())],
+                gravity: Gravity { g },
+                drive: VsaDrive {
+                    b1: 0.1 * (1.0 + 0.5 * r()),
+                    b2: 0.1 * (1.0 + 0.5 * r()),
+                    k_psi1: 20.0 * (1.0 + 0.5 * r()),
+                    k_psi2: 10.0 * (1.0 + 0.5 * r()),
+                    ..VsaDrive::default()
+                },
                 tau_m: [5.0 * r(), 5.0 * r()],
                 ..VsaArm::default()
             };
@@ -42,14 +48,19 @@ fn jacobian_matches_finite_differences_at_random_states() {
 #[test]
 fn input_columns_are_the_inverse_motor_inertias() {
     let m = VsaArm {
-        b: [0.2, 0.05],
+        drive: VsaDrive {
+            b1: 0.2,
+            b2: 0.05,
+            ..VsaDrive::default()
+        },
         ..VsaArm::default()
     };
+    let b = [m.drive.b1, m.drive.b2];
     let mut r = rand_seq(0x75a_0002);
     let (_, dfdu) = exact(&m, 0.0, &random_state(&mut r));
     for i in 0..8 {
         for j in 0..2 {
-            let expect = if i == 6 + j { 1.0 / m.b[j] } else { 0.0 };
+            let expect = if i == 6 + j { 1.0 / b[j] } else { 0.0 };
             // Exact up to the rounding of the dual quotient.
             assert!(
                 (dfdu[(i, j)] - expect).abs() <= 1e-15 * expect.abs(),

@@ -1,24 +1,18 @@
 //! Variables of the `VsaArm` FMU and their mapping onto the `arm` physics.
 
-use arm::rigid::ArmParams;
+use arm::parameters::{Gravity, Links, VsaDrive};
 use arm::scalar;
-use arm::spring::Spring;
 use arm::vsa::{VsaParams, VsaState};
-use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
+use fmu::{Capabilities, Context, DefaultExperiment, Group, Model, ModelInfo, ModelResult, Var};
 use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// The VSA plant. States `(q1, q2, q1', q2', theta1, theta2, theta1', theta2')`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VsaArm {
-    pub l1: f64,
-    pub l2: f64,
-    pub m1: f64,
-    pub m2: f64,
-    pub g: f64,
-    pub b: [f64; 2],
-    pub k_psi: [f64; 2],
-    pub phi0: f64,
+    pub links: Links,
+    pub gravity: Gravity,
+    pub drive: VsaDrive,
     pub q_start: [f64; 2],
     pub dq_start: [f64; 2],
     pub equilibrium_start: bool,
@@ -32,14 +26,9 @@ impl Default for VsaArm {
     /// Sec. V.A geometry; matched stiffness preset `K_psi = (20, 10)` N m/rad; `B = 0.1` kg m^2.
     fn default() -> Self {
         VsaArm {
-            l1: 0.4,
-            l2: 0.4,
-            m1: 5.0,
-            m2: 5.0,
-            g: 9.81,
-            b: [0.1, 0.1],
-            k_psi: [20.0, 10.0],
-            phi0: 0.2,
+            links: Links::default(),
+            gravity: Gravity::default(),
+            drive: VsaDrive::default(),
             q_start: [0.0; 2],
             dq_start: [0.0; 2],
             equilibrium_start: true,
@@ -53,26 +42,7 @@ impl Default for VsaArm {
 
 impl VsaArm {
     pub fn params(&self) -> VsaParams {
-        VsaParams {
-            arm: ArmParams {
-                l1: self.l1,
-                l2: self.l2,
-                m1: self.m1,
-                m2: self.m2,
-                g: self.g,
-            },
-            b: Vector2::from(self.b),
-            springs: [
-                Spring {
-                    k_psi: self.k_psi[0],
-                    phi0: self.phi0,
-                },
-                Spring {
-                    k_psi: self.k_psi[1],
-                    phi0: self.phi0,
-                },
-            ],
-        }
+        self.drive.plant(self.links.arm(&self.gravity))
     }
 }
 
@@ -111,6 +81,8 @@ macro_rules! out {
     }};
 }
 
+fmu::lens!(VsaArm: LinksOf => links: Links, GravityOf => gravity: Gravity, DriveOf => drive: VsaDrive);
+
 impl Model for VsaArm {
     const INFO: ModelInfo = ModelInfo {
         name: "VsaArm",
@@ -136,60 +108,11 @@ impl Model for VsaArm {
 
     fn variables() -> Vec<Var<Self>> {
         let none: &'static [&'static str] = &[];
-        let mut v = vec![
-            Var::parameter("l1", "Length of link 1", |m: &mut Self| &mut m.l1)
-                .unit("m")
-                .min(0.0),
-            Var::parameter("l2", "Length of link 2", |m: &mut Self| &mut m.l2)
-                .unit("m")
-                .min(0.0),
-            Var::parameter(
-                "m1",
-                "Point mass at the middle of link 1",
-                |m: &mut Self| &mut m.m1,
-            )
-            .unit("kg")
-            .min(0.0),
-            Var::parameter(
-                "m2",
-                "Point mass at the middle of link 2",
-                |m: &mut Self| &mut m.m2,
-            )
-            .unit("kg")
-            .min(0.0),
-            Var::parameter(
-                "g",
-                "Gravitational acceleration along -y (0: horizontal plane)",
-                |m: &mut Self| &mut m.g,
-            )
-            .unit("m/s2"),
-            Var::parameter("B1", "Motor inertia of joint 1", |m: &mut Self| &mut m.b[0])
-                .unit("kg.m2")
-                .min(0.0),
-            Var::parameter("B2", "Motor inertia of joint 2", |m: &mut Self| &mut m.b[1])
-                .unit("kg.m2")
-                .min(0.0),
-            Var::parameter(
-                "K_psi1",
-                "Stiffness preset of joint 1 (stiffness at zero deflection)",
-                |m: &mut Self| &mut m.k_psi[0],
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            Var::parameter(
-                "K_psi2",
-                "Stiffness preset of joint 2 (stiffness at zero deflection)",
-                |m: &mut Self| &mut m.k_psi[1],
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            Var::parameter(
-                "phi0",
-                "Deflection at which the spring stiffness has quadrupled",
-                |m: &mut Self| &mut m.phi0,
-            )
-            .unit("rad")
-            .min(0.0),
+        let mut v = Vec::new();
+        v.extend(Links::variables::<Self, LinksOf>());
+        v.extend(Gravity::variables::<Self, GravityOf>());
+        v.extend(VsaDrive::variables::<Self, DriveOf>());
+        v.extend([
             Var::parameter(
                 "q1_start",
                 "Initial link position of joint 1",
@@ -239,7 +162,7 @@ impl Model for VsaArm {
                 &mut m.tau_m[1]
             })
             .unit("N.m"),
-        ];
+        ]);
         v.extend([
             out!(0).depends_on(none),
             out!(1).depends_on(none),

@@ -1,6 +1,7 @@
 //! The plant FMU model under the framework's solver.
 
 use crate::VsaArm;
+use arm::parameters::VsaDrive;
 use fmu::solve::Engine;
 use fmu::{Context, Model};
 
@@ -81,14 +82,20 @@ fn equilibrium_start_is_at_rest() {
 #[test]
 fn validation_names_the_parameter() {
     let e = VsaArm {
-        b: [0.1, 0.0],
+        drive: VsaDrive {
+            b2: 0.0,
+            ..VsaDrive::default()
+        },
         ..Default::default()
     }
     .validate()
     .unwrap_err();
     assert!(e.contains("B2"), "{e}");
     let e = VsaArm {
-        k_psi: [-1.0, 10.0],
+        drive: VsaDrive {
+            k_psi1: -1.0,
+            ..VsaDrive::default()
+        },
         ..Default::default()
     }
     .validate()
