@@ -8,6 +8,7 @@
 pub mod description;
 #[cfg(any(feature = "package", test))]
 pub mod documentation;
+pub mod enumeration;
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;

@@ -13,7 +13,7 @@ pub mod sweep;
 pub mod throw;
 mod thrower;
 
-pub use thrower::{DEFAULT_K, PHASE, Thrower, VELOCITY_LIMIT};
+pub use thrower::{DEFAULT_K, PHASE, Phase, Thrower, VELOCITY_LIMIT};
 
 #[cfg(test)]
 mod jacobian_tests;

@@ -10,27 +10,23 @@ use crate::analytic::{Params, State, push, sliding, stopped};
 use crate::roots::{Refine, first_up_crossing};
 use serde::{Deserialize, Serialize};
 
-/// What the motor does when it reaches `v_max` (the `velocityLimit` parameter).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum VelocityLimit {
-    /// No velocity limit (scenario A of the paper).
-    #[default]
-    None,
-    /// The motor holds `v_max` with the force the load needs, within `[0, F]` (scenario B).
-    Sliding,
-    /// The motor force is cut for good once `v_max` is first reached.
-    Coast,
-}
-
-impl VelocityLimit {
-    /// From the enumeration value of the `velocityLimit` parameter.
-    pub fn from_value(v: i32) -> Option<Self> {
-        match v {
-            0 => Some(VelocityLimit::None),
-            1 => Some(VelocityLimit::Sliding),
-            2 => Some(VelocityLimit::Coast),
-            _ => None,
-        }
+fmu::enumeration! {
+    /// What the motor does when it reaches `v_max`: the `velocityLimit` parameter.
+    #[derive(Default, Serialize, Deserialize)]
+    pub enum VelocityLimit: VELOCITY_LIMIT = (
+        "Thrower.VelocityLimit",
+        "What the motor does at its velocity limit v_max"
+    ) {
+        /// No velocity limit (scenario A of the paper).
+        #[default]
+        None = 0 => ("none", "No velocity limit (the paper's scenario A)"),
+        /// The motor holds `v_max` with the force the load needs, within `[0, F]` (scenario B).
+        Sliding = 1 => (
+            "sliding",
+            "Hold v_max with the force the load needs, up to the commanded force (scenario B)"
+        ),
+        /// The motor force is cut for good once `v_max` is first reached.
+        Coast = 2 => ("coast", "Cut the motor force for good once v_max is reached"),
     }
 }
 

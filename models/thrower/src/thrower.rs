@@ -9,53 +9,27 @@
 //! fakes a crossing.
 
 use crate::analytic::Params;
+pub use crate::throw::VELOCITY_LIMIT;
 use crate::throw::{Motor, VelocityLimit};
-use fmu::{Capabilities, Context, DefaultExperiment, EnumType, Model, ModelInfo, ModelResult, Var};
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-/// The `velocityLimit` parameter.
-pub static VELOCITY_LIMIT: EnumType = EnumType {
-    name: "Thrower.VelocityLimit",
-    description: "What the motor does at its velocity limit v_max",
-    items: &[
-        ("none", 0, "No velocity limit (the paper's scenario A)"),
-        (
-            "sliding",
-            1,
-            "Hold v_max with the force the load needs, up to the commanded force (scenario B)",
-        ),
-        (
-            "coast",
-            2,
-            "Cut the motor force for good once v_max is reached",
-        ),
-    ],
-};
-
-/// The `phase` output.
-pub static PHASE: EnumType = EnumType {
-    name: "Thrower.Phase",
-    description: "Phase of the throw",
-    items: &[
-        ("push", 1, "The motor pushes with the commanded force"),
-        (
+fmu::enumeration! {
+    /// The `phase` output.
+    pub enum Phase: PHASE = ("Thrower.Phase", "Phase of the throw") {
+        Push = 1 => ("push", "The motor pushes with the commanded force"),
+        VelocityLimited = 2 => (
             "velocityLimited",
-            2,
-            "The motor is at its velocity limit (sliding or coasting)",
+            "The motor is at its velocity limit (sliding or coasting)"
         ),
-        (
+        MotorStopped = 3 => (
             "motorStopped",
-            3,
-            "The motor reached l_motor and stopped; the spring still pushes",
+            "The motor reached l_motor and stopped; the spring still pushes"
         ),
-        (
-            "released",
-            4,
-            "The load has left the spring and flies freely",
-        ),
-    ],
-};
+        Released = 4 => ("released", "The load has left the spring and flies freely"),
+    }
+}
 
 /// Event indicator indices.
 const STROKE: usize = 0;
@@ -134,7 +108,7 @@ impl Default for Thrower {
             v_m: 0.0,
             delta: 0.0,
             f_c: 0.0,
-            phase: 1,
+            phase: Phase::Push.value(),
             released: false,
             t_release: 0.0,
             v_release: 0.0,
@@ -709,14 +683,15 @@ impl Model for Thrower {
         self.f_c = self.contact_force_of(&x);
         self.delta = if self.contact { x[2] - x[0] } else { 0.0 };
         self.phase = if !self.contact {
-            4
+            Phase::Released
         } else {
             match self.motor {
-                Motor::Driving => 1,
-                Motor::Sliding | Motor::Coasting => 2,
-                Motor::Stopped => 3,
+                Motor::Driving => Phase::Push,
+                Motor::Sliding | Motor::Coasting => Phase::VelocityLimited,
+                Motor::Stopped => Phase::MotorStopped,
             }
-        };
+        }
+        .value();
         self.released = !self.contact;
         self.delta_max = self.peak_delta.max(self.delta);
         self.v_m_max = self.peak_v_m.max(self.v_m);
