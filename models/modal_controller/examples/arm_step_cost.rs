@@ -46,7 +46,7 @@ fn main() -> Result<(), String> {
     if which == "vsa" || which == "all" {
         let mut m = VsaArm::default();
         if excited {
-            m.tau_m = [3.0, -1.0];
+            [m.tau_m1, m.tau_m2] = [3.0, -1.0];
         }
         println!("VsaArm       h = {h:e}: {:9.1} ns/step", run(m, steps, h)?);
     }

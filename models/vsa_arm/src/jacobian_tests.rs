@@ -35,7 +35,8 @@ fn jacobian_matches_finite_differences_at_random_states() {
                     k_psi2: 10.0 * (1.0 + 0.5 * r()),
                     ..VsaDrive::default()
                 },
-                tau_m: [5.0 * r(), 5.0 * r()],
+                tau_m1: 5.0 * r(),
+                tau_m2: 5.0 * r(),
                 ..VsaArm::default()
             };
             worst = worst.max(check(&m, 0.0, &random_state(&mut r), Side::Central, 1e-7));

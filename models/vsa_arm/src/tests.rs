@@ -50,10 +50,13 @@ fn description_is_consistent() {
 #[test]
 fn unforced_motion_conserves_energy() {
     let mut m = VsaArm {
-        q_start: [0.3, -0.5],
-        dq_start: [1.0, 0.5],
+        q1_start: 0.3,
+        q2_start: -0.5,
+        dq1_start: 1.0,
+        dq2_start: 0.5,
         equilibrium_start: false,
-        theta_start: [0.5, -0.6],
+        theta1_start: 0.5,
+        theta2_start: -0.6,
         ..Default::default()
     };
     m.initialize(&mut Context::discard()).unwrap();
@@ -69,14 +72,15 @@ fn unforced_motion_conserves_energy() {
 fn equilibrium_start_is_at_rest() {
     let q = [0.4, 0.7];
     let mut m = VsaArm {
-        q_start: q,
+        q1_start: q[0],
+        q2_start: q[1],
         ..Default::default()
     };
     let g = m.params().arm.gravity(&nalgebra::Vector2::from(q));
-    m.tau_m = [g[0], g[1]];
+    [m.tau_m1, m.tau_m2] = [g[0], g[1]];
     let end = run(m, 0.1, 2.0);
     assert!((end.x[0] - q[0]).abs() < 1e-9 && (end.x[1] - q[1]).abs() < 1e-9);
-    assert!((end.out[8] - g[0]).abs() < 1e-6, "{:?} {g}", end.out);
+    assert!((end.tau1 - g[0]).abs() < 1e-6, "{} {g}", end.tau1);
 }
 
 #[test]
