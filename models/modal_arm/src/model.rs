@@ -5,90 +5,89 @@ use arm::memo::Memo;
 use arm::parameters::{Gravity, Links};
 use arm::rigid::ArmParams;
 use arm::scalar::{self, Real};
-use fmu::{Capabilities, Context, DefaultExperiment, Group, Model, ModelInfo, ModelResult, Var};
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
 use nalgebra::{DMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
-/// The closed-loop arm. Field names follow the FMU variable names where Rust allows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ModalArm {
-    // parameters
-    pub links: Links,
-    pub k1: f64,
-    pub k2: f64,
-    pub xi1: f64,
-    pub xi2: f64,
-    pub q1_des: f64,
-    pub q2_des: f64,
-    pub q1_start: f64,
-    pub q2_start: f64,
-    pub dq1_start: f64,
-    pub dq2_start: f64,
-    pub compensate_gamma: bool,
-    pub limit_cycle: bool,
-    pub mode: i32,
-    pub h_d: f64,
-    pub k_v: f64,
-    pub gravity: Gravity,
-    // inputs
-    pub uz1: f64,
-    pub uz2: f64,
-    /// Continuous states `(q1, q2, q1', q2')`.
-    pub x: [f64; 4],
-    // outputs
-    pub q: [f64; 2],
-    pub dq: [f64; 2],
-    pub z: [f64; 2],
-    pub dz: [f64; 2],
-    pub lambda: [f64; 2],
-    pub h: f64,
-    pub tau: [f64; 2],
-    pub uz_total: [f64; 2],
-    /// The accelerations last computed by `derivatives`: the first stage of a communication
-    /// step is the last stage of the step before.
-    #[serde(skip)]
-    pub memo: Memo<MEMO_KEY, [f64; 2]>,
+const STATE_ONLY: &[&str] = &[];
+const MODAL_INPUTS: &[&str] = &["uz1", "uz2"];
+
+fmu::group! {
+    /// The closed-loop arm. Field names follow the FMU variable names where Rust allows.
+    /// Defaults: Sec. V.A of the paper; at rest at the desired configuration (0, 0).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct ModalArm {
+        pub links: Links = Links::default() => group,
+        pub k1: f64 = 20.0 => parameter("K1", "Desired joint stiffness K_d of joint 1")
+            .unit("N.m/rad").min(0.0),
+        pub k2: f64 = 10.0 => parameter("K2", "Desired joint stiffness K_d of joint 2")
+            .unit("N.m/rad").min(0.0),
+        pub xi1: f64 = 0.7 => parameter("xi1", "Modal damping factor of mode 1").unit("1").min(0.0),
+        pub xi2: f64 = 0.0 => parameter("xi2", "Modal damping factor of mode 2").unit("1").min(0.0),
+        pub q1_des: f64 = 0.0 => parameter("q1_des", "Desired position of joint 1").unit("rad"),
+        pub q2_des: f64 = 0.0 => parameter("q2_des", "Desired position of joint 2").unit("rad"),
+        pub q1_start: f64 = 0.0 => parameter("q1_start", "Initial position of joint 1").unit("rad"),
+        pub q2_start: f64 = 0.0 => parameter("q2_start", "Initial position of joint 2").unit("rad"),
+        pub dq1_start: f64 = 0.0
+            => parameter("dq1_start", "Initial velocity of joint 1").unit("rad/s"),
+        pub dq2_start: f64 = 0.0
+            => parameter("dq2_start", "Initial velocity of joint 2").unit("rad/s"),
+        pub compensate_gamma: bool = true => parameter(
+            "compensateGamma",
+            "Cancel the modal coupling gamma (eq. 14) in the decoupling (15)"
+        ),
+        pub limit_cycle: bool = false => parameter(
+            "limitCycle",
+            "Regulate the energy of the chosen mode to H_d (eq. 26); that mode is then undamped"
+        ),
+        pub mode: i32 = 1 => parameter(
+            "mode",
+            "Mode (1 = lowest eigenvalue, or 2) whose energy H is reported and regulated"
+        ),
+        pub h_d: f64 = 0.08 => parameter("H_d", "Desired modal energy of the limit cycle").min(0.0),
+        pub k_v: f64 = 1.5 => parameter("k_V", "Gain of the energy controller (26)").min(0.0),
+        pub gravity: Gravity = Gravity::default() => group,
+        pub uz1: f64 = 0.0 => input("uz1", "External modal input of mode 1"),
+        pub uz2: f64 = 0.0 => input("uz2", "External modal input of mode 2"),
+        /// Continuous states `(q1, q2, q1', q2')`.
+        pub x: [f64; 4] = [0.0; 4],
+        pub q1: f64 = 0.0 => output("q1", "Position of joint 1 (from the horizontal)")
+            .unit("rad").depends_on(STATE_ONLY),
+        pub q2: f64 = 0.0 => output("q2", "Position of joint 2 (relative to link 1)")
+            .unit("rad").depends_on(STATE_ONLY),
+        pub dq1: f64 = 0.0 => output("dq1", "Velocity of joint 1").unit("rad/s").depends_on(STATE_ONLY),
+        pub dq2: f64 = 0.0 => output("dq2", "Velocity of joint 2").unit("rad/s").depends_on(STATE_ONLY),
+        pub z1: f64 = 0.0 => output("z1", "Modal coordinate of mode 1 (eq. 6)").depends_on(STATE_ONLY),
+        pub z2: f64 = 0.0 => output("z2", "Modal coordinate of mode 2 (eq. 6)").depends_on(STATE_ONLY),
+        pub dz1: f64 = 0.0 => output("dz1", "Modal velocity of mode 1 (eq. 8)").depends_on(STATE_ONLY),
+        pub dz2: f64 = 0.0 => output("dz2", "Modal velocity of mode 2 (eq. 8)").depends_on(STATE_ONLY),
+        pub lambda1: f64 = 0.0 => output("lambda1", "Lower generalized eigenvalue of (K_d, M(q))")
+            .unit("1/s2").depends_on(STATE_ONLY),
+        pub lambda2: f64 = 0.0 => output("lambda2", "Higher generalized eigenvalue of (K_d, M(q))")
+            .unit("1/s2").depends_on(STATE_ONLY),
+        pub h: f64 = 0.0 => output("H", "Energy (eq. 24) of the chosen mode: dz^2/(2 lambda) + z^2/2")
+            .depends_on(STATE_ONLY),
+        pub tau1: f64 = 0.0 => output("tau1", "Joint torque (2) of joint 1").unit("N.m")
+            .depends_on(MODAL_INPUTS),
+        pub tau2: f64 = 0.0 => output("tau2", "Joint torque (2) of joint 2").unit("N.m")
+            .depends_on(MODAL_INPUTS),
+        pub uz1_total: f64 = 0.0 => output(
+            "uz1_total",
+            "Modal input of mode 1 applied: uz1 plus the energy controller's"
+        ).depends_on(MODAL_INPUTS),
+        pub uz2_total: f64 = 0.0 => output(
+            "uz2_total",
+            "Modal input of mode 2 applied: uz2 plus the energy controller's"
+        ).depends_on(MODAL_INPUTS),
+        /// The accelerations last computed by `derivatives`: the first stage of a communication
+        /// step is the last stage of the step before.
+        #[serde(skip)]
+        pub memo: Memo<MEMO_KEY, [f64; 2]> = Memo::default(),
+    }
 }
 
 /// States, inputs and parameters: everything the accelerations depend on.
 const MEMO_KEY: usize = 4 + 2 + 16;
-
-impl Default for ModalArm {
-    /// Sec. V.A of the paper; at rest at the desired configuration (0, 0).
-    fn default() -> Self {
-        ModalArm {
-            links: Links::default(),
-            k1: 20.0,
-            k2: 10.0,
-            xi1: 0.7,
-            xi2: 0.0,
-            q1_des: 0.0,
-            q2_des: 0.0,
-            q1_start: 0.0,
-            q2_start: 0.0,
-            dq1_start: 0.0,
-            dq2_start: 0.0,
-            compensate_gamma: true,
-            limit_cycle: false,
-            mode: 1,
-            h_d: 0.08,
-            k_v: 1.5,
-            gravity: Gravity::default(),
-            uz1: 0.0,
-            uz2: 0.0,
-            x: [0.0; 4],
-            q: [0.0; 2],
-            dq: [0.0; 2],
-            z: [0.0; 2],
-            dz: [0.0; 2],
-            lambda: [0.0; 2],
-            h: 0.0,
-            tau: [0.0; 2],
-            uz_total: [0.0; 2],
-            memo: Memo::default(),
-        }
-    }
-}
 
 impl ModalArm {
     /// The arm's geometry, masses and gravity.
@@ -161,11 +160,6 @@ impl ModalArm {
     }
 }
 
-const STATE_ONLY: &[&str] = &[];
-const MODAL_INPUTS: &[&str] = &["uz1", "uz2"];
-
-fmu::lens!(ModalArm: LinksOf => links: Links, GravityOf => gravity: Gravity);
-
 impl Model for ModalArm {
     const INFO: ModelInfo = ModelInfo {
         name: "ModalArm",
@@ -188,180 +182,7 @@ impl Model for ModalArm {
     const STATE_NAMES: &'static [&'static str] = &["q1", "q2", "dq1", "dq2"];
 
     fn variables() -> Vec<Var<Self>> {
-        let mut v = Links::variables::<Self, LinksOf>();
-        v.extend([
-            Var::parameter(
-                "K1",
-                "Desired joint stiffness K_d of joint 1",
-                |m: &mut Self| &mut m.k1,
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            Var::parameter(
-                "K2",
-                "Desired joint stiffness K_d of joint 2",
-                |m: &mut Self| &mut m.k2,
-            )
-            .unit("N.m/rad")
-            .min(0.0),
-            Var::parameter("xi1", "Modal damping factor of mode 1", |m: &mut Self| {
-                &mut m.xi1
-            })
-            .unit("1")
-            .min(0.0),
-            Var::parameter("xi2", "Modal damping factor of mode 2", |m: &mut Self| {
-                &mut m.xi2
-            })
-            .unit("1")
-            .min(0.0),
-            Var::parameter("q1_des", "Desired position of joint 1", |m: &mut Self| {
-                &mut m.q1_des
-            })
-            .unit("rad"),
-            Var::parameter("q2_des", "Desired position of joint 2", |m: &mut Self| {
-                &mut m.q2_des
-            })
-            .unit("rad"),
-            Var::parameter("q1_start", "Initial position of joint 1", |m: &mut Self| {
-                &mut m.q1_start
-            })
-            .unit("rad"),
-            Var::parameter("q2_start", "Initial position of joint 2", |m: &mut Self| {
-                &mut m.q2_start
-            })
-            .unit("rad"),
-            Var::parameter(
-                "dq1_start",
-                "Initial velocity of joint 1",
-                |m: &mut Self| &mut m.dq1_start,
-            )
-            .unit("rad/s"),
-            Var::parameter(
-                "dq2_start",
-                "Initial velocity of joint 2",
-                |m: &mut Self| &mut m.dq2_start,
-            )
-            .unit("rad/s"),
-            Var::parameter(
-                "compensateGamma",
-                "Cancel the modal coupling gamma (eq. 14) in the decoupling (15)",
-                |m: &mut Self| &mut m.compensate_gamma,
-            ),
-            Var::parameter(
-                "limitCycle",
-                "Regulate the energy of the chosen mode to H_d (eq. 26); that mode is then undamped",
-                |m: &mut Self| &mut m.limit_cycle,
-            ),
-            Var::parameter(
-                "mode",
-                "Mode (1 = lowest eigenvalue, or 2) whose energy H is reported and regulated",
-                |m: &mut Self| &mut m.mode,
-            ),
-            Var::parameter(
-                "H_d",
-                "Desired modal energy of the limit cycle",
-                |m: &mut Self| &mut m.h_d,
-            )
-            .min(0.0),
-            Var::parameter(
-                "k_V",
-                "Gain of the energy controller (26)",
-                |m: &mut Self| &mut m.k_v,
-            )
-            .min(0.0),
-        ]);
-        v.extend(Gravity::variables::<Self, GravityOf>());
-        v.extend([
-            Var::input("uz1", "External modal input of mode 1", |m: &mut Self| {
-                &mut m.uz1
-            }),
-            Var::input("uz2", "External modal input of mode 2", |m: &mut Self| {
-                &mut m.uz2
-            }),
-            Var::output(
-                "q1",
-                "Position of joint 1 (from the horizontal)",
-                |m: &mut Self| &mut m.q[0],
-            )
-            .unit("rad")
-            .depends_on(STATE_ONLY),
-            Var::output(
-                "q2",
-                "Position of joint 2 (relative to link 1)",
-                |m: &mut Self| &mut m.q[1],
-            )
-            .unit("rad")
-            .depends_on(STATE_ONLY),
-            Var::output("dq1", "Velocity of joint 1", |m: &mut Self| &mut m.dq[0])
-                .unit("rad/s")
-                .depends_on(STATE_ONLY),
-            Var::output("dq2", "Velocity of joint 2", |m: &mut Self| &mut m.dq[1])
-                .unit("rad/s")
-                .depends_on(STATE_ONLY),
-            Var::output(
-                "z1",
-                "Modal coordinate of mode 1 (eq. 6)",
-                |m: &mut Self| &mut m.z[0],
-            )
-            .depends_on(STATE_ONLY),
-            Var::output(
-                "z2",
-                "Modal coordinate of mode 2 (eq. 6)",
-                |m: &mut Self| &mut m.z[1],
-            )
-            .depends_on(STATE_ONLY),
-            Var::output("dz1", "Modal velocity of mode 1 (eq. 8)", |m: &mut Self| {
-                &mut m.dz[0]
-            })
-            .depends_on(STATE_ONLY),
-            Var::output("dz2", "Modal velocity of mode 2 (eq. 8)", |m: &mut Self| {
-                &mut m.dz[1]
-            })
-            .depends_on(STATE_ONLY),
-            Var::output(
-                "lambda1",
-                "Lower generalized eigenvalue of (K_d, M(q))",
-                |m: &mut Self| &mut m.lambda[0],
-            )
-            .unit("1/s2")
-            .depends_on(STATE_ONLY),
-            Var::output(
-                "lambda2",
-                "Higher generalized eigenvalue of (K_d, M(q))",
-                |m: &mut Self| &mut m.lambda[1],
-            )
-            .unit("1/s2")
-            .depends_on(STATE_ONLY),
-            Var::output(
-                "H",
-                "Energy (eq. 24) of the chosen mode: dz^2/(2 lambda) + z^2/2",
-                |m: &mut Self| &mut m.h,
-            )
-            .depends_on(STATE_ONLY),
-            Var::output("tau1", "Joint torque (2) of joint 1", |m: &mut Self| {
-                &mut m.tau[0]
-            })
-            .unit("N.m")
-            .depends_on(MODAL_INPUTS),
-            Var::output("tau2", "Joint torque (2) of joint 2", |m: &mut Self| {
-                &mut m.tau[1]
-            })
-            .unit("N.m")
-            .depends_on(MODAL_INPUTS),
-            Var::output(
-                "uz1_total",
-                "Modal input of mode 1 applied: uz1 plus the energy controller's",
-                |m: &mut Self| &mut m.uz_total[0],
-            )
-            .depends_on(MODAL_INPUTS),
-            Var::output(
-                "uz2_total",
-                "Modal input of mode 2 applied: uz2 plus the energy controller's",
-                |m: &mut Self| &mut m.uz_total[1],
-            )
-            .depends_on(MODAL_INPUTS),
-        ]);
-        v
+        fmu::group::variables::<Self>()
     }
 
     fn validate(&self) -> ModelResult {
@@ -440,25 +261,24 @@ impl Model for ModalArm {
 
     fn outputs(&mut self, _t: f64) {
         let x = self.x;
-        self.q = [x[0], x[1]];
-        self.dq = [x[2], x[3]];
-        match self.closed_loop(&x) {
-            Ok(cl) => {
-                self.z = cl.z.into();
-                self.dz = cl.dz.into();
-                self.lambda = cl.basis.lambda.into();
-                self.h = cl.energy;
-                self.tau = cl.tau.into();
-                self.uz_total = cl.u_z.into();
-            }
-            Err(_) => {
-                self.z = [f64::NAN; 2];
-                self.dz = [f64::NAN; 2];
-                self.lambda = [f64::NAN; 2];
-                self.h = f64::NAN;
-                self.tau = [f64::NAN; 2];
-                self.uz_total = [f64::NAN; 2];
-            }
-        }
+        [self.q1, self.q2, self.dq1, self.dq2] = x;
+        let nan = [f64::NAN; 2];
+        let (z, dz, lambda, h, tau, u_z) = match self.closed_loop(&x) {
+            Ok(cl) => (
+                cl.z.into(),
+                cl.dz.into(),
+                cl.basis.lambda.into(),
+                cl.energy,
+                cl.tau.into(),
+                cl.u_z.into(),
+            ),
+            Err(_) => (nan, nan, nan, f64::NAN, nan, nan),
+        };
+        [self.z1, self.z2] = z;
+        [self.dz1, self.dz2] = dz;
+        [self.lambda1, self.lambda2] = lambda;
+        self.h = h;
+        [self.tau1, self.tau2] = tau;
+        [self.uz1_total, self.uz2_total] = u_z;
     }
 }

@@ -185,8 +185,8 @@ fn decoupling_at_tolerance_1e_10() {
             ..Default::default()
         };
         let traj = run(m, 1e-3, 5.0, 1e-10);
-        let peak_z2 = traj.iter().map(|(_, m)| m.z[1].abs()).fold(0.0, f64::max);
-        let peak_z1 = traj.iter().map(|(_, m)| m.z[0].abs()).fold(0.0, f64::max);
+        let peak_z2 = traj.iter().map(|(_, m)| m.z2.abs()).fold(0.0, f64::max);
+        let peak_z1 = traj.iter().map(|(_, m)| m.z1.abs()).fold(0.0, f64::max);
         peaks.push((peak_z1, peak_z2));
     }
     eprintln!(
@@ -256,7 +256,7 @@ fn energy_control_from_below_and_above() {
         assert_eq!(first.h < m.h_d, below, "start H = {}", first.h);
         let rhs: Vec<f64> = traj
             .iter()
-            .map(|(_, s)| -s.k_v * (s.h - s.h_d) * s.dz[0] * s.dz[0])
+            .map(|(_, s)| -s.k_v * (s.h - s.h_d) * s.dz1 * s.dz1)
             .collect();
         let mut worst: f64 = 0.0;
         let mut scale: f64 = 0.0;
@@ -290,11 +290,11 @@ fn equilibrium_stays_at_rest() {
     };
     let traj = run(m, 0.1, 2.0, 1e-10);
     let end = &traj.last().unwrap().1;
-    assert!((end.q[0] - 0.4).abs() < 1e-12 && (end.q[1] + 0.9).abs() < 1e-12);
+    assert!((end.q1 - 0.4).abs() < 1e-12 && (end.q2 + 0.9).abs() < 1e-12);
     assert!(end.h.abs() < 1e-20);
     // the holding torque is the gravity torque
     let g = end.arm().gravity(&nalgebra::Vector2::new(0.4, -0.9));
-    assert!((end.tau[0] - g[0]).abs() < 1e-10 && (end.tau[1] - g[1]).abs() < 1e-10);
+    assert!((end.tau1 - g[0]).abs() < 1e-10 && (end.tau2 - g[1]).abs() < 1e-10);
 }
 
 /// Hostile-host regression: a step over an endless horizon with the arm moving ends at the
