@@ -56,7 +56,8 @@ pub trait Group: Sized {
 /// ```
 ///
 /// A `=> ctor(name, description)` field is declared with `Var::ctor` and the chained
-/// modifiers of [`Var`]; `=> group` lists an embedded [`Group`]'s variables in place; a field
+/// modifiers of [`Var`]; an array field declares its elements, `=> [0] ctor(...); [1] ctor(...)`;
+/// `=> group` lists an embedded [`Group`]'s variables in place; a field
 /// without `=>` is stored and defaulted but not declared. Outer attributes (derives, doc
 /// comments, `#[serde(skip)]`) pass through.
 #[macro_export]
@@ -67,7 +68,10 @@ macro_rules! group {
             $(
                 $(#[$fattr:meta])*
                 $fvis:vis $field:ident : $ty:ty = $start:expr
-                $(=> $ctor:ident $( ( $($arg:expr),* $(,)? ) $( . $modifier:ident ( $($marg:expr),* ) )* )? )?
+                $(=> $(
+                    $([$idx:literal])?
+                    $ctor:ident $( ( $($arg:expr),* $(,)? ) $( . $modifier:ident ( $($marg:expr),* ) )* )?
+                );+ )?
             ),* $(,)?
         }
     ) => {
@@ -87,25 +91,25 @@ macro_rules! group {
             fn variables<M, L: $crate::group::Lens<M, Self>>() -> ::std::vec::Vec<$crate::Var<M>> {
                 #[allow(unused_mut)]
                 let mut vars = ::std::vec::Vec::new();
-                $( $(
-                    $crate::group!(@var vars, $name, M, L, $field, $ty,
+                $( $( $(
+                    $crate::group!(@var vars, $name, M, L, $field [$($idx)?], $ty,
                         $ctor $( ( $($arg),* ) $( . $modifier ( $($marg),* ) )* )?);
-                )? )*
+                )+ )? )*
                 vars
             }
         }
     };
-    (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident, $ty:ty, group) => {{
+    (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident [], $ty:ty, group) => {{
         $crate::lens!($name: Field => $field: $ty);
         $vars.extend(<$ty as $crate::group::Group>::variables::<
             $m,
             $crate::group::Then<$l, Field, $name>,
         >());
     }};
-    (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident, $ty:ty,
+    (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident [$($idx:literal)?], $ty:ty,
         $ctor:ident ( $($arg:expr),* ) $( . $modifier:ident ( $($marg:expr),* ) )*) => {
         $vars.push(
-            $crate::Var::$ctor($($arg,)* |m: &mut $m| &mut $l::get(m).$field)
+            $crate::Var::$ctor($($arg,)* |m: &mut $m| &mut $l::get(m).$field $([$idx])?)
                 $( . $modifier ( $($marg),* ) )*
         );
     };
@@ -153,6 +157,7 @@ mod tests {
             pub inner: Inner = Inner { a: 2.5, ..Inner::default() } => group,
             pub hidden: Vec<f64> = vec![7.0],
             pub y: f64 = -1.0 => output("y", "An output").depends_on(&["n"]),
+            pub pair: [f64; 2] = [5.0, 6.0] => [1] local("p1", "Second"); [0] local("p0", "First"),
         }
     }
 
@@ -173,6 +178,7 @@ mod tests {
                 inner: Inner { a: 2.5, n: 3 },
                 hidden: vec![7.0],
                 y: -1.0,
+                pair: [5.0, 6.0],
             }
         );
     }
@@ -181,7 +187,7 @@ mod tests {
     fn a_nested_group_lists_its_variables_in_place_and_reaches_its_fields() {
         let vars = super::variables::<Outer>();
         let names: Vec<_> = vars.iter().map(|v| v.name).collect();
-        assert_eq!(names, ["first", "a", "n", "y"]);
+        assert_eq!(names, ["first", "a", "n", "y", "p1", "p0"]);
         assert_eq!(vars[0].variability, Variability::Tunable);
         assert_eq!((vars[1].unit, vars[1].min), (Some("m"), Some(0.0)));
         assert_eq!(vars[1].description, "A length");
@@ -199,5 +205,6 @@ mod tests {
         }
         assert_eq!(m.inner.n, 9);
         assert_eq!(real(&vars[3], &mut m), -1.0);
+        assert_eq!((real(&vars[4], &mut m), real(&vars[5], &mut m)), (6.0, 5.0));
     }
 }

@@ -5,7 +5,7 @@ use arm::memo::Memo;
 use arm::parameters::{Gravity, Links, VsaDrive};
 use arm::torque_control::TorqueGains;
 use arm::vsa::{Measurement, VsaCommand, VsaController, VsaState};
-use fmu::{Capabilities, Context, DefaultExperiment, Group, Model, ModelInfo, ModelResult, Var};
+use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -24,63 +24,88 @@ pub fn samples_in_step(h: f64, period: f64) -> Option<f64> {
     (n >= 1.0 && (h - n * period).abs() <= PERIOD_TOLERANCE * n * period).then_some(n)
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ModalLimitCycleController {
-    // the controller's model of the plant
-    pub links: Links,
-    pub gravity: Gravity,
-    pub drive: VsaDrive,
-    // modal controller
-    pub kd: [f64; 2],
-    pub xi: [f64; 2],
-    pub q_des: [f64; 2],
-    pub compensate_gamma: bool,
-    pub limit_cycle: bool,
-    pub mode: i32,
-    pub h_d: f64,
-    pub k_v: f64,
-    // torque controller
-    pub k_tau: [f64; 2],
-    pub xi_tau: f64,
-    pub use_ddtau_d: bool,
-    pub period: f64,
-    // inputs: q, dq, theta, dtheta, tau, dtau (2 each), uz (2)
-    pub inp: [f64; 14],
-    // outputs: tau_m, tau_d, e_tau, z, dz (2 each), H
-    pub out: [f64; 11],
-    /// The outputs last computed: a step's sample and the outputs read after it are one
-    /// evaluation of the law.
-    #[serde(skip)]
-    pub memo: Memo<MEMO_KEY, [f64; 11]>,
+fmu::group! {
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct ModalLimitCycleController {
+        // the controller's model of the plant
+        pub links: Links = Links::default() => group,
+        pub gravity: Gravity = Gravity::default() => group,
+        pub drive: VsaDrive = VsaDrive::default() => group,
+        // modal controller
+        pub kd: [f64; 2] = [20.0, 10.0]
+            => [0] parameter("K1", "Desired joint stiffness K_d of joint 1").unit("N.m/rad").min(0.0);
+            [1] parameter("K2", "Desired joint stiffness K_d of joint 2").unit("N.m/rad").min(0.0),
+        pub xi: [f64; 2] = [0.7, 0.0]
+            => [0] parameter("xi1", "Modal damping factor of mode 1").unit("1").min(0.0);
+            [1] parameter("xi2", "Modal damping factor of mode 2").unit("1").min(0.0),
+        pub q_des: [f64; 2] = [0.0; 2]
+            => [0] parameter("q1_des", "Desired position of joint 1").unit("rad");
+            [1] parameter("q2_des", "Desired position of joint 2").unit("rad"),
+        pub compensate_gamma: bool = true
+            => parameter("compensateGamma", "Cancel the modal coupling gamma (eq. 14)"),
+        pub limit_cycle: bool = false => parameter(
+            "limitCycle",
+            "Regulate the energy of the chosen mode to H_d (eq. 26)"
+        ),
+        pub mode: i32 = 1
+            => parameter("mode", "Mode (1 or 2) whose energy is reported and regulated"),
+        pub h_d: f64 = 0.08 => parameter("H_d", "Desired modal energy").min(0.0),
+        pub k_v: f64 = 1.5 => parameter("k_V", "Gain of the energy controller (26)").min(0.0),
+        // torque controller
+        pub k_tau: [f64; 2] = [10.0, 5.0]
+            => [0] parameter("K_tau1", "Torque controller gain K_tau of joint 1 (1/s2)")
+                .unit("1/s2").min(0.0);
+            [1] parameter("K_tau2", "Torque controller gain K_tau of joint 2 (1/s2)")
+                .unit("1/s2").min(0.0),
+        pub xi_tau: f64 = 1.0
+            => parameter("xi_tau", "Damping ratio of the torque error dynamics (40)").unit("1").min(0.0),
+        pub use_ddtau_d: bool = true => parameter(
+            "useDdTauD",
+            "Feed the second derivative of the desired torque forward (39)"
+        ),
+        pub period: f64 = 1e-3 => parameter(
+            "period",
+            "Sampling period; every doStep must be this size or a whole multiple of it \
+             (relative 1e-9), whose samples all see the inputs held over the step"
+        ).unit("s").min(0.0),
+        /// Inputs: q, dq, theta, dtheta, tau, dtau (2 each), uz (2).
+        pub inp: [f64; 14] = [0.0; 14] =>
+            [0] input("q1", "Measured link position of joint 1").unit("rad");
+            [1] input("q2", "Measured link position of joint 2").unit("rad");
+            [2] input("dq1", "Measured link velocity of joint 1").unit("rad/s");
+            [3] input("dq2", "Measured link velocity of joint 2").unit("rad/s");
+            [4] input("theta1", "Measured motor position of joint 1").unit("rad");
+            [5] input("theta2", "Measured motor position of joint 2").unit("rad");
+            [6] input("dtheta1", "Measured motor velocity of joint 1").unit("rad/s");
+            [7] input("dtheta2", "Measured motor velocity of joint 2").unit("rad/s");
+            [8] input("tau1", "Measured joint torque of joint 1").unit("N.m");
+            [9] input("tau2", "Measured joint torque of joint 2").unit("N.m");
+            [10] input("dtau1", "Measured joint torque rate of joint 1").unit("N.m/s");
+            [11] input("dtau2", "Measured joint torque rate of joint 2").unit("N.m/s");
+            [12] input("uz1", "External modal input of mode 1");
+            [13] input("uz2", "External modal input of mode 2"),
+        /// Outputs: tau_m, tau_d, e_tau, z, dz (2 each), H.
+        pub out: [f64; 11] = [0.0; 11] =>
+            [0] output("tau_m1", "Motor torque of joint 1 (37)").unit("N.m");
+            [1] output("tau_m2", "Motor torque of joint 2 (37)").unit("N.m");
+            [2] output("tau_d1", "Desired joint torque of joint 1 (2)+(15)+(26)").unit("N.m");
+            [3] output("tau_d2", "Desired joint torque of joint 2 (2)+(15)+(26)").unit("N.m");
+            [4] output("e_tau1", "Torque error tau - tau_d of joint 1 (40)").unit("N.m");
+            [5] output("e_tau2", "Torque error tau - tau_d of joint 2 (40)").unit("N.m");
+            [6] output("z1", "Modal coordinate of mode 1");
+            [7] output("z2", "Modal coordinate of mode 2");
+            [8] output("dz1", "Modal velocity of mode 1");
+            [9] output("dz2", "Modal velocity of mode 2");
+            [10] output("H", "Energy (24) of the chosen mode"),
+        /// The outputs last computed: a step's sample and the outputs read after it are one
+        /// evaluation of the law.
+        #[serde(skip)]
+        pub memo: Memo<MEMO_KEY, [f64; 11]> = Memo::default(),
+    }
 }
 
 /// Inputs and the parameters of the law: everything the outputs depend on.
 const MEMO_KEY: usize = 14 + 25;
-
-impl Default for ModalLimitCycleController {
-    fn default() -> Self {
-        ModalLimitCycleController {
-            links: Links::default(),
-            gravity: Gravity::default(),
-            drive: VsaDrive::default(),
-            kd: [20.0, 10.0],
-            xi: [0.7, 0.0],
-            q_des: [0.0; 2],
-            compensate_gamma: true,
-            limit_cycle: false,
-            mode: 1,
-            h_d: 0.08,
-            k_v: 1.5,
-            k_tau: [10.0, 5.0],
-            xi_tau: 1.0,
-            use_ddtau_d: true,
-            period: 1e-3,
-            inp: [0.0; 14],
-            out: [0.0; 11],
-            memo: Memo::default(),
-        }
-    }
-}
 
 impl ModalLimitCycleController {
     pub fn controller(&self) -> VsaController {
@@ -180,87 +205,6 @@ impl ModalLimitCycleController {
     }
 }
 
-const INPUTS: [(&str, &str, &str); 14] = [
-    ("q1", "Measured link position of joint 1", "rad"),
-    ("q2", "Measured link position of joint 2", "rad"),
-    ("dq1", "Measured link velocity of joint 1", "rad/s"),
-    ("dq2", "Measured link velocity of joint 2", "rad/s"),
-    ("theta1", "Measured motor position of joint 1", "rad"),
-    ("theta2", "Measured motor position of joint 2", "rad"),
-    ("dtheta1", "Measured motor velocity of joint 1", "rad/s"),
-    ("dtheta2", "Measured motor velocity of joint 2", "rad/s"),
-    ("tau1", "Measured joint torque of joint 1", "N.m"),
-    ("tau2", "Measured joint torque of joint 2", "N.m"),
-    ("dtau1", "Measured joint torque rate of joint 1", "N.m/s"),
-    ("dtau2", "Measured joint torque rate of joint 2", "N.m/s"),
-    ("uz1", "External modal input of mode 1", ""),
-    ("uz2", "External modal input of mode 2", ""),
-];
-
-const OUTPUTS: [(&str, &str, &str); 11] = [
-    ("tau_m1", "Motor torque of joint 1 (37)", "N.m"),
-    ("tau_m2", "Motor torque of joint 2 (37)", "N.m"),
-    (
-        "tau_d1",
-        "Desired joint torque of joint 1 (2)+(15)+(26)",
-        "N.m",
-    ),
-    (
-        "tau_d2",
-        "Desired joint torque of joint 2 (2)+(15)+(26)",
-        "N.m",
-    ),
-    ("e_tau1", "Torque error tau - tau_d of joint 1 (40)", "N.m"),
-    ("e_tau2", "Torque error tau - tau_d of joint 2 (40)", "N.m"),
-    ("z1", "Modal coordinate of mode 1", ""),
-    ("z2", "Modal coordinate of mode 2", ""),
-    ("dz1", "Modal velocity of mode 1", ""),
-    ("dz2", "Modal velocity of mode 2", ""),
-    ("H", "Energy (24) of the chosen mode", ""),
-];
-
-macro_rules! unit {
-    ($v:expr, $u:expr) => {{
-        let v = $v;
-        if $u.is_empty() { v } else { v.unit($u) }
-    }};
-}
-macro_rules! inp {
-    ($i:expr) => {
-        unit!(
-            Var::input(
-                INPUTS[$i].0,
-                INPUTS[$i].1,
-                |m: &mut ModalLimitCycleController| &mut m.inp[$i]
-            ),
-            INPUTS[$i].2
-        )
-    };
-}
-macro_rules! out {
-    ($i:expr) => {
-        unit!(
-            Var::output(
-                OUTPUTS[$i].0,
-                OUTPUTS[$i].1,
-                |m: &mut ModalLimitCycleController| &mut m.out[$i]
-            ),
-            OUTPUTS[$i].2
-        )
-    };
-}
-macro_rules! par {
-    ($name:expr, $desc:expr, $field:ident $([$i:expr])?) => {
-        Var::parameter($name, $desc, |m: &mut ModalLimitCycleController| &mut m.$field $([$i])?)
-    };
-}
-
-fmu::lens!(
-    ModalLimitCycleController: LinksOf => links: Links,
-    GravityOf => gravity: Gravity,
-    DriveOf => drive: VsaDrive,
-);
-
 impl Model for ModalLimitCycleController {
     const INFO: ModelInfo = ModelInfo {
         name: "ModalLimitCycleController",
@@ -285,102 +229,7 @@ impl Model for ModalLimitCycleController {
     const N_STATES: usize = 0;
 
     fn variables() -> Vec<Var<Self>> {
-        let mut v = Links::variables::<Self, LinksOf>();
-        v.extend(Gravity::variables::<Self, GravityOf>());
-        v.extend(VsaDrive::variables::<Self, DriveOf>());
-        v.extend([
-            par!("K1", "Desired joint stiffness K_d of joint 1", kd[0])
-                .unit("N.m/rad")
-                .min(0.0),
-            par!("K2", "Desired joint stiffness K_d of joint 2", kd[1])
-                .unit("N.m/rad")
-                .min(0.0),
-            par!("xi1", "Modal damping factor of mode 1", xi[0])
-                .unit("1")
-                .min(0.0),
-            par!("xi2", "Modal damping factor of mode 2", xi[1])
-                .unit("1")
-                .min(0.0),
-            par!("q1_des", "Desired position of joint 1", q_des[0]).unit("rad"),
-            par!("q2_des", "Desired position of joint 2", q_des[1]).unit("rad"),
-            par!(
-                "compensateGamma",
-                "Cancel the modal coupling gamma (eq. 14)",
-                compensate_gamma
-            ),
-            par!(
-                "limitCycle",
-                "Regulate the energy of the chosen mode to H_d (eq. 26)",
-                limit_cycle
-            ),
-            par!(
-                "mode",
-                "Mode (1 or 2) whose energy is reported and regulated",
-                mode
-            ),
-            par!("H_d", "Desired modal energy", h_d).min(0.0),
-            par!("k_V", "Gain of the energy controller (26)", k_v).min(0.0),
-            par!(
-                "K_tau1",
-                "Torque controller gain K_tau of joint 1 (1/s2)",
-                k_tau[0]
-            )
-            .unit("1/s2")
-            .min(0.0),
-            par!(
-                "K_tau2",
-                "Torque controller gain K_tau of joint 2 (1/s2)",
-                k_tau[1]
-            )
-            .unit("1/s2")
-            .min(0.0),
-            par!(
-                "xi_tau",
-                "Damping ratio of the torque error dynamics (40)",
-                xi_tau
-            )
-            .unit("1")
-            .min(0.0),
-            par!(
-                "useDdTauD",
-                "Feed the second derivative of the desired torque forward (39)",
-                use_ddtau_d
-            ),
-            par!(
-                "period",
-                "Sampling period; every doStep must be this size or a whole multiple of it \
-                 (relative 1e-9), whose samples all see the inputs held over the step",
-                period
-            )
-            .unit("s")
-            .min(0.0),
-            inp!(0),
-            inp!(1),
-            inp!(2),
-            inp!(3),
-            inp!(4),
-            inp!(5),
-            inp!(6),
-            inp!(7),
-            inp!(8),
-            inp!(9),
-            inp!(10),
-            inp!(11),
-            inp!(12),
-            inp!(13),
-            out!(0),
-            out!(1),
-            out!(2),
-            out!(3),
-            out!(4),
-            out!(5),
-            out!(6),
-            out!(7),
-            out!(8),
-            out!(9),
-            out!(10),
-        ]);
-        v
+        fmu::group::variables::<Self>()
     }
 
     fn validate(&self) -> ModelResult {
