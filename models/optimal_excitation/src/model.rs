@@ -6,45 +6,45 @@ use viscoelastic::enums::SOURCE;
 use viscoelastic::switching::{bang_bang_sign, sigma, switching_instants};
 use viscoelastic::{Normalized, Source};
 
-/// The optimal control for `|u| <= u_max` without state constraints, from the paper's
-/// closed forms.
-///
-/// - Velocity source: bang-bang, `u = u_max sign(-sigma*(t))` (Table II).
-/// - Acceleration and torque sources: `u = u_max` throughout (eq. 23, 29).
-///
-/// `u` is in the joint input's units (rad/s, rad/s2 or N.m), so it connects to
-/// `ViscoElasticJoint.u` directly. Beyond `t_f` the control keeps `u_max` and `sigma` its value
-/// at `t_f`. The switching instants are time events, so a solver stops exactly on them; at an
-/// instant `u` already has the value of the interval that follows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OptimalExcitation {
-    pub omega: f64,
-    pub damping: f64,
-    pub alpha: f64,
-    pub t_f: f64,
-    pub u_max: f64,
-    pub source: i32,
-    pub u: f64,
-    pub sigma: f64,
-    pub next_switch_time: f64,
-    /// Switching instants in `(0, t_f)`, ascending (computed at initialization).
-    pub instants: Vec<f64>,
-}
-
-impl Default for OptimalExcitation {
-    fn default() -> Self {
-        OptimalExcitation {
-            omega: 10.0,
-            damping: 0.0,
-            alpha: 3.0,
-            t_f: 1.0,
-            u_max: 1.0,
-            source: Source::Velocity.value(),
-            u: 1.0,
-            sigma: 0.0,
-            next_switch_time: 1.0,
-            instants: Vec::new(),
-        }
+fmu::group! {
+    /// The optimal control for `|u| <= u_max` without state constraints, from the paper's
+    /// closed forms.
+    ///
+    /// - Velocity source: bang-bang, `u = u_max sign(-sigma*(t))` (Table II).
+    /// - Acceleration and torque sources: `u = u_max` throughout (eq. 23, 29).
+    ///
+    /// `u` is in the joint input's units (rad/s, rad/s2 or N.m), so it connects to
+    /// `ViscoElasticJoint.u` directly. Beyond `t_f` the control keeps `u_max` and `sigma` its value
+    /// at `t_f`. The switching instants are time events, so a solver stops exactly on them; at an
+    /// instant `u` already has the value of the interval that follows.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct OptimalExcitation {
+        pub omega: f64 = 10.0 => parameter("omega", "Joint eigenfrequency sqrt(K_J/M)")
+            .unit("rad/s").min(0.0),
+        pub damping: f64 = 0.0 => parameter("D", "Joint damping ratio D_J/(2 sqrt(K_J M))")
+            .unit("1").min(0.0),
+        pub alpha: f64 = 3.0 => parameter("alpha", "Inertia ratio M/B (torque source)")
+            .unit("1").min(0.0),
+        pub t_f: f64 = 1.0 => parameter("t_f", "Final time at which q' is maximised")
+            .unit("s").min(0.0),
+        pub u_max: f64 = 1.0 => parameter(
+            "u_max",
+            "Control bound |u| <= u_max in the joint input's units (rad/s, rad/s2 or N.m)"
+        ).min(0.0),
+        pub source: i32 = Source::Velocity.value()
+            => parameter("source", "Motor model of the driven joint").enumeration(&SOURCE),
+        pub u: f64 = 1.0
+            => output("u", "Optimal control, in the joint input's units").depends_on(&[]),
+        pub sigma: f64 = 0.0 => output(
+            "sigma",
+            "Switching function sigma*(t) (eq. 15-18, Table III, or Table III scaled)"
+        ).depends_on(&[]),
+        pub next_switch_time: f64 = 1.0 => output(
+            "nextSwitchTime",
+            "Next instant after the current time at which u switches (t_f when none is left)"
+        ).unit("s").depends_on(&[]),
+        /// Switching instants in `(0, t_f)`, ascending (computed at initialization).
+        pub instants: Vec<f64> = Vec::new(),
     }
 }
 
@@ -89,67 +89,7 @@ impl Model for OptimalExcitation {
     const N_STATES: usize = 0;
 
     fn variables() -> Vec<Var<Self>> {
-        vec![
-            Var::parameter(
-                "omega",
-                "Joint eigenfrequency sqrt(K_J/M)",
-                |m: &mut Self| &mut m.omega,
-            )
-            .unit("rad/s")
-            .min(0.0),
-            Var::parameter(
-                "D",
-                "Joint damping ratio D_J/(2 sqrt(K_J M))",
-                |m: &mut Self| &mut m.damping,
-            )
-            .unit("1")
-            .min(0.0),
-            Var::parameter(
-                "alpha",
-                "Inertia ratio M/B (torque source)",
-                |m: &mut Self| &mut m.alpha,
-            )
-            .unit("1")
-            .min(0.0),
-            Var::parameter(
-                "t_f",
-                "Final time at which q' is maximised",
-                |m: &mut Self| &mut m.t_f,
-            )
-            .unit("s")
-            .min(0.0),
-            Var::parameter(
-                "u_max",
-                "Control bound |u| <= u_max in the joint input's units (rad/s, rad/s2 or N.m)",
-                |m: &mut Self| &mut m.u_max,
-            )
-            .min(0.0),
-            Var::parameter(
-                "source",
-                "Motor model of the driven joint",
-                |m: &mut Self| &mut m.source,
-            )
-            .enumeration(&SOURCE),
-            Var::output(
-                "u",
-                "Optimal control, in the joint input's units",
-                |m: &mut Self| &mut m.u,
-            )
-            .depends_on(&[]),
-            Var::output(
-                "sigma",
-                "Switching function sigma*(t) (eq. 15-18, Table III, or Table III scaled)",
-                |m: &mut Self| &mut m.sigma,
-            )
-            .depends_on(&[]),
-            Var::output(
-                "nextSwitchTime",
-                "Next instant after the current time at which u switches (t_f when none is left)",
-                |m: &mut Self| &mut m.next_switch_time,
-            )
-            .unit("s")
-            .depends_on(&[]),
-        ]
+        fmu::group::variables::<Self>()
     }
 
     fn validate(&self) -> ModelResult {

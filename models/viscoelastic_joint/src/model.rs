@@ -6,57 +6,56 @@ use serde::{Deserialize, Serialize};
 use viscoelastic::enums::SOURCE;
 use viscoelastic::{Physical, Source};
 
-/// The joint. States `(q, q', theta, theta')`; under the velocity source `theta' = u` is an
-/// input, so the fourth state is unused (it keeps its start value) and the output `dtheta`
-/// is `u`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ViscoElasticJoint {
-    pub m: f64,
-    pub b: f64,
-    pub k_j: f64,
-    pub d_j: f64,
-    pub source: i32,
-    pub dtheta_max: f64,
-    pub q0: f64,
-    pub dq0: f64,
-    pub theta0: f64,
-    pub dtheta0: f64,
-    pub u: f64,
-    /// `(q, q', theta, theta')`.
-    pub x: [f64; 4],
-    pub q: f64,
-    pub dq: f64,
-    pub theta: f64,
-    pub dtheta: f64,
-    pub phi: f64,
-    pub tau_j: f64,
-    pub epsilon: f64,
-}
-
-impl Default for ViscoElasticJoint {
-    fn default() -> Self {
-        let p = Physical::default();
-        ViscoElasticJoint {
-            m: p.m,
-            b: p.b,
-            k_j: p.k_j,
-            d_j: p.d_j,
-            source: Source::Velocity.value(),
-            dtheta_max: 1.0,
-            q0: 0.0,
-            dq0: 0.0,
-            theta0: 0.0,
-            dtheta0: 0.0,
-            u: 0.0,
-            x: [0.0; 4],
-            q: 0.0,
-            dq: 0.0,
-            theta: 0.0,
-            dtheta: 0.0,
-            phi: 0.0,
-            tau_j: 0.0,
-            epsilon: 0.0,
-        }
+fmu::group! {
+    /// The joint. States `(q, q', theta, theta')`; under the velocity source `theta' = u` is an
+    /// input, so the fourth state is unused (it keeps its start value) and the output `dtheta`
+    /// is `u`. Defaults: the physical parameters of [`Physical::default`].
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct ViscoElasticJoint {
+        pub m: f64 = Physical::default().m
+            => parameter("M", "Link inertia").unit("kg.m2").min(0.0),
+        pub b: f64 = Physical::default().b
+            => parameter("B", "Motor inertia (used by the torque source)").unit("kg.m2").min(0.0),
+        pub k_j: f64 = Physical::default().k_j
+            => parameter("K_J", "Joint stiffness").unit("N.m/rad").min(0.0),
+        pub d_j: f64 = Physical::default().d_j
+            => parameter("D_J", "Joint damping (damping ratio D = D_J/(2 sqrt(K_J M)))")
+                .unit("N.m.s/rad").min(0.0),
+        pub source: i32 = Source::Velocity.value()
+            => parameter("source", "Motor model: what the input u is").enumeration(&SOURCE),
+        pub dtheta_max: f64 = 1.0 => parameter(
+            "dtheta_max",
+            "Motor velocity limit, the reference of the speed gain epsilon"
+        ).unit("rad/s").min(0.0),
+        pub q0: f64 = 0.0 => parameter("q0", "Initial link position").unit("rad"),
+        pub dq0: f64 = 0.0 => parameter("dq0", "Initial link velocity").unit("rad/s"),
+        pub theta0: f64 = 0.0 => parameter("theta0", "Initial motor position").unit("rad"),
+        pub dtheta0: f64 = 0.0 => parameter(
+            "dtheta0",
+            "Initial motor velocity (acceleration and torque sources; the velocity source takes u)"
+        ).unit("rad/s"),
+        pub u: f64 = 0.0 => input(
+            "u",
+            "Motor velocity theta' [rad/s] (velocity source), acceleration theta'' [rad/s2] \
+             (acceleration source) or torque tau_m [N.m] (torque source)"
+        ),
+        pub q: f64 = 0.0 => output("q", "Link position").unit("rad").depends_on(&[]),
+        pub dq: f64 = 0.0 => output("dq", "Link velocity").unit("rad/s").depends_on(&[]),
+        pub theta: f64 = 0.0 => output("theta", "Motor position").unit("rad").depends_on(&[]),
+        pub dtheta: f64 = 0.0
+            => output("dtheta", "Motor velocity (equals u under the velocity source)")
+                .unit("rad/s").depends_on(&["u"]),
+        pub phi: f64 = 0.0 => output("phi", "Joint deflection theta - q").unit("rad").depends_on(&[]),
+        pub tau_j: f64 = 0.0
+            => output("tau_J", "Joint torque on the link, K_J phi + D_J phi'")
+                .unit("N.m").depends_on(&["u"]),
+        pub epsilon: f64 = 0.0
+            => output("epsilon", "Speed gain dq/dtheta_max").unit("1").depends_on(&[]),
+        /// `(q, q', theta, theta')`.
+        pub x: [f64; 4] = [0.0; 4] => [3] local(
+            "dtheta_state",
+            "Fourth continuous state theta' (under the velocity source unused: it keeps dtheta0)"
+        ).unit("rad/s"),
     }
 }
 
@@ -146,85 +145,7 @@ impl Model for ViscoElasticJoint {
     const STATE_NAMES: &'static [&'static str] = &["q", "dq", "theta", "dtheta_state"];
 
     fn variables() -> Vec<Var<Self>> {
-        vec![
-            Var::parameter("M", "Link inertia", |m: &mut Self| &mut m.m)
-                .unit("kg.m2")
-                .min(0.0),
-            Var::parameter("B", "Motor inertia (used by the torque source)", |m: &mut Self| {
-                &mut m.b
-            })
-            .unit("kg.m2")
-            .min(0.0),
-            Var::parameter("K_J", "Joint stiffness", |m: &mut Self| &mut m.k_j)
-                .unit("N.m/rad")
-                .min(0.0),
-            Var::parameter("D_J", "Joint damping (damping ratio D = D_J/(2 sqrt(K_J M)))", |m: &mut Self| {
-                &mut m.d_j
-            })
-            .unit("N.m.s/rad")
-            .min(0.0),
-            Var::parameter("source", "Motor model: what the input u is", |m: &mut Self| {
-                &mut m.source
-            })
-            .enumeration(&SOURCE),
-            Var::parameter(
-                "dtheta_max",
-                "Motor velocity limit, the reference of the speed gain epsilon",
-                |m: &mut Self| &mut m.dtheta_max,
-            )
-            .unit("rad/s")
-            .min(0.0),
-            Var::parameter("q0", "Initial link position", |m: &mut Self| &mut m.q0).unit("rad"),
-            Var::parameter("dq0", "Initial link velocity", |m: &mut Self| &mut m.dq0)
-                .unit("rad/s"),
-            Var::parameter("theta0", "Initial motor position", |m: &mut Self| &mut m.theta0)
-                .unit("rad"),
-            Var::parameter(
-                "dtheta0",
-                "Initial motor velocity (acceleration and torque sources; the velocity source takes u)",
-                |m: &mut Self| &mut m.dtheta0,
-            )
-            .unit("rad/s"),
-            Var::input(
-                "u",
-                "Motor velocity theta' [rad/s] (velocity source), acceleration theta'' [rad/s2] \
-                 (acceleration source) or torque tau_m [N.m] (torque source)",
-                |m: &mut Self| &mut m.u,
-            ),
-            Var::output("q", "Link position", |m: &mut Self| &mut m.q)
-                .unit("rad")
-                .depends_on(&[]),
-            Var::output("dq", "Link velocity", |m: &mut Self| &mut m.dq)
-                .unit("rad/s")
-                .depends_on(&[]),
-            Var::output("theta", "Motor position", |m: &mut Self| &mut m.theta)
-                .unit("rad")
-                .depends_on(&[]),
-            Var::output("dtheta", "Motor velocity (equals u under the velocity source)", |m: &mut Self| {
-                &mut m.dtheta
-            })
-            .unit("rad/s")
-            .depends_on(&["u"]),
-            Var::output("phi", "Joint deflection theta - q", |m: &mut Self| &mut m.phi)
-                .unit("rad")
-                .depends_on(&[]),
-            Var::output(
-                "tau_J",
-                "Joint torque on the link, K_J phi + D_J phi'",
-                |m: &mut Self| &mut m.tau_j,
-            )
-            .unit("N.m")
-            .depends_on(&["u"]),
-            Var::output("epsilon", "Speed gain dq/dtheta_max", |m: &mut Self| &mut m.epsilon)
-                .unit("1")
-                .depends_on(&[]),
-            Var::local(
-                "dtheta_state",
-                "Fourth continuous state theta' (under the velocity source unused: it keeps dtheta0)",
-                |m: &mut Self| &mut m.x[3],
-            )
-            .unit("rad/s"),
-        ]
+        fmu::group::variables::<Self>()
     }
 
     fn validate(&self) -> ModelResult {
