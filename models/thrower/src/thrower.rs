@@ -44,85 +44,86 @@ const N_INDICATORS: usize = 7;
 /// Relative size below which a contact-force dip counts as a touch, not a release.
 const TOUCH_TOLERANCE: f64 = 1e-10;
 
-/// Two-mass thrower: motor/transmission mass, spring-damper, load (Vejdani & Hurst).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Thrower {
-    // Parameters.
-    pub m_m: f64,
-    pub m_l: f64,
-    pub k: f64,
-    pub b: f64,
-    pub f_max: f64,
-    pub v_max: f64,
-    pub l_motor: f64,
-    pub l_spring: f64,
-    pub velocity_limit: i32,
-    // Input.
-    pub throttle: f64,
-    // Continuous states.
-    pub x_l: f64,
-    pub v_l: f64,
-    pub x_m: f64,
-    pub v_m: f64,
-    // Outputs (computed in `outputs`).
-    pub delta: f64,
-    pub f_c: f64,
-    pub phase: i32,
-    pub released: bool,
-    pub t_release: f64,
-    pub v_release: f64,
-    pub t_stroke: f64,
-    pub v_at_stroke: f64,
-    pub delta_max: f64,
-    pub v_m_max: f64,
-    pub spring_limit_exceeded: bool,
-    // Discrete state: phase logic and the peaks recorded at events.
-    pub(crate) contact: bool,
-    pub(crate) motor: Motor,
-    pub(crate) peak_delta: f64,
-    pub(crate) peak_v_m: f64,
-    pub(crate) spring_flag: bool,
-}
-
 /// Default stiffness, N/m: the best region of the paper's Fig. 5 for B = 0 (the closed form puts
 /// the largest load velocity at motor stop, 13.04 m/s, at k = 3129 N/m, and the largest release
 /// velocity, 13.53 m/s, at k = 2693 N/m).
 pub const DEFAULT_K: f64 = 3000.0;
 
-impl Default for Thrower {
-    fn default() -> Self {
-        Thrower {
-            m_m: 5.0,
-            m_l: 10.0,
-            k: DEFAULT_K,
-            b: 0.0,
-            f_max: 1000.0,
-            v_max: 5.0,
-            l_motor: 1.0,
-            l_spring: 1.0,
-            velocity_limit: 0,
-            throttle: 1.0,
-            x_l: 0.0,
-            v_l: 0.0,
-            x_m: 0.0,
-            v_m: 0.0,
-            delta: 0.0,
-            f_c: 0.0,
-            phase: Phase::Push.value(),
-            released: false,
-            t_release: 0.0,
-            v_release: 0.0,
-            t_stroke: 0.0,
-            v_at_stroke: 0.0,
-            delta_max: 0.0,
-            v_m_max: 0.0,
-            spring_limit_exceeded: false,
-            contact: true,
-            motor: Motor::Driving,
-            peak_delta: 0.0,
-            peak_v_m: 0.0,
-            spring_flag: false,
-        }
+fmu::group! {
+    /// Two-mass thrower: motor/transmission mass, spring-damper, load (Vejdani & Hurst).
+    #[derive(Debug, Clone, Serialize, Deserialize)]
+    pub struct Thrower {
+        // Parameters.
+        pub m_m: f64 = 5.0 => parameter("m_m", "Motor/transmission mass").unit("kg").min(0.0),
+        pub m_l: f64 = 10.0 => parameter("m_l", "Load mass").unit("kg").min(0.0),
+        pub k: f64 = DEFAULT_K => parameter("k", "Spring stiffness").unit("N/m").min(0.0),
+        pub b: f64 = 0.0
+            => parameter("B", "Damping of the spring-damper").unit("N.s/m").min(0.0),
+        pub f_max: f64 = 1000.0
+            => parameter("F_max", "Motor force limit (force at throttle 1)").unit("N").min(0.0),
+        pub v_max: f64 = 5.0
+            => parameter("v_max", "Motor velocity limit (used when velocityLimit > 0)")
+                .unit("m/s").min(0.0),
+        pub l_motor: f64 = 1.0
+            => parameter("l_motor", "Motor stroke: the motor stops dead at x_m = l_motor")
+                .unit("m").min(0.0),
+        pub l_spring: f64 = 1.0 => parameter(
+            "l_spring",
+            "Allowed spring compression (design check: flagged, not enforced)"
+        ).unit("m").min(0.0),
+        pub velocity_limit: i32 = VelocityLimit::None.value()
+            => parameter("velocityLimit", "What the motor does at v_max")
+                .enumeration(&VELOCITY_LIMIT),
+        // Input.
+        pub throttle: f64 = 1.0 => input(
+            "throttle",
+            "Motor force command as a fraction of F_max, clipped to [0, 1]"
+        ).unit("1"),
+        // Continuous states.
+        pub x_l: f64 = 0.0 => output("x_l", "Load position").unit("m").depends_on(&[]),
+        pub v_l: f64 = 0.0 => output("v_l", "Load velocity").unit("m/s").depends_on(&[]),
+        pub x_m: f64 = 0.0 => output("x_m", "Motor position").unit("m").depends_on(&[]),
+        pub v_m: f64 = 0.0 => output("v_m", "Motor velocity").unit("m/s").depends_on(&[]),
+        // Outputs (computed in `outputs`).
+        pub delta: f64 = 0.0 => output(
+            "delta",
+            "Spring compression x_m - x_l while in contact (0 once released)"
+        ).unit("m").depends_on(&[]),
+        pub f_c: f64 = 0.0 => output(
+            "F_c",
+            "Contact force on the load k delta + B delta' (0 once released)"
+        ).unit("N").depends_on(&[]),
+        pub phase: i32 = Phase::Push.value()
+            => output("phase", "Phase of the throw").enumeration(&PHASE).depends_on(&[]),
+        pub released: bool = false
+            => output("released", "The load has left the spring").depends_on(&[]),
+        pub t_release: f64 = 0.0
+            => output("t_release", "Release time (0 until released)").unit("s").depends_on(&[]),
+        pub v_release: f64 = 0.0
+            => output("v_release", "Load velocity at release (0 until released)")
+                .unit("m/s").depends_on(&[]),
+        pub t_stroke: f64 = 0.0
+            => output("t_stroke", "Time the motor reached l_motor (0 until then)")
+                .unit("s").depends_on(&[]),
+        pub v_at_stroke: f64 = 0.0 => output(
+            "v_at_stroke",
+            "Load velocity when the motor reached l_motor (the paper's eq. 20 at t_f; 0 until then)"
+        ).unit("m/s").depends_on(&[]),
+        pub delta_max: f64 = 0.0
+            => output("delta_max", "Largest spring compression so far").unit("m").depends_on(&[]),
+        pub v_m_max: f64 = 0.0
+            => output("v_m_max", "Largest motor velocity so far (the paper's Fig. 6)")
+                .unit("m/s").depends_on(&[]),
+        pub spring_limit_exceeded: bool = false => output(
+            "springLimitExceeded",
+            "The spring compression has exceeded l_spring"
+        ).depends_on(&[]),
+        // Discrete state: phase logic and the peaks recorded at events.
+        pub(crate) contact: bool = true,
+        pub(crate) motor: Motor = Motor::Driving,
+        pub(crate) peak_delta: f64 = 0.0,
+        pub(crate) peak_v_m: f64 = 0.0,
+        pub(crate) spring_flag: bool = false,
     }
 }
 
@@ -414,131 +415,7 @@ impl Model for Thrower {
     const STATE_NAMES: &'static [&'static str] = &["x_l", "v_l", "x_m", "v_m"];
 
     fn variables() -> Vec<Var<Self>> {
-        vec![
-            Var::parameter("m_m", "Motor/transmission mass", |m: &mut Self| &mut m.m_m)
-                .unit("kg")
-                .min(0.0),
-            Var::parameter("m_l", "Load mass", |m: &mut Self| &mut m.m_l)
-                .unit("kg")
-                .min(0.0),
-            Var::parameter("k", "Spring stiffness", |m: &mut Self| &mut m.k)
-                .unit("N/m")
-                .min(0.0),
-            Var::parameter("B", "Damping of the spring-damper", |m: &mut Self| &mut m.b)
-                .unit("N.s/m")
-                .min(0.0),
-            Var::parameter("F_max", "Motor force limit (force at throttle 1)", |m: &mut Self| {
-                &mut m.f_max
-            })
-            .unit("N")
-            .min(0.0),
-            Var::parameter("v_max", "Motor velocity limit (used when velocityLimit > 0)", |m: &mut Self| {
-                &mut m.v_max
-            })
-            .unit("m/s")
-            .min(0.0),
-            Var::parameter("l_motor", "Motor stroke: the motor stops dead at x_m = l_motor", |m: &mut Self| {
-                &mut m.l_motor
-            })
-            .unit("m")
-            .min(0.0),
-            Var::parameter(
-                "l_spring",
-                "Allowed spring compression (design check: flagged, not enforced)",
-                |m: &mut Self| &mut m.l_spring,
-            )
-            .unit("m")
-            .min(0.0),
-            Var::parameter("velocityLimit", "What the motor does at v_max", |m: &mut Self| {
-                &mut m.velocity_limit
-            })
-            .enumeration(&VELOCITY_LIMIT),
-            Var::input(
-                "throttle",
-                "Motor force command as a fraction of F_max, clipped to [0, 1]",
-                |m: &mut Self| &mut m.throttle,
-            )
-            .unit("1"),
-            Var::output("x_l", "Load position", |m: &mut Self| &mut m.x_l)
-                .unit("m")
-                .depends_on(&[]),
-            Var::output("v_l", "Load velocity", |m: &mut Self| &mut m.v_l)
-                .unit("m/s")
-                .depends_on(&[]),
-            Var::output("x_m", "Motor position", |m: &mut Self| &mut m.x_m)
-                .unit("m")
-                .depends_on(&[]),
-            Var::output("v_m", "Motor velocity", |m: &mut Self| &mut m.v_m)
-                .unit("m/s")
-                .depends_on(&[]),
-            Var::output(
-                "delta",
-                "Spring compression x_m - x_l while in contact (0 once released)",
-                |m: &mut Self| &mut m.delta,
-            )
-            .unit("m")
-            .depends_on(&[]),
-            Var::output(
-                "F_c",
-                "Contact force on the load k delta + B delta' (0 once released)",
-                |m: &mut Self| &mut m.f_c,
-            )
-            .unit("N")
-            .depends_on(&[]),
-            Var::output("phase", "Phase of the throw", |m: &mut Self| &mut m.phase)
-                .enumeration(&PHASE)
-                .depends_on(&[]),
-            Var::output("released", "The load has left the spring", |m: &mut Self| {
-                &mut m.released
-            })
-            .depends_on(&[]),
-            Var::output("t_release", "Release time (0 until released)", |m: &mut Self| {
-                &mut m.t_release
-            })
-            .unit("s")
-            .depends_on(&[]),
-            Var::output(
-                "v_release",
-                "Load velocity at release (0 until released)",
-                |m: &mut Self| &mut m.v_release,
-            )
-            .unit("m/s")
-            .depends_on(&[]),
-            Var::output(
-                "t_stroke",
-                "Time the motor reached l_motor (0 until then)",
-                |m: &mut Self| &mut m.t_stroke,
-            )
-            .unit("s")
-            .depends_on(&[]),
-            Var::output(
-                "v_at_stroke",
-                "Load velocity when the motor reached l_motor (the paper's eq. 20 at t_f; 0 until then)",
-                |m: &mut Self| &mut m.v_at_stroke,
-            )
-            .unit("m/s")
-            .depends_on(&[]),
-            Var::output(
-                "delta_max",
-                "Largest spring compression so far",
-                |m: &mut Self| &mut m.delta_max,
-            )
-            .unit("m")
-            .depends_on(&[]),
-            Var::output(
-                "v_m_max",
-                "Largest motor velocity so far (the paper's Fig. 6)",
-                |m: &mut Self| &mut m.v_m_max,
-            )
-            .unit("m/s")
-            .depends_on(&[]),
-            Var::output(
-                "springLimitExceeded",
-                "The spring compression has exceeded l_spring",
-                |m: &mut Self| &mut m.spring_limit_exceeded,
-            )
-            .depends_on(&[]),
-        ]
+        fmu::group::variables::<Self>()
     }
 
     fn validate(&self) -> ModelResult {
