@@ -10,7 +10,9 @@
 //! value, so the accessor `|m| &mut L::get(m).field` captures nothing.
 
 use crate::Var;
+use std::collections::{HashMap, HashSet};
 use std::marker::PhantomData;
+use std::sync::{Mutex, OnceLock};
 
 /// Where a value of type `T` lives inside a value of type `M`.
 pub trait Lens<M, T> {
@@ -57,7 +59,8 @@ pub trait Group: Sized {
 ///
 /// A `=> ctor(name, description)` field is declared with `Var::ctor` and the chained
 /// modifiers of [`Var`]; an array field declares its elements, `=> [0] ctor(...); [1] ctor(...)`;
-/// `=> group` lists an embedded [`Group`]'s variables in place; a field
+/// `=> group` lists an embedded [`Group`]'s variables in place, `=> group("p.")` with the
+/// prefix `p.` on their names; a field
 /// without `=>` is stored and defaulted but not declared. Outer attributes (derives, doc
 /// comments, `#[serde(skip)]`) pass through.
 #[macro_export]
@@ -99,6 +102,14 @@ macro_rules! group {
             }
         }
     };
+    (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident [], $ty:ty,
+        group ( $prefix:expr )) => {{
+        $crate::lens!($name: Field => $field: $ty);
+        $vars.extend($crate::group::prefixed(
+            $prefix,
+            <$ty as $crate::group::Group>::variables::<$m, $crate::group::Then<$l, Field, $name>>(),
+        ));
+    }};
     (@var $vars:ident, $name:ident, $m:ident, $l:ident, $field:ident [], $ty:ty, group) => {{
         $crate::lens!($name: Field => $field: $ty);
         $vars.extend(<$ty as $crate::group::Group>::variables::<
@@ -132,6 +143,57 @@ macro_rules! lens {
     };
 }
 
+/// `vars` with `prefix` before each name and before the names their `depends_on` lists (a
+/// group's outputs depend on the group's inputs, so a group's `depends_on` names only its own
+/// variables): `=> group("arm2.")` embeds a second copy of a group. The names are interned, so each distinct name is allocated once per process however
+/// many instances declare it.
+pub fn prefixed<M>(prefix: &'static str, vars: Vec<Var<M>>) -> Vec<Var<M>> {
+    vars.into_iter()
+        .map(|mut v| {
+            v.name = intern(&format!("{prefix}{}", v.name));
+            v.depends_on = v.depends_on.map(|d| intern_list(prefix, d));
+            v
+        })
+        .collect()
+}
+
+type Interned = (
+    HashSet<&'static str>,
+    HashMap<Vec<&'static str>, &'static [&'static str]>,
+);
+
+fn interned() -> std::sync::MutexGuard<'static, Interned> {
+    static NAMES: OnceLock<Mutex<Interned>> = OnceLock::new();
+    NAMES
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn intern(name: &str) -> &'static str {
+    let mut table = interned();
+    if let Some(&known) = table.0.get(name) {
+        return known;
+    }
+    let leaked: &'static str = Box::leak(name.to_owned().into_boxed_str());
+    table.0.insert(leaked);
+    leaked
+}
+
+fn intern_list(prefix: &str, names: &[&str]) -> &'static [&'static str] {
+    let list: Vec<&'static str> = names
+        .iter()
+        .map(|n| intern(&format!("{prefix}{n}")))
+        .collect();
+    let mut table = interned();
+    if let Some(&known) = table.1.get(&list) {
+        return known;
+    }
+    let leaked: &'static [&'static str] = Box::leak(list.clone().into_boxed_slice());
+    table.1.insert(list, leaked);
+    leaked
+}
+
 /// A model's declarations from its [`group!`](crate::group) struct: the body of
 /// [`crate::Model::variables`].
 pub fn variables<M: Group>() -> Vec<Var<M>> {
@@ -158,6 +220,7 @@ mod tests {
             pub hidden: Vec<f64> = vec![7.0],
             pub y: f64 = -1.0 => output("y", "An output").depends_on(&["n"]),
             pub pair: [f64; 2] = [5.0, 6.0] => [1] local("p1", "Second"); [0] local("p0", "First"),
+            pub copy: Inner = Inner::default() => group("c."),
         }
     }
 
@@ -179,6 +242,7 @@ mod tests {
                 hidden: vec![7.0],
                 y: -1.0,
                 pair: [5.0, 6.0],
+                copy: Inner { a: 1.5, n: 3 },
             }
         );
     }
@@ -187,7 +251,7 @@ mod tests {
     fn a_nested_group_lists_its_variables_in_place_and_reaches_its_fields() {
         let vars = super::variables::<Outer>();
         let names: Vec<_> = vars.iter().map(|v| v.name).collect();
-        assert_eq!(names, ["first", "a", "n", "y", "p1", "p0"]);
+        assert_eq!(names, ["first", "a", "n", "y", "p1", "p0", "c.a", "c.n"]);
         assert_eq!(vars[0].variability, Variability::Tunable);
         assert_eq!((vars[1].unit, vars[1].min), (Some("m"), Some(0.0)));
         assert_eq!(vars[1].description, "A length");
@@ -206,5 +270,36 @@ mod tests {
         assert_eq!(m.inner.n, 9);
         assert_eq!(real(&vars[3], &mut m), -1.0);
         assert_eq!((real(&vars[4], &mut m), real(&vars[5], &mut m)), (6.0, 5.0));
+        if let Access::Real(f) = vars[6].access {
+            *f(&mut m) = 8.0;
+        }
+        assert_eq!((m.copy.a, m.inner.a), (8.0, 4.0));
+        assert_eq!(vars[6].description, "A length");
+    }
+
+    crate::group! {
+        pub struct Feed {
+            pub u: f64 = 0.0 => input("u", "In"),
+            pub y: f64 = 0.0 => output("y", "Out").depends_on(&["u"]),
+        }
+    }
+
+    crate::group! {
+        pub struct Two {
+            pub left: Feed = Feed::default() => group("l_"),
+            pub right: Feed = Feed::default() => group("r_"),
+        }
+    }
+
+    #[test]
+    fn a_prefixed_group_renames_its_dependencies_too() {
+        let first = super::variables::<Two>();
+        let names: Vec<_> = first.iter().map(|v| v.name).collect();
+        assert_eq!(names, ["l_u", "l_y", "r_u", "r_y"]);
+        assert_eq!(first[1].depends_on, Some(&["l_u"][..]));
+        assert_eq!(first[3].depends_on, Some(&["r_u"][..]));
+        // A second declaration reuses the interned names.
+        let again = super::variables::<Two>();
+        assert!(std::ptr::eq(first[3].name, again[3].name));
     }
 }
