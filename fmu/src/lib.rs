@@ -8,9 +8,11 @@
 pub mod description;
 #[cfg(any(feature = "package", test))]
 pub mod documentation;
+pub mod enumeration;
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
+pub mod group;
 pub mod instance;
 pub mod layout;
 pub mod log;
@@ -24,4 +26,5 @@ pub mod solve;
 pub mod testing;
 pub mod units;
 
+pub use group::{Group, Lens};
 pub use model::*;
