@@ -1,19 +1,21 @@
-//! From the raw XML structures to [`ModelDescription`], checking every rule on the way.
+//! From the raw XML structures to [`ModelDescription`], checking every rule on the way: the
+//! attribute readers and the conversions both versions share. [`super::convert2`] and
+//! [`super::convert3`] convert what each version writes its own way.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::fmt;
 
-use super::raw::{self, RawScalarVariable, RawTypeAttributes, RawUnknowns};
+use super::raw::{self, Attr, RawItem, RawModelDescription};
 use super::{
     BaseUnit, Causality, CoSimulation, DefaultExperiment, DependencyKind, DisplayUnit,
-    EnumerationItem, Initial, LogCategory, ModelDescription, ScalarVariable, SimpleType, Unit,
-    Unknown, Value, Variability, VariableType,
+    EnumerationItem, FmiVersion, Initial, LogCategory, ModelDescription, ScalarVariable,
+    SimpleType, Unit, Unknown, Value, Variability,
 };
 
 /// Why a model description was rejected.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DescriptionError {
-    /// Not well-formed XML, or a structure the FMI 2.0 schema does not have.
+    /// Not well-formed XML, or a structure the version's schema does not have.
     Xml(String),
     /// Well-formed, but breaks a rule of the standard or contradicts itself.
     Inconsistent(String),
@@ -198,166 +200,6 @@ pub(super) fn check_no_start(
     Ok(())
 }
 
-/// Parses and checks a modelDescription.xml.
-pub fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
-    let raw: raw::RawModelDescription = quick_xml::de::from_str(xml).map_err(|e| {
-        DescriptionError::Xml(format!("not a valid FMI 2.0 model description: {e}"))
-    })?;
-    convert(raw).map_err(DescriptionError::Inconsistent)
-}
-
-fn convert(raw: raw::RawModelDescription) -> R<ModelDescription> {
-    let root = "<fmiModelDescription>";
-    let fmi_version = required(&raw.fmi_version, "fmiVersion", root)?;
-    if !fmi_version.starts_with("2.") {
-        return Err(format!(
-            "fmiVersion=\"{fmi_version}\": this importer reads FMI 2.0 model descriptions"
-        ));
-    }
-    let model_name = required(&raw.model_name, "modelName", root)?;
-    let guid = required(&raw.guid, "guid", root)?;
-    let variable_naming_convention = naming_convention(&raw.variable_naming_convention)?;
-    let number_of_event_indicators = u32_attr(
-        &raw.number_of_event_indicators,
-        "numberOfEventIndicators",
-        root,
-    )?
-    .unwrap_or(0);
-
-    let co_simulation = raw.co_simulation.as_ref().map(co_simulation).transpose()?;
-    let model_exchange_identifier = model_exchange_identifier(raw.model_exchange.as_ref())?;
-
-    let units = units(raw.unit_definitions.as_ref())?;
-    let types = simple_types(raw.type_definitions.as_ref(), &units)?;
-    let log_categories = log_categories(raw.log_categories.as_ref())?;
-    let default_experiment = default_experiment(raw.default_experiment.as_ref())?;
-
-    let raw_vars = raw
-        .model_variables
-        .as_ref()
-        .map(|v| v.variables.as_slice())
-        .unwrap_or(&[]);
-    let mut variables = Vec::with_capacity(raw_vars.len());
-    for (i, rv) in raw_vars.iter().enumerate() {
-        variables.push(scalar_variable(i, rv, &types, &units)?);
-    }
-    let by_name = check_names_and_references(&variables)?;
-    for v in &variables {
-        if let Some(d) = v.derivative {
-            if d >= variables.len() {
-                return Err(format!(
-                    "variable '{}' has derivative=\"{}\" but there are only {} variables",
-                    v.name,
-                    d + 1,
-                    variables.len()
-                ));
-            }
-        }
-    }
-
-    let structure = raw.model_structure.as_ref();
-    let outputs = unknowns(
-        structure.and_then(|s| s.outputs.as_ref()),
-        "Outputs",
-        &variables,
-    )?;
-    let derivatives = unknowns(
-        structure.and_then(|s| s.derivatives.as_ref()),
-        "Derivatives",
-        &variables,
-    )?;
-    let initial_unknowns = unknowns(
-        structure.and_then(|s| s.initial_unknowns.as_ref()),
-        "InitialUnknowns",
-        &variables,
-    )?;
-    check_outputs(&outputs, &variables)?;
-    for d in &derivatives {
-        let v = &variables[d.variable];
-        if v.derivative.is_none() {
-            return Err(format!(
-                "ModelStructure/Derivatives lists variable '{}' which has no derivative attribute",
-                v.name
-            ));
-        }
-    }
-
-    Ok(ModelDescription {
-        fmi_version,
-        fmi: super::FmiVersion::Fmi2,
-        model_name,
-        guid,
-        description: raw.description,
-        author: raw.author,
-        version: raw.version,
-        copyright: raw.copyright,
-        license: raw.license,
-        generation_tool: raw.generation_tool,
-        generation_date_and_time: raw.generation_date_and_time,
-        variable_naming_convention,
-        number_of_event_indicators,
-        co_simulation,
-        model_exchange_identifier,
-        units,
-        types,
-        log_categories,
-        default_experiment,
-        variables,
-        outputs,
-        derivatives,
-        initial_unknowns,
-        event_indicators: Vec::new(),
-        skipped_variables: Vec::new(),
-        by_name,
-    })
-}
-
-fn co_simulation(cs: &raw::RawInterface) -> R<CoSimulation> {
-    let owner = "<CoSimulation>";
-    let model_identifier = required(&cs.model_identifier, "modelIdentifier", owner)?;
-    check_model_identifier(&model_identifier)?;
-    let flag = |v: &Option<String>, attr: &str| -> R<bool> {
-        Ok(bool_attr(v, attr, owner)?.unwrap_or(false))
-    };
-    Ok(CoSimulation {
-        model_identifier,
-        needs_execution_tool: flag(&cs.needs_execution_tool, "needsExecutionTool")?,
-        can_handle_variable_communication_step_size: flag(
-            &cs.can_handle_variable_communication_step_size,
-            "canHandleVariableCommunicationStepSize",
-        )?,
-        can_interpolate_inputs: flag(&cs.can_interpolate_inputs, "canInterpolateInputs")?,
-        max_output_derivative_order: u32_attr(
-            &cs.max_output_derivative_order,
-            "maxOutputDerivativeOrder",
-            owner,
-        )?
-        .unwrap_or(0),
-        can_run_asynchronuously: flag(&cs.can_run_asynchronuously, "canRunAsynchronuously")?,
-        can_be_instantiated_only_once_per_process: flag(
-            &cs.can_be_instantiated_only_once_per_process,
-            "canBeInstantiatedOnlyOncePerProcess",
-        )?,
-        can_not_use_memory_management_functions: flag(
-            &cs.can_not_use_memory_management_functions,
-            "canNotUseMemoryManagementFunctions",
-        )?,
-        can_get_and_set_fmu_state: flag(&cs.can_get_and_set_fmu_state, "canGetAndSetFMUstate")?,
-        can_serialize_fmu_state: flag(&cs.can_serialize_fmu_state, "canSerializeFMUstate")?,
-        provides_directional_derivative: flag(
-            &cs.provides_directional_derivative,
-            "providesDirectionalDerivative",
-        )?,
-        provides_adjoint_derivatives: false,
-        has_event_mode: false,
-        might_return_early_from_do_step: false,
-        can_return_early_after_intermediate_update: false,
-        provides_intermediate_update: false,
-        provides_evaluate_discrete_states: false,
-        fixed_internal_step_size: None,
-    })
-}
-
 /// The modelIdentifier names the binary and (FMI 2.0) the function prefix: a C identifier.
 pub(super) fn check_model_identifier(model_identifier: &str) -> R<()> {
     let valid_identifier = model_identifier
@@ -418,34 +260,6 @@ pub(super) fn units(defs: Option<&raw::RawUnitDefinitions>) -> R<Vec<Unit>> {
     Ok(out)
 }
 
-/// The single type element of a SimpleType or ScalarVariable.
-fn type_element<'a>(
-    owner: &str,
-    real: &'a Option<RawTypeAttributes>,
-    integer: &'a Option<RawTypeAttributes>,
-    boolean: &'a Option<RawTypeAttributes>,
-    string: &'a Option<RawTypeAttributes>,
-    enumeration: &'a Option<RawTypeAttributes>,
-) -> R<(VariableType, &'a RawTypeAttributes)> {
-    let present: Vec<(VariableType, &RawTypeAttributes)> = [
-        (VariableType::Real, real),
-        (VariableType::Integer, integer),
-        (VariableType::Boolean, boolean),
-        (VariableType::String, string),
-        (VariableType::Enumeration, enumeration),
-    ]
-    .into_iter()
-    .filter_map(|(t, a)| a.as_ref().map(|a| (t, a)))
-    .collect();
-    match present.as_slice() {
-        [one] => Ok(*one),
-        [] => Err(format!(
-            "{owner} has no type element (Real, Integer, Boolean, String or Enumeration)"
-        )),
-        _ => Err(format!("{owner} has more than one type element")),
-    }
-}
-
 pub(super) fn check_unit(unit: &Option<String>, units: &[Unit], owner: &str) -> R<()> {
     if let Some(u) = unit {
         if !units.iter().any(|d| &d.name == u) {
@@ -455,64 +269,6 @@ pub(super) fn check_unit(unit: &Option<String>, units: &[Unit], owner: &str) -> 
         }
     }
     Ok(())
-}
-
-fn simple_types(defs: Option<&raw::RawTypeDefinitions>, units: &[Unit]) -> R<Vec<SimpleType>> {
-    let mut out: Vec<SimpleType> = Vec::new();
-    for t in defs.map(|d| d.simple_types.as_slice()).unwrap_or(&[]) {
-        let name = required(&t.name, "name", "<SimpleType>")?;
-        let owner = format!("SimpleType '{name}'");
-        if out.iter().any(|o| o.name == name) {
-            return Err(format!("{owner} is defined twice in TypeDefinitions"));
-        }
-        let (ty, a) = type_element(
-            &owner,
-            &t.real,
-            &t.integer,
-            &t.boolean,
-            &t.string,
-            &t.enumeration,
-        )?;
-        check_unit(&a.unit, units, &owner)?;
-        let mut items: Vec<EnumerationItem> = Vec::new();
-        if ty == VariableType::Enumeration {
-            for item in &a.items {
-                let iname = required(&item.name, "name", &format!("an Item of {owner}"))?;
-                let iowner = format!("Item '{iname}' of {owner}");
-                let value = i32_attr(&item.value, "value", &iowner)?
-                    .ok_or_else(|| format!("{iowner} has no value attribute"))?;
-                if items.iter().any(|i| i.name == iname || i.value == value) {
-                    return Err(format!(
-                        "{iowner}: item name or value {value} is used twice"
-                    ));
-                }
-                items.push(EnumerationItem {
-                    name: iname,
-                    value,
-                    description: item.description.clone(),
-                });
-            }
-            if items.is_empty() {
-                return Err(format!("{owner} is an Enumeration without items"));
-            }
-        }
-        let min = f64_attr(&a.min, "min", &owner)?;
-        let max = f64_attr(&a.max, "max", &owner)?;
-        check_range(min, max, None, &owner)?;
-        out.push(SimpleType {
-            name,
-            description: t.description.clone(),
-            ty,
-            quantity: a.quantity.clone(),
-            unit: a.unit.clone(),
-            display_unit: a.display_unit.clone(),
-            min,
-            max,
-            nominal: f64_attr(&a.nominal, "nominal", &owner)?,
-            items,
-        });
-    }
-    Ok(out)
 }
 
 pub(super) fn check_range(
@@ -584,105 +340,447 @@ pub(super) fn default_experiment(d: Option<&raw::RawDefaultExperiment>) -> R<Def
     Ok(e)
 }
 
-fn scalar_variable(
-    position: usize,
-    rv: &RawScalarVariable,
-    types: &[SimpleType],
-    units: &[Unit],
-) -> R<ScalarVariable> {
-    let name = required(
-        &rv.name,
-        "name",
-        &format!("ScalarVariable number {}", position + 1),
-    )?;
-    let owner = format!("variable '{name}'");
-    let value_reference = u32_attr(&rv.value_reference, "valueReference", &owner)?
-        .ok_or_else(|| format!("{owner} has no valueReference attribute"))?;
-    let causality = causality_attr(&rv.causality, &owner, false)?;
-    let variability = variability_attr(&rv.variability, &owner)?.unwrap_or(Variability::Continuous);
-    let initial = initial_attr(&rv.initial, &owner)?;
-    let (ty, a) = type_element(
-        &owner,
-        &rv.real,
-        &rv.integer,
-        &rv.boolean,
-        &rv.string,
-        &rv.enumeration,
-    )?;
-
-    let declared = match &a.declared_type {
-        None if ty == VariableType::Enumeration => {
-            return Err(format!("{owner} is an Enumeration without declaredType"));
+/// ModelStructure's outputs must list exactly the variables with causality="output" (FMI 3.0
+/// aliases share the entry of the variable they alias). Messages name a variable as the
+/// version's ModelStructure does: FMI 2.0 by 1-based index, FMI 3.0 by value reference.
+pub(super) fn check_outputs(
+    outputs: &[Unknown],
+    variables: &[ScalarVariable],
+    fmi: FmiVersion,
+) -> R<()> {
+    let section = match fmi {
+        FmiVersion::Fmi2 => "Outputs",
+        FmiVersion::Fmi3 => "Output",
+    };
+    let id = |i: usize| match fmi {
+        FmiVersion::Fmi2 => format!("index {}", i + 1),
+        FmiVersion::Fmi3 => format!("valueReference {}", variables[i].value_reference),
+    };
+    for u in outputs {
+        let v = &variables[u.variable];
+        if v.causality != Causality::Output {
+            return Err(format!(
+                "ModelStructure/{section} lists {} ('{}'), which has causality=\"{}\", not output",
+                id(u.variable),
+                v.name,
+                v.causality
+            ));
         }
-        None => None,
+    }
+    for (i, v) in variables.iter().enumerate() {
+        if v.causality == Causality::Output
+            && v.alias_of.is_none()
+            && !outputs.iter().any(|u| u.variable == i)
+        {
+            return Err(format!(
+                "output '{}' ({}) is missing from ModelStructure/{section}",
+                v.name,
+                id(i)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every unknown ModelStructure lists as a derivative (in `section`) must be one.
+pub(super) fn check_derivatives(
+    derivatives: &[Unknown],
+    variables: &[ScalarVariable],
+    section: &str,
+) -> R<()> {
+    for d in derivatives {
+        let v = &variables[d.variable];
+        if v.derivative.is_none() {
+            return Err(format!(
+                "ModelStructure/{section} lists variable '{}' which has no derivative attribute",
+                v.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `dependenciesKind`, one word per dependency (`dependencies`: their count, `None` when the
+/// attribute is absent); "independent" is FMI 3.0 only.
+pub(super) fn dependencies_kind(
+    text: &Attr,
+    dependencies: Option<usize>,
+    fmi: FmiVersion,
+    owner: &str,
+) -> R<Option<Vec<DependencyKind>>> {
+    let Some(text) = text else {
+        return Ok(None);
+    };
+    let mut kinds = Vec::new();
+    for word in text.split_whitespace() {
+        kinds.push(match word {
+            "independent" if fmi == FmiVersion::Fmi3 => DependencyKind::Independent,
+            "dependent" => DependencyKind::Dependent,
+            "constant" => DependencyKind::Constant,
+            "fixed" => DependencyKind::Fixed,
+            "tunable" => DependencyKind::Tunable,
+            "discrete" => DependencyKind::Discrete,
+            other => return Err(format!("{owner} has an unknown dependenciesKind '{other}'")),
+        });
+    }
+    let n_deps = dependencies.unwrap_or(0);
+    if dependencies.is_none() || kinds.len() != n_deps {
+        return Err(format!(
+            "{owner} has {} dependenciesKind entries for {n_deps} dependencies",
+            kinds.len()
+        ));
+    }
+    Ok(Some(kinds))
+}
+
+/// The root's attributes and the children both versions write alike, in the order they stand;
+/// the parts each version writes its own way are left empty for its converter to fill.
+pub(super) fn common<T, V, S>(
+    raw: &RawModelDescription<T, V, S>,
+    fmi: FmiVersion,
+) -> R<ModelDescription> {
+    let root = "<fmiModelDescription>";
+    let fmi_version = required(&raw.fmi_version, "fmiVersion", root)?;
+    if fmi == FmiVersion::Fmi2 && !fmi_version.starts_with("2.") {
+        return Err(format!(
+            "fmiVersion=\"{fmi_version}\": this importer reads FMI 2.0 model descriptions"
+        ));
+    }
+    let model_name = required(&raw.model_name, "modelName", root)?;
+    let guid = match fmi {
+        FmiVersion::Fmi2 => required(&raw.guid, "guid", root)?,
+        FmiVersion::Fmi3 => required(&raw.instantiation_token, "instantiationToken", root)?,
+    };
+    let variable_naming_convention = naming_convention(&raw.variable_naming_convention)?;
+    let co_simulation = raw
+        .co_simulation
+        .as_ref()
+        .map(|cs| co_simulation(cs, fmi))
+        .transpose()?;
+    let model_exchange_identifier = model_exchange_identifier(raw.model_exchange.as_ref())?;
+    let units = units(raw.unit_definitions.as_ref())?;
+    let log_categories = log_categories(raw.log_categories.as_ref())?;
+    let default_experiment = default_experiment(raw.default_experiment.as_ref())?;
+    Ok(ModelDescription {
+        fmi_version,
+        fmi,
+        model_name,
+        guid,
+        description: raw.description.clone(),
+        author: raw.author.clone(),
+        version: raw.version.clone(),
+        copyright: raw.copyright.clone(),
+        license: raw.license.clone(),
+        generation_tool: raw.generation_tool.clone(),
+        generation_date_and_time: raw.generation_date_and_time.clone(),
+        variable_naming_convention,
+        number_of_event_indicators: 0,
+        co_simulation,
+        model_exchange_identifier,
+        units,
+        types: Vec::new(),
+        log_categories,
+        default_experiment,
+        variables: Vec::new(),
+        outputs: Vec::new(),
+        derivatives: Vec::new(),
+        initial_unknowns: Vec::new(),
+        event_indicators: Vec::new(),
+        skipped_variables: Vec::new(),
+        by_name: HashMap::new(),
+    })
+}
+
+/// `<CoSimulation>`, reading the attributes of the version `fmi` (the other version's are
+/// ignored, and the capabilities only it has are false).
+fn co_simulation(cs: &raw::RawInterface, fmi: FmiVersion) -> R<CoSimulation> {
+    let owner = "<CoSimulation>";
+    let model_identifier = required(&cs.model_identifier, "modelIdentifier", owner)?;
+    check_model_identifier(&model_identifier)?;
+    let fmi2 = fmi == FmiVersion::Fmi2;
+    let flag =
+        |v: &Attr, attr: &str| -> R<bool> { Ok(bool_attr(v, attr, owner)?.unwrap_or(false)) };
+    // A capability of one version only.
+    let only = |version: bool, v: &Attr, attr: &str| -> R<bool> {
+        if version { flag(v, attr) } else { Ok(false) }
+    };
+    let fixed_internal_step_size = match fmi {
+        FmiVersion::Fmi2 => None,
+        FmiVersion::Fmi3 => f64_attr(&cs.fixed_internal_step_size, "fixedInternalStepSize", owner)?,
+    };
+    if fixed_internal_step_size.is_some_and(|h| h <= 0.0 || !h.is_finite()) {
+        return Err(format!(
+            "{owner} has a fixedInternalStepSize that is not a positive number"
+        ));
+    }
+    // The same capabilities, spelled differently.
+    let (get_and_set, serialize, directional) = match fmi {
+        FmiVersion::Fmi2 => (
+            flag(&cs.can_get_and_set_fmu_state_2, "canGetAndSetFMUstate")?,
+            flag(&cs.can_serialize_fmu_state_2, "canSerializeFMUstate")?,
+            flag(
+                &cs.provides_directional_derivative,
+                "providesDirectionalDerivative",
+            )?,
+        ),
+        FmiVersion::Fmi3 => (
+            flag(&cs.can_get_and_set_fmu_state_3, "canGetAndSetFMUState")?,
+            flag(&cs.can_serialize_fmu_state_3, "canSerializeFMUState")?,
+            flag(
+                &cs.provides_directional_derivatives,
+                "providesDirectionalDerivatives",
+            )?,
+        ),
+    };
+    let fmi3 = !fmi2;
+    Ok(CoSimulation {
+        model_identifier,
+        needs_execution_tool: flag(&cs.needs_execution_tool, "needsExecutionTool")?,
+        can_handle_variable_communication_step_size: flag(
+            &cs.can_handle_variable_communication_step_size,
+            "canHandleVariableCommunicationStepSize",
+        )?,
+        // FMI 3.0 expresses input interpolation through recommendedIntermediateInputSmoothness.
+        can_interpolate_inputs: only(fmi2, &cs.can_interpolate_inputs, "canInterpolateInputs")?,
+        max_output_derivative_order: u32_attr(
+            &cs.max_output_derivative_order,
+            "maxOutputDerivativeOrder",
+            owner,
+        )?
+        .unwrap_or(0),
+        can_run_asynchronuously: only(fmi2, &cs.can_run_asynchronuously, "canRunAsynchronuously")?,
+        can_be_instantiated_only_once_per_process: flag(
+            &cs.can_be_instantiated_only_once_per_process,
+            "canBeInstantiatedOnlyOncePerProcess",
+        )?,
+        can_not_use_memory_management_functions: only(
+            fmi2,
+            &cs.can_not_use_memory_management_functions,
+            "canNotUseMemoryManagementFunctions",
+        )?,
+        can_get_and_set_fmu_state: get_and_set,
+        can_serialize_fmu_state: serialize,
+        provides_directional_derivative: directional,
+        provides_adjoint_derivatives: only(
+            fmi3,
+            &cs.provides_adjoint_derivatives,
+            "providesAdjointDerivatives",
+        )?,
+        has_event_mode: only(fmi3, &cs.has_event_mode, "hasEventMode")?,
+        might_return_early_from_do_step: only(
+            fmi3,
+            &cs.might_return_early_from_do_step,
+            "mightReturnEarlyFromDoStep",
+        )?,
+        can_return_early_after_intermediate_update: only(
+            fmi3,
+            &cs.can_return_early_after_intermediate_update,
+            "canReturnEarlyAfterIntermediateUpdate",
+        )?,
+        provides_intermediate_update: only(
+            fmi3,
+            &cs.provides_intermediate_update,
+            "providesIntermediateUpdate",
+        )?,
+        provides_evaluate_discrete_states: only(
+            fmi3,
+            &cs.provides_evaluate_discrete_states,
+            "providesEvaluateDiscreteStates",
+        )?,
+        fixed_internal_step_size,
+    })
+}
+
+/// The causality/variability combinations a version allows (FMI 3.0 adds structuralParameter,
+/// like a parameter; FMI 2.0 has none), and continuous variability for floating-point types
+/// only (`float`; `ty` and `floats` name the type and those types in the message).
+pub(super) fn check_variability(
+    owner: &str,
+    causality: Causality,
+    variability: Variability,
+    fmi: FmiVersion,
+    (float, ty, floats): (bool, &dyn fmt::Display, &str),
+) -> R<()> {
+    use Causality as C;
+    use Variability as V;
+    if variability == V::Continuous && !float {
+        return Err(format!(
+            "{owner} is {ty} with variability=\"continuous\" (only {floats} variables can be continuous)"
+        ));
+    }
+    let allowed = match causality {
+        C::Parameter | C::CalculatedParameter => matches!(variability, V::Fixed | V::Tunable),
+        C::StructuralParameter => {
+            fmi == FmiVersion::Fmi3 && matches!(variability, V::Fixed | V::Tunable)
+        }
+        C::Input => matches!(variability, V::Discrete | V::Continuous),
+        C::Independent => variability == V::Continuous,
+        C::Output => !matches!(variability, V::Fixed | V::Tunable),
+        C::Local => true,
+    };
+    if !allowed {
+        return Err(format!(
+            "{owner} combines causality=\"{causality}\" with variability=\"{variability}\", which FMI {fmi} does not allow"
+        ));
+    }
+    Ok(())
+}
+
+/// The items of an enumeration type; `value` reads an item's value attribute (the range
+/// allowed depends on the version).
+pub(super) fn enumeration_items(
+    raw: &[RawItem],
+    owner: &str,
+    value: impl Fn(&Attr, &str) -> R<Option<i32>>,
+) -> R<Vec<EnumerationItem>> {
+    let mut items: Vec<EnumerationItem> = Vec::new();
+    for item in raw {
+        let iname = required(&item.name, "name", &format!("an Item of {owner}"))?;
+        let iowner = format!("Item '{iname}' of {owner}");
+        let value = value(&item.value, &iowner)?
+            .ok_or_else(|| format!("{iowner} has no value attribute"))?;
+        if items.iter().any(|i| i.name == iname || i.value == value) {
+            return Err(format!(
+                "{iowner}: item name or value {value} is used twice"
+            ));
+        }
+        items.push(EnumerationItem {
+            name: iname,
+            value,
+            description: item.description.clone(),
+        });
+    }
+    if items.is_empty() {
+        return Err(format!("{owner} is an Enumeration without items"));
+    }
+    Ok(items)
+}
+
+/// What a type definition or a variable says about its values, as written: FMI 2.0 on the
+/// type element, FMI 3.0 on the variable or type element itself.
+pub(super) struct ValueAttributes<'a> {
+    pub quantity: &'a Attr,
+    pub unit: &'a Attr,
+    pub display_unit: &'a Attr,
+    pub min: &'a Attr,
+    pub max: &'a Attr,
+    pub nominal: &'a Attr,
+}
+
+/// A type definition of either version (`items` for enumerations, else empty).
+pub(super) fn simple_type(
+    name: String,
+    description: &Attr,
+    ty: super::VariableType,
+    a: &ValueAttributes,
+    items: Vec<EnumerationItem>,
+    owner: &str,
+) -> R<SimpleType> {
+    let min = f64_attr(a.min, "min", owner)?;
+    let max = f64_attr(a.max, "max", owner)?;
+    check_range(min, max, None, owner)?;
+    Ok(SimpleType {
+        name,
+        description: description.clone(),
+        ty,
+        quantity: a.quantity.clone(),
+        unit: a.unit.clone(),
+        display_unit: a.display_unit.clone(),
+        min,
+        max,
+        nominal: f64_attr(a.nominal, "nominal", owner)?,
+        items,
+    })
+}
+
+/// The type definition a variable's `declaredType` names, which must exist and be of the
+/// variable's own type `kind` (an enumeration must have one).
+pub(super) fn declared_type<'a, K: PartialEq + fmt::Display>(
+    declared: &Attr,
+    kind: K,
+    is_enumeration: bool,
+    mut types: impl Iterator<Item = (K, &'a SimpleType)>,
+    owner: &str,
+) -> R<Option<&'a SimpleType>> {
+    match declared {
+        None if is_enumeration => Err(format!("{owner} is an Enumeration without declaredType")),
+        None => Ok(None),
         Some(t) => {
-            let st = types.iter().find(|s| &s.name == t).ok_or_else(|| {
+            let (tk, st) = types.find(|(_, s)| &s.name == t).ok_or_else(|| {
                 format!("{owner} has declaredType=\"{t}\" which is not in TypeDefinitions")
             })?;
-            if st.ty != ty {
+            if tk != kind {
                 return Err(format!(
-                    "{owner} is {ty} but its declaredType '{t}' is {}",
-                    st.ty
+                    "{owner} is {kind} but its declaredType '{t}' is {tk}"
                 ));
             }
-            Some(st)
+            Ok(Some(st))
         }
-    };
+    }
+}
 
-    let start = match (&a.start, ty) {
-        (None, _) => None,
-        (Some(s), VariableType::Real) => {
-            f64_attr(&Some(s.clone()), "start", &owner)?.map(Value::Real)
-        }
-        (Some(s), VariableType::Integer | VariableType::Enumeration) => {
-            i32_attr(&Some(s.clone()), "start", &owner)?.map(Value::Integer)
-        }
-        (Some(s), VariableType::Boolean) => {
-            bool_attr(&Some(s.clone()), "start", &owner)?.map(Value::Boolean)
-        }
-        (Some(s), VariableType::String) => Some(Value::String(s.clone())),
-    };
-    check_enumeration_start(
-        start.as_ref(),
-        declared,
-        ty == VariableType::Enumeration,
-        &owner,
-    )?;
+/// A variable's name (`unnamed`: how messages call it without one), how messages call it
+/// (`owner`), and its value reference, which it must have.
+pub(super) fn name_and_reference(
+    name: &Attr,
+    value_reference: &Attr,
+    unnamed: &str,
+) -> R<(String, String, u32)> {
+    let name = required(name, "name", unnamed)?;
+    let owner = format!("variable '{name}'");
+    let vr = u32_attr(value_reference, "valueReference", &owner)?
+        .ok_or_else(|| format!("{owner} has no valueReference attribute"))?;
+    Ok((name, owner, vr))
+}
 
-    let (min, max, nominal, unit, derivative) = match ty {
-        VariableType::Real | VariableType::Integer | VariableType::Enumeration => {
-            let min = f64_attr(&a.min, "min", &owner)?.or(declared.and_then(|d| d.min));
-            let max = f64_attr(&a.max, "max", &owner)?.or(declared.and_then(|d| d.max));
-            let nominal =
-                f64_attr(&a.nominal, "nominal", &owner)?.or(declared.and_then(|d| d.nominal));
-            let unit = a.unit.clone().or(declared.and_then(|d| d.unit.clone()));
-            let derivative = match u32_attr(&a.derivative, "derivative", &owner)? {
-                Some(0) => {
-                    return Err(format!(
-                        "{owner} has derivative=\"0\" (indices are 1-based)"
-                    ));
-                }
-                Some(d) => Some(d as usize - 1),
-                None => None,
-            };
-            (min, max, nominal, unit, derivative)
-        }
-        VariableType::Boolean | VariableType::String => (None, None, None, None, None),
-    };
-    check_unit(&a.unit, units, &owner)?;
-    check_range(min, max, start.as_ref().and_then(Value::as_f64), &owner)?;
+/// The attributes of a variable both versions have, read before its type-specific ones.
+pub(super) struct VariableHead {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: Attr,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+}
 
-    check_causality_rules(&owner, causality, variability, initial, ty, start.is_some())?;
-
-    Ok(ScalarVariable {
-        name,
-        value_reference,
-        description: rv.description.clone(),
-        causality,
-        variability,
-        initial,
+/// A variable from its head, its value attributes (its own, else its declared type's; min,
+/// max, nominal and unit for numeric types only) and its start value, checking the unit and
+/// the range.
+pub(super) fn scalar_variable(
+    head: VariableHead,
+    ty: super::VariableType,
+    declared_type: &Attr,
+    declared: Option<&SimpleType>,
+    a: &ValueAttributes,
+    start: Option<Value>,
+    units: &[Unit],
+) -> R<ScalarVariable> {
+    let owner = format!("variable '{}'", head.name);
+    let numeric = !matches!(
         ty,
-        declared_type: a.declared_type.clone(),
+        super::VariableType::Boolean | super::VariableType::String
+    );
+    let (min, max, nominal, unit) = if numeric {
+        (
+            f64_attr(a.min, "min", &owner)?.or(declared.and_then(|d| d.min)),
+            f64_attr(a.max, "max", &owner)?.or(declared.and_then(|d| d.max)),
+            f64_attr(a.nominal, "nominal", &owner)?.or(declared.and_then(|d| d.nominal)),
+            a.unit.clone().or(declared.and_then(|d| d.unit.clone())),
+        )
+    } else {
+        (None, None, None, None)
+    };
+    check_unit(a.unit, units, &owner)?;
+    check_range(min, max, start.as_ref().and_then(Value::as_f64), &owner)?;
+    Ok(ScalarVariable {
+        name: head.name,
+        value_reference: head.value_reference,
+        description: head.description,
+        causality: head.causality,
+        variability: head.variability,
+        initial: head.initial,
+        ty,
+        declared_type: declared_type.clone(),
         start,
         quantity: a
             .quantity
@@ -696,194 +794,8 @@ fn scalar_variable(
         min,
         max,
         nominal,
-        derivative,
+        derivative: None,
         fmi3_type: None,
         alias_of: None,
     })
-}
-
-/// The combinations of causality, variability, initial and start that FMI 2.0 allows.
-fn check_causality_rules(
-    owner: &str,
-    causality: Causality,
-    variability: Variability,
-    initial: Option<Initial>,
-    ty: VariableType,
-    has_start: bool,
-) -> R<()> {
-    use Causality as C;
-    use Variability as V;
-    if variability == V::Continuous && ty != VariableType::Real {
-        return Err(format!(
-            "{owner} is {ty} with variability=\"continuous\" (only Real variables can be continuous)"
-        ));
-    }
-    let allowed = match causality {
-        C::Parameter | C::CalculatedParameter => matches!(variability, V::Fixed | V::Tunable),
-        // Not an FMI 2.0 causality; the parser never produces it for FMI 2.0.
-        C::StructuralParameter => false,
-        C::Input => matches!(variability, V::Discrete | V::Continuous),
-        C::Independent => variability == V::Continuous,
-        C::Output => !matches!(variability, V::Fixed | V::Tunable),
-        C::Local => true,
-    };
-    if !allowed {
-        return Err(format!(
-            "{owner} combines causality=\"{causality}\" with variability=\"{variability}\", which FMI 2.0 does not allow"
-        ));
-    }
-    match causality {
-        C::Input | C::Independent if initial.is_some() => {
-            return Err(format!(
-                "{owner} has causality=\"{causality}\" and must not have an initial attribute"
-            ));
-        }
-        C::Parameter if initial.is_some_and(|i| i != Initial::Exact) => {
-            return Err(format!(
-                "{owner} is a parameter and must have initial=\"exact\""
-            ));
-        }
-        _ => {}
-    }
-    let needs_start = matches!(causality, C::Parameter | C::Input)
-        || variability == V::Constant
-        || matches!(initial, Some(Initial::Exact | Initial::Approx));
-    if needs_start && !has_start {
-        return Err(format!(
-            "{owner} (causality=\"{causality}\", variability=\"{variability}\") needs a start value"
-        ));
-    }
-    check_no_start(owner, causality, initial, has_start)
-}
-
-/// Unique names; unique value references per base type, except for FMI 2.0 aliases (several
-/// variables on one value reference) of which at most one may carry a start value.
-fn check_names_and_references(variables: &[ScalarVariable]) -> R<HashMap<String, usize>> {
-    let mut by_name = HashMap::with_capacity(variables.len());
-    let mut by_reference: HashMap<(super::BaseType, u32), usize> = HashMap::new();
-    for (i, v) in variables.iter().enumerate() {
-        if by_name.insert(v.name.clone(), i).is_some() {
-            return Err(format!("variable name '{}' is used twice", v.name));
-        }
-        let key = (v.ty.base(), v.value_reference);
-        if let Some(&j) = by_reference.get(&key) {
-            let other = &variables[j];
-            let writable =
-                |x: &ScalarVariable| matches!(x.causality, Causality::Input | Causality::Parameter);
-            if (other.start.is_some() && v.start.is_some()) || writable(other) || writable(v) {
-                return Err(format!(
-                    "duplicate valueReference {} for {:?} variables '{}' and '{}' (aliases may not both have a start value nor be inputs or parameters)",
-                    v.value_reference, key.0, other.name, v.name
-                ));
-            }
-        } else {
-            by_reference.insert(key, i);
-        }
-    }
-    Ok(by_name)
-}
-
-fn unknowns(
-    list: Option<&RawUnknowns>,
-    section: &str,
-    variables: &[ScalarVariable],
-) -> R<Vec<Unknown>> {
-    let n = variables.len();
-    let mut out: Vec<Unknown> = Vec::new();
-    let mut seen = HashSet::new();
-    for (k, u) in list
-        .map(|l| l.unknowns.as_slice())
-        .unwrap_or(&[])
-        .iter()
-        .enumerate()
-    {
-        let owner = format!("ModelStructure/{section}/Unknown number {}", k + 1);
-        let index = u32_attr(&u.index, "index", &owner)?
-            .ok_or_else(|| format!("{owner} has no index attribute"))? as usize;
-        if index == 0 || index > n {
-            return Err(format!(
-                "{owner} has index=\"{index}\" out of range 1..={n} (indices are 1-based positions in ModelVariables)"
-            ));
-        }
-        if !seen.insert(index) {
-            return Err(format!(
-                "{owner}: index {index} is listed twice in {section}"
-            ));
-        }
-        let dependencies = match &u.dependencies {
-            None => None,
-            Some(text) => {
-                let mut deps = Vec::new();
-                for d in text.split_whitespace() {
-                    let d: usize = d.parse().map_err(|_| {
-                        format!("{owner} has a dependency '{d}' that is not an index")
-                    })?;
-                    if d == 0 || d > n {
-                        return Err(format!("{owner} has dependency {d} out of range 1..={n}"));
-                    }
-                    deps.push(d - 1);
-                }
-                Some(deps)
-            }
-        };
-        let dependencies_kind = match &u.dependencies_kind {
-            None => None,
-            Some(text) => {
-                let mut kinds = Vec::new();
-                for word in text.split_whitespace() {
-                    kinds.push(match word {
-                        "dependent" => DependencyKind::Dependent,
-                        "constant" => DependencyKind::Constant,
-                        "fixed" => DependencyKind::Fixed,
-                        "tunable" => DependencyKind::Tunable,
-                        "discrete" => DependencyKind::Discrete,
-                        other => {
-                            return Err(format!(
-                                "{owner} has an unknown dependenciesKind '{other}'"
-                            ));
-                        }
-                    });
-                }
-                let n_deps = dependencies.as_ref().map_or(0, Vec::len);
-                if dependencies.is_none() || kinds.len() != n_deps {
-                    return Err(format!(
-                        "{owner} has {} dependenciesKind entries for {n_deps} dependencies",
-                        kinds.len()
-                    ));
-                }
-                Some(kinds)
-            }
-        };
-        out.push(Unknown {
-            variable: index - 1,
-            dependencies,
-            dependencies_kind,
-        });
-    }
-    Ok(out)
-}
-
-/// ModelStructure/Outputs must list exactly the variables with causality="output".
-pub(super) fn check_outputs(outputs: &[Unknown], variables: &[ScalarVariable]) -> R<()> {
-    for u in outputs {
-        let v = &variables[u.variable];
-        if v.causality != Causality::Output {
-            return Err(format!(
-                "ModelStructure/Outputs lists index {} ('{}'), which has causality=\"{}\", not output",
-                u.variable + 1,
-                v.name,
-                v.causality
-            ));
-        }
-    }
-    for (i, v) in variables.iter().enumerate() {
-        if v.causality == Causality::Output && !outputs.iter().any(|u| u.variable == i) {
-            return Err(format!(
-                "output '{}' (index {}) is missing from ModelStructure/Outputs",
-                v.name,
-                i + 1
-            ));
-        }
-    }
-    Ok(())
 }

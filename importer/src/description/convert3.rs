@@ -6,19 +6,17 @@
 use std::collections::{HashMap, HashSet};
 
 use super::convert::{
-    R, bool_attr, causality_attr, check_enumeration_start, check_model_identifier, check_no_start,
-    check_range, check_unit, default_experiment, f64_attr, initial_attr, log_categories,
-    model_exchange_identifier, naming_convention, parse_attr, required, u32_attr, units,
-    variability_attr,
+    R, ValueAttributes, VariableHead, bool_attr, causality_attr, check_derivatives,
+    check_enumeration_start, check_no_start, check_outputs, check_unit, check_variability, common,
+    declared_type, dependencies_kind, enumeration_items, f64_attr, initial_attr,
+    name_and_reference, parse_attr, required, simple_type, u32_attr, variability_attr,
 };
 use super::raw3::{
-    RawCoSimulation3, RawModelDescription3, RawType3, RawTypeDefinition3, RawUnknown3, RawVar3,
-    RawVariable3,
+    RawModelDescription3, RawType3, RawTypeDefinition3, RawUnknown3, RawVar3, RawVariable3,
 };
 use super::{
-    Causality, CoSimulation, DependencyKind, DescriptionError, EnumerationItem, Fmi3Type,
-    FmiVersion, Initial, ModelDescription, ScalarVariable, SimpleType, Unit, Unknown, Value,
-    Variability, VariableType,
+    Causality, DescriptionError, Fmi3Type, FmiVersion, Initial, ModelDescription, ScalarVariable,
+    SimpleType, Unit, Unknown, Value, Variability, VariableType,
 };
 
 /// Parses and checks an FMI 3.0 modelDescription.xml.
@@ -98,17 +96,9 @@ fn integer_range(t: Fmi3Type) -> Option<(i128, i128)> {
 }
 
 fn convert(raw: RawModelDescription3) -> R<ModelDescription> {
-    let root = "<fmiModelDescription>";
-    let fmi_version = required(&raw.fmi_version, "fmiVersion", root)?;
-    let model_name = required(&raw.model_name, "modelName", root)?;
-    let guid = required(&raw.instantiation_token, "instantiationToken", root)?;
-    let variable_naming_convention = naming_convention(&raw.variable_naming_convention)?;
-    let co_simulation = raw.co_simulation.as_ref().map(co_simulation).transpose()?;
-    let model_exchange_identifier = model_exchange_identifier(raw.model_exchange.as_ref())?;
-    let units = units(raw.unit_definitions.as_ref())?;
-    let typed = type_definitions(&raw, &units)?;
-    let log_categories = log_categories(raw.log_categories.as_ref())?;
-    let default_experiment = default_experiment(raw.default_experiment.as_ref())?;
+    let mut d = common(&raw, FmiVersion::Fmi3)?;
+    let units = &d.units;
+    let typed = type_definitions(&raw, units)?;
 
     // Variables, their aliases, and the value references of those left out.
     let raw_vars = raw
@@ -123,14 +113,11 @@ fn convert(raw: RawModelDescription3) -> R<ModelDescription> {
     let mut skipped_variables = Vec::new();
     for (position, rv) in raw_vars.iter().enumerate() {
         let (kind, element, r) = variable_kind(rv);
-        let name = required(
+        let (name, owner, vr) = name_and_reference(
             &r.name,
-            "name",
+            &r.value_reference,
             &format!("{element} variable number {}", position + 1),
         )?;
-        let owner = format!("variable '{name}'");
-        let vr = u32_attr(&r.value_reference, "valueReference", &owner)?
-            .ok_or_else(|| format!("{owner} has no valueReference attribute"))?;
         if let Some(&j) = by_vr.get(&vr) {
             return Err(format!(
                 "duplicate valueReference {vr} for variables '{}' and '{name}' (FMI 3.0 value references are unique across all types)",
@@ -155,7 +142,7 @@ fn convert(raw: RawModelDescription3) -> R<ModelDescription> {
                 continue;
             }
         };
-        let (var, derivative) = variable(&owner, name, vr, kind, r, &typed, &units)?;
+        let (var, derivative) = variable(&owner, name, vr, kind, r, &typed, units)?;
         let index = variables.len();
         by_vr.insert(vr, index);
         if let Some(d) = derivative {
@@ -218,111 +205,19 @@ fn convert(raw: RawModelDescription3) -> R<ModelDescription> {
     section(structure.map(|s| &s.clocked_states), "ClockedState")?;
     let initial_unknowns = section(structure.map(|s| &s.initial_unknowns), "InitialUnknown")?;
     let event_indicators = section(structure.map(|s| &s.event_indicators), "EventIndicator")?;
-    check_outputs(&outputs, &variables)?;
-    for d in &derivatives {
-        let v = &variables[d.variable];
-        if v.derivative.is_none() {
-            return Err(format!(
-                "ModelStructure/ContinuousStateDerivative lists variable '{}' which has no derivative attribute",
-                v.name
-            ));
-        }
-    }
+    check_outputs(&outputs, &variables, FmiVersion::Fmi3)?;
+    check_derivatives(&derivatives, &variables, "ContinuousStateDerivative")?;
 
-    Ok(ModelDescription {
-        fmi_version,
-        fmi: FmiVersion::Fmi3,
-        model_name,
-        guid,
-        description: raw.description,
-        author: raw.author,
-        version: raw.version,
-        copyright: raw.copyright,
-        license: raw.license,
-        generation_tool: raw.generation_tool,
-        generation_date_and_time: raw.generation_date_and_time,
-        variable_naming_convention,
-        number_of_event_indicators: u32::try_from(event_indicators.len()).unwrap_or(u32::MAX),
-        co_simulation,
-        model_exchange_identifier,
-        units,
-        types: typed.into_iter().map(|(_, t)| t).collect(),
-        log_categories,
-        default_experiment,
-        variables,
-        outputs,
-        derivatives,
-        initial_unknowns,
-        event_indicators,
-        skipped_variables,
-        by_name,
-    })
-}
-
-fn co_simulation(cs: &RawCoSimulation3) -> R<CoSimulation> {
-    let owner = "<CoSimulation>";
-    let model_identifier = required(&cs.model_identifier, "modelIdentifier", owner)?;
-    check_model_identifier(&model_identifier)?;
-    let flag = |v: &Option<String>, attr: &str| -> R<bool> {
-        Ok(bool_attr(v, attr, owner)?.unwrap_or(false))
-    };
-    let fixed_internal_step_size =
-        f64_attr(&cs.fixed_internal_step_size, "fixedInternalStepSize", owner)?;
-    if fixed_internal_step_size.is_some_and(|h| h <= 0.0 || !h.is_finite()) {
-        return Err(format!(
-            "{owner} has a fixedInternalStepSize that is not a positive number"
-        ));
-    }
-    Ok(CoSimulation {
-        model_identifier,
-        needs_execution_tool: flag(&cs.needs_execution_tool, "needsExecutionTool")?,
-        can_handle_variable_communication_step_size: flag(
-            &cs.can_handle_variable_communication_step_size,
-            "canHandleVariableCommunicationStepSize",
-        )?,
-        // FMI 3.0 expresses input interpolation through recommendedIntermediateInputSmoothness.
-        can_interpolate_inputs: false,
-        max_output_derivative_order: u32_attr(
-            &cs.max_output_derivative_order,
-            "maxOutputDerivativeOrder",
-            owner,
-        )?
-        .unwrap_or(0),
-        can_run_asynchronuously: false,
-        can_be_instantiated_only_once_per_process: flag(
-            &cs.can_be_instantiated_only_once_per_process,
-            "canBeInstantiatedOnlyOncePerProcess",
-        )?,
-        can_not_use_memory_management_functions: false,
-        can_get_and_set_fmu_state: flag(&cs.can_get_and_set_fmu_state, "canGetAndSetFMUState")?,
-        can_serialize_fmu_state: flag(&cs.can_serialize_fmu_state, "canSerializeFMUState")?,
-        provides_directional_derivative: flag(
-            &cs.provides_directional_derivatives,
-            "providesDirectionalDerivatives",
-        )?,
-        provides_adjoint_derivatives: flag(
-            &cs.provides_adjoint_derivatives,
-            "providesAdjointDerivatives",
-        )?,
-        has_event_mode: flag(&cs.has_event_mode, "hasEventMode")?,
-        might_return_early_from_do_step: flag(
-            &cs.might_return_early_from_do_step,
-            "mightReturnEarlyFromDoStep",
-        )?,
-        can_return_early_after_intermediate_update: flag(
-            &cs.can_return_early_after_intermediate_update,
-            "canReturnEarlyAfterIntermediateUpdate",
-        )?,
-        provides_intermediate_update: flag(
-            &cs.provides_intermediate_update,
-            "providesIntermediateUpdate",
-        )?,
-        provides_evaluate_discrete_states: flag(
-            &cs.provides_evaluate_discrete_states,
-            "providesEvaluateDiscreteStates",
-        )?,
-        fixed_internal_step_size,
-    })
+    d.number_of_event_indicators = u32::try_from(event_indicators.len()).unwrap_or(u32::MAX);
+    d.types = typed.into_iter().map(|(_, t)| t).collect();
+    d.variables = variables;
+    d.outputs = outputs;
+    d.derivatives = derivatives;
+    d.initial_unknowns = initial_unknowns;
+    d.event_indicators = event_indicators;
+    d.skipped_variables = skipped_variables;
+    d.by_name = by_name;
+    Ok(d)
 }
 
 /// TypeDefinitions as SimpleTypes, each with its exact FMI 3.0 type (Binary and Clock types
@@ -346,49 +241,37 @@ fn type_definitions(raw: &RawModelDescription3, units: &[Unit]) -> R<Vec<(Fmi3Ty
             continue;
         };
         check_unit(&t.unit, units, &owner)?;
-        let mut items: Vec<EnumerationItem> = Vec::new();
-        if kind == Fmi3Type::Enumeration {
-            for item in &t.items {
-                let iname = required(&item.name, "name", &format!("an Item of {owner}"))?;
-                let iowner = format!("Item '{iname}' of {owner}");
-                let value: i64 = parse_attr(&item.value, "value", &iowner, "an integer")?
-                    .ok_or_else(|| format!("{iowner} has no value attribute"))?;
-                let value = i32::try_from(value).map_err(|_| {
-                    format!("{iowner} has value {value}, outside the range this importer supports (32 bits)")
-                })?;
-                if items.iter().any(|i| i.name == iname || i.value == value) {
-                    return Err(format!(
-                        "{iowner}: item name or value {value} is used twice"
-                    ));
-                }
-                items.push(EnumerationItem {
-                    name: iname,
-                    value,
-                    description: item.description.clone(),
-                });
-            }
-            if items.is_empty() {
-                return Err(format!("{owner} is an Enumeration without items"));
-            }
-        }
-        let min = f64_attr(&t.min, "min", &owner)?;
-        let max = f64_attr(&t.max, "max", &owner)?;
-        check_range(min, max, None, &owner)?;
-        out.push((
-            kind,
-            SimpleType {
-                name,
-                description: t.description.clone(),
-                ty: kind.family(),
-                quantity: t.quantity.clone(),
-                unit: t.unit.clone(),
-                display_unit: t.display_unit.clone(),
-                min,
-                max,
-                nominal: f64_attr(&t.nominal, "nominal", &owner)?,
-                items,
-            },
-        ));
+        let items = if kind == Fmi3Type::Enumeration {
+            enumeration_items(&t.items, &owner, |v, o| {
+                let value: Option<i64> = parse_attr(v, "value", o, "an integer")?;
+                value
+                    .map(|value| {
+                        i32::try_from(value).map_err(|_| {
+                            format!("{o} has value {value}, outside the range this importer supports (32 bits)")
+                        })
+                    })
+                    .transpose()
+            })?
+        } else {
+            Vec::new()
+        };
+        let attributes = ValueAttributes {
+            quantity: &t.quantity,
+            unit: &t.unit,
+            display_unit: &t.display_unit,
+            min: &t.min,
+            max: &t.max,
+            nominal: &t.nominal,
+        };
+        let st = simple_type(
+            name,
+            &t.description,
+            kind.family(),
+            &attributes,
+            items,
+            &owner,
+        )?;
+        out.push((kind, st));
     }
     Ok(out)
 }
@@ -429,23 +312,13 @@ fn variable(
             Variability::Discrete
         });
     let initial = initial_attr(&r.initial, owner)?;
-    let declared = match &r.declared_type {
-        None if kind == Fmi3Type::Enumeration => {
-            return Err(format!("{owner} is an Enumeration without declaredType"));
-        }
-        None => None,
-        Some(t) => {
-            let (tk, st) = types.iter().find(|(_, s)| &s.name == t).ok_or_else(|| {
-                format!("{owner} has declaredType=\"{t}\" which is not in TypeDefinitions")
-            })?;
-            if *tk != kind {
-                return Err(format!(
-                    "{owner} is {kind} but its declaredType '{t}' is {tk}"
-                ));
-            }
-            Some(st)
-        }
-    };
+    let declared = declared_type(
+        &r.declared_type,
+        kind,
+        kind == Fmi3Type::Enumeration,
+        types.iter().map(|(k, s)| (*k, s)),
+        owner,
+    )?;
     let start_text = match kind {
         // String starts are <Start value="..."/> children (an attribute is tolerated).
         Fmi3Type::String => r
@@ -472,62 +345,40 @@ fn variable(
         kind == Fmi3Type::Enumeration,
         owner,
     )?;
-    let numeric = !matches!(kind, Fmi3Type::Boolean | Fmi3Type::String);
-    let (min, max, nominal, unit) = if numeric {
-        (
-            f64_attr(&r.min, "min", owner)?.or(declared.and_then(|d| d.min)),
-            f64_attr(&r.max, "max", owner)?.or(declared.and_then(|d| d.max)),
-            f64_attr(&r.nominal, "nominal", owner)?.or(declared.and_then(|d| d.nominal)),
-            r.unit.clone().or(declared.and_then(|d| d.unit.clone())),
-        )
-    } else {
-        (None, None, None, None)
-    };
     let derivative = if is_float(kind) {
         u32_attr(&r.derivative, "derivative", owner)?
     } else {
         None
     };
-    check_unit(&r.unit, units, owner)?;
-    check_range(min, max, start.as_ref().and_then(Value::as_f64), owner)?;
-    check_causality_rules(
-        owner,
+    let has_start = start.is_some();
+    let head = VariableHead {
+        name,
+        value_reference,
+        description: r.description.clone(),
         causality,
         variability,
         initial,
-        kind,
-        start.is_some(),
+    };
+    let attributes = ValueAttributes {
+        quantity: &r.quantity,
+        unit: &r.unit,
+        display_unit: &r.display_unit,
+        min: &r.min,
+        max: &r.max,
+        nominal: &r.nominal,
+    };
+    let mut variable = super::convert::scalar_variable(
+        head,
+        kind.family(),
+        &r.declared_type,
+        declared,
+        &attributes,
+        start,
+        units,
     )?;
-    let ty = kind.family();
-    Ok((
-        ScalarVariable {
-            name,
-            value_reference,
-            description: r.description.clone(),
-            causality,
-            variability,
-            initial,
-            ty,
-            declared_type: r.declared_type.clone(),
-            start,
-            quantity: r
-                .quantity
-                .clone()
-                .or(declared.and_then(|d| d.quantity.clone())),
-            unit,
-            display_unit: r
-                .display_unit
-                .clone()
-                .or(declared.and_then(|d| d.display_unit.clone())),
-            min,
-            max,
-            nominal,
-            derivative: None,
-            fmi3_type: Some(kind),
-            alias_of: None,
-        },
-        derivative,
-    ))
+    variable.fmi3_type = Some(kind);
+    check_causality_rules(owner, causality, variability, initial, kind, has_start)?;
+    Ok((variable, derivative))
 }
 
 /// The combinations of causality, variability, initial and start that FMI 3.0 allows.
@@ -541,25 +392,13 @@ fn check_causality_rules(
 ) -> R<()> {
     use Causality as C;
     use Variability as V;
-    if variability == V::Continuous && !is_float(kind) {
-        return Err(format!(
-            "{owner} is {kind} with variability=\"continuous\" (only Float32 and Float64 variables can be continuous)"
-        ));
-    }
-    let allowed = match causality {
-        C::Parameter | C::CalculatedParameter | C::StructuralParameter => {
-            matches!(variability, V::Fixed | V::Tunable)
-        }
-        C::Input => matches!(variability, V::Discrete | V::Continuous),
-        C::Independent => variability == V::Continuous,
-        C::Output => !matches!(variability, V::Fixed | V::Tunable),
-        C::Local => true,
-    };
-    if !allowed {
-        return Err(format!(
-            "{owner} combines causality=\"{causality}\" with variability=\"{variability}\", which FMI 3.0 does not allow"
-        ));
-    }
+    check_variability(
+        owner,
+        causality,
+        variability,
+        FmiVersion::Fmi3,
+        (is_float(kind), &kind, "Float32 and Float64"),
+    )?;
     match causality {
         C::Independent if initial.is_some() => {
             return Err(format!(
@@ -630,18 +469,6 @@ fn unique_names(variables: &[ScalarVariable]) -> R<HashMap<String, usize>> {
     Ok(by_name)
 }
 
-fn dependency_kind(word: &str, owner: &str) -> R<DependencyKind> {
-    Ok(match word {
-        "independent" => DependencyKind::Independent,
-        "dependent" => DependencyKind::Dependent,
-        "constant" => DependencyKind::Constant,
-        "fixed" => DependencyKind::Fixed,
-        "tunable" => DependencyKind::Tunable,
-        "discrete" => DependencyKind::Discrete,
-        other => return Err(format!("{owner} has an unknown dependenciesKind '{other}'")),
-    })
-}
-
 /// ModelStructure entries with value references turned into positions in `variables`; entries
 /// and dependencies naming a skipped variable are dropped.
 fn unknowns(
@@ -683,23 +510,12 @@ fn unknowns(
                     .collect::<R<_>>()?,
             ),
         };
-        let kinds: Option<Vec<DependencyKind>> = match &u.dependencies_kind {
-            None => None,
-            Some(text) => {
-                let kinds = text
-                    .split_whitespace()
-                    .map(|w| dependency_kind(w, &owner))
-                    .collect::<R<Vec<_>>>()?;
-                let n_deps = deps.as_ref().map_or(0, Vec::len);
-                if deps.is_none() || kinds.len() != n_deps {
-                    return Err(format!(
-                        "{owner} has {} dependenciesKind entries for {n_deps} dependencies",
-                        kinds.len()
-                    ));
-                }
-                Some(kinds)
-            }
-        };
+        let kinds = dependencies_kind(
+            &u.dependencies_kind,
+            deps.as_ref().map(Vec::len),
+            FmiVersion::Fmi3,
+            &owner,
+        )?;
         let (dependencies, dependencies_kind) = match deps {
             None => (None, None),
             Some(deps) => {
@@ -724,30 +540,4 @@ fn unknowns(
         });
     }
     Ok(out)
-}
-
-/// ModelStructure/Output must list exactly the output variables (aliases share the entry of
-/// the variable they alias).
-fn check_outputs(outputs: &[Unknown], variables: &[ScalarVariable]) -> R<()> {
-    for u in outputs {
-        let v = &variables[u.variable];
-        if v.causality != Causality::Output {
-            return Err(format!(
-                "ModelStructure/Output lists valueReference {} ('{}'), which has causality=\"{}\", not output",
-                v.value_reference, v.name, v.causality
-            ));
-        }
-    }
-    for (i, v) in variables.iter().enumerate() {
-        if v.causality == Causality::Output
-            && v.alias_of.is_none()
-            && !outputs.iter().any(|u| u.variable == i)
-        {
-            return Err(format!(
-                "output '{}' (valueReference {}) is missing from ModelStructure/Output",
-                v.name, v.value_reference
-            ));
-        }
-    }
-    Ok(())
 }

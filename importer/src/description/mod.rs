@@ -3,15 +3,17 @@
 //! Both versions map onto the same [`ModelDescription`], so that callers see names, value
 //! references, causality, types, units and dependencies alike; the FMI 3.0 specifics (the exact
 //! numeric type, the Co-Simulation event and early-return flags, event indicators) are extra
-//! fields. [`ModelDescription::parse`] reads the XML (quick-xml + serde into [`raw`] or [`raw3`],
+//! fields. [`ModelDescription::parse`] reads the XML (quick-xml + serde into [`raw2`] or [`raw3`],
 //! chosen by the root's `fmiVersion`) and then checks it:
 //! every attribute value has the right form, names and value references are consistent, type and
 //! unit references resolve, ModelStructure indices are in range. An FMU that fails here would fail
 //! later in a less understandable way, so the error names the element and attribute at fault.
 
 mod convert;
+mod convert2;
 mod convert3;
 mod raw;
+mod raw2;
 mod raw3;
 #[cfg(test)]
 mod tests;
@@ -335,7 +337,7 @@ impl ModelDescription {
     pub fn parse(xml: &str) -> Result<ModelDescription, DescriptionError> {
         match version::detect(xml)? {
             version::Detected::Fmi3 => convert3::parse(xml),
-            version::Detected::Other => convert::parse(xml),
+            version::Detected::Other => convert2::parse(xml),
         }
     }
 

@@ -1,18 +1,47 @@
-//! The XML as written: serde structures mirroring the FMI 2.0 schema, every attribute kept as
-//! text so that the conversion can report a bad value with the attribute and variable it is in.
+//! The XML as written: serde structures for the elements FMI 2.0 and FMI 3.0 write alike, every
+//! attribute kept as text so that the conversion can report a bad value with the attribute and
+//! element it is in. [`super::raw2`] and [`super::raw3`] hold what each version writes its own
+//! way; the root is generic over those parts.
 
 use serde::Deserialize;
 
-type Attr = Option<String>;
+pub type Attr = Option<String>;
 
+/// Declares a raw element: its XML attributes as text fields (one `field = "@xmlName"` each,
+/// written as a compact table) and then its child elements as ordinary serde fields.
+macro_rules! raw_element {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            attributes: [$($field:ident = $xml:literal),* $(,)?],
+            $($(#[$child_meta:meta])* pub $child:ident: $child_ty:ty,)*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Deserialize)]
+        pub struct $name {
+            $(#[serde(rename = $xml)] pub $field: $crate::description::raw::Attr,)*
+            $($(#[$child_meta])* pub $child: $child_ty,)*
+        }
+    };
+}
+pub(super) use raw_element;
+
+/// `<fmiModelDescription>`: the attributes of both versions (each version's parser requires
+/// its own of `guid` / `instantiationToken`), the common children, and the children whose
+/// form depends on the version as type parameters.
 #[derive(Debug, Deserialize)]
-pub struct RawModelDescription {
+pub struct RawModelDescription<Types, Variables, Structure> {
     #[serde(rename = "@fmiVersion")]
     pub fmi_version: Attr,
     #[serde(rename = "@modelName")]
     pub model_name: Attr,
+    /// FMI 2.0.
     #[serde(rename = "@guid")]
     pub guid: Attr,
+    /// FMI 3.0.
+    #[serde(rename = "@instantiationToken")]
+    pub instantiation_token: Attr,
     #[serde(rename = "@description")]
     pub description: Attr,
     #[serde(rename = "@author")]
@@ -29,6 +58,7 @@ pub struct RawModelDescription {
     pub generation_date_and_time: Attr,
     #[serde(rename = "@variableNamingConvention")]
     pub variable_naming_convention: Attr,
+    /// FMI 2.0 (FMI 3.0 lists the indicators in ModelStructure).
     #[serde(rename = "@numberOfEventIndicators")]
     pub number_of_event_indicators: Attr,
     #[serde(rename = "ModelExchange")]
@@ -38,233 +68,108 @@ pub struct RawModelDescription {
     #[serde(rename = "UnitDefinitions")]
     pub unit_definitions: Option<RawUnitDefinitions>,
     #[serde(rename = "TypeDefinitions")]
-    pub type_definitions: Option<RawTypeDefinitions>,
+    pub type_definitions: Option<Types>,
     #[serde(rename = "LogCategories")]
     pub log_categories: Option<RawLogCategories>,
     #[serde(rename = "DefaultExperiment")]
     pub default_experiment: Option<RawDefaultExperiment>,
     #[serde(rename = "ModelVariables")]
-    pub model_variables: Option<RawModelVariables>,
+    pub model_variables: Option<Variables>,
     #[serde(rename = "ModelStructure")]
-    pub model_structure: Option<RawModelStructure>,
+    pub model_structure: Option<Structure>,
 }
 
-/// `<ModelExchange>` or `<CoSimulation>`; the ME-only attributes are ignored.
-#[derive(Debug, Deserialize)]
-pub struct RawInterface {
-    #[serde(rename = "@modelIdentifier")]
-    pub model_identifier: Attr,
-    #[serde(rename = "@needsExecutionTool")]
-    pub needs_execution_tool: Attr,
-    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
-    pub can_handle_variable_communication_step_size: Attr,
-    #[serde(rename = "@canInterpolateInputs")]
-    pub can_interpolate_inputs: Attr,
-    #[serde(rename = "@maxOutputDerivativeOrder")]
-    pub max_output_derivative_order: Attr,
-    #[serde(rename = "@canRunAsynchronuously")]
-    pub can_run_asynchronuously: Attr,
-    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
-    pub can_be_instantiated_only_once_per_process: Attr,
-    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
-    pub can_not_use_memory_management_functions: Attr,
-    #[serde(rename = "@canGetAndSetFMUstate")]
-    pub can_get_and_set_fmu_state: Attr,
-    #[serde(rename = "@canSerializeFMUstate")]
-    pub can_serialize_fmu_state: Attr,
-    #[serde(rename = "@providesDirectionalDerivative")]
-    pub provides_directional_derivative: Attr,
+raw_element! {
+    /// `<ModelExchange>` or `<CoSimulation>` of either version: the attributes of both (the
+    /// conversion reads those of the description's version). Of `<ModelExchange>` only the
+    /// modelIdentifier is used.
+    pub struct RawInterface {
+        attributes: [
+            model_identifier = "@modelIdentifier", needs_execution_tool = "@needsExecutionTool",
+            can_handle_variable_communication_step_size = "@canHandleVariableCommunicationStepSize",
+            max_output_derivative_order = "@maxOutputDerivativeOrder",
+            can_be_instantiated_only_once_per_process = "@canBeInstantiatedOnlyOncePerProcess",
+            // FMI 2.0 only
+            can_interpolate_inputs = "@canInterpolateInputs",
+            can_run_asynchronuously = "@canRunAsynchronuously",
+            can_not_use_memory_management_functions = "@canNotUseMemoryManagementFunctions",
+            can_get_and_set_fmu_state_2 = "@canGetAndSetFMUstate",
+            can_serialize_fmu_state_2 = "@canSerializeFMUstate",
+            provides_directional_derivative = "@providesDirectionalDerivative",
+            // FMI 3.0 only
+            can_get_and_set_fmu_state_3 = "@canGetAndSetFMUState",
+            can_serialize_fmu_state_3 = "@canSerializeFMUState",
+            provides_directional_derivatives = "@providesDirectionalDerivatives",
+            provides_adjoint_derivatives = "@providesAdjointDerivatives",
+            fixed_internal_step_size = "@fixedInternalStepSize",
+            provides_intermediate_update = "@providesIntermediateUpdate",
+            might_return_early_from_do_step = "@mightReturnEarlyFromDoStep",
+            can_return_early_after_intermediate_update = "@canReturnEarlyAfterIntermediateUpdate",
+            has_event_mode = "@hasEventMode",
+            provides_evaluate_discrete_states = "@providesEvaluateDiscreteStates",
+        ],
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawUnitDefinitions {
-    #[serde(rename = "Unit", default)]
-    pub units: Vec<RawUnit>,
+raw_element! {
+    pub struct RawUnitDefinitions {
+        attributes: [],
+        #[serde(rename = "Unit", default)]
+        pub units: Vec<RawUnit>,
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawUnit {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "BaseUnit")]
-    pub base_unit: Option<RawBaseUnit>,
-    #[serde(rename = "DisplayUnit", default)]
-    pub display_units: Vec<RawDisplayUnit>,
+raw_element! {
+    pub struct RawUnit {
+        attributes: [name = "@name"],
+        #[serde(rename = "BaseUnit")]
+        pub base_unit: Option<RawBaseUnit>,
+        #[serde(rename = "DisplayUnit", default)]
+        pub display_units: Vec<RawDisplayUnit>,
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawBaseUnit {
-    #[serde(rename = "@kg")]
-    pub kg: Attr,
-    #[serde(rename = "@m")]
-    pub m: Attr,
-    #[serde(rename = "@s")]
-    pub s: Attr,
-    #[serde(rename = "@A")]
-    pub a: Attr,
-    #[serde(rename = "@K")]
-    pub k: Attr,
-    #[serde(rename = "@mol")]
-    pub mol: Attr,
-    #[serde(rename = "@cd")]
-    pub cd: Attr,
-    #[serde(rename = "@rad")]
-    pub rad: Attr,
-    #[serde(rename = "@factor")]
-    pub factor: Attr,
-    #[serde(rename = "@offset")]
-    pub offset: Attr,
+raw_element! {
+    pub struct RawBaseUnit {
+        attributes: [
+            kg = "@kg", m = "@m", s = "@s", a = "@A", k = "@K", mol = "@mol", cd = "@cd",
+            rad = "@rad", factor = "@factor", offset = "@offset",
+        ],
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawDisplayUnit {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "@factor")]
-    pub factor: Attr,
-    #[serde(rename = "@offset")]
-    pub offset: Attr,
+raw_element! {
+    pub struct RawDisplayUnit {
+        attributes: [name = "@name", factor = "@factor", offset = "@offset"],
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawTypeDefinitions {
-    #[serde(rename = "SimpleType", default)]
-    pub simple_types: Vec<RawSimpleType>,
+raw_element! {
+    /// An `<Item>` of an enumeration type.
+    pub struct RawItem {
+        attributes: [name = "@name", value = "@value", description = "@description"],
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawSimpleType {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "@description")]
-    pub description: Attr,
-    #[serde(rename = "Real")]
-    pub real: Option<RawTypeAttributes>,
-    #[serde(rename = "Integer")]
-    pub integer: Option<RawTypeAttributes>,
-    #[serde(rename = "Boolean")]
-    pub boolean: Option<RawTypeAttributes>,
-    #[serde(rename = "String")]
-    pub string: Option<RawTypeAttributes>,
-    #[serde(rename = "Enumeration")]
-    pub enumeration: Option<RawTypeAttributes>,
+raw_element! {
+    pub struct RawLogCategories {
+        attributes: [],
+        #[serde(rename = "Category", default)]
+        pub categories: Vec<RawCategory>,
+    }
 }
 
-/// The attributes of a type element, shared by SimpleType children and ScalarVariable children.
-#[derive(Debug, Deserialize)]
-pub struct RawTypeAttributes {
-    #[serde(rename = "@declaredType")]
-    pub declared_type: Attr,
-    #[serde(rename = "@quantity")]
-    pub quantity: Attr,
-    #[serde(rename = "@unit")]
-    pub unit: Attr,
-    #[serde(rename = "@displayUnit")]
-    pub display_unit: Attr,
-    #[serde(rename = "@min")]
-    pub min: Attr,
-    #[serde(rename = "@max")]
-    pub max: Attr,
-    #[serde(rename = "@nominal")]
-    pub nominal: Attr,
-    #[serde(rename = "@start")]
-    pub start: Attr,
-    #[serde(rename = "@derivative")]
-    pub derivative: Attr,
-    #[serde(rename = "Item", default)]
-    pub items: Vec<RawItem>,
+raw_element! {
+    pub struct RawCategory {
+        attributes: [name = "@name", description = "@description"],
+    }
 }
 
-#[derive(Debug, Deserialize)]
-pub struct RawItem {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "@value")]
-    pub value: Attr,
-    #[serde(rename = "@description")]
-    pub description: Attr,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawLogCategories {
-    #[serde(rename = "Category", default)]
-    pub categories: Vec<RawCategory>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawCategory {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "@description")]
-    pub description: Attr,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawDefaultExperiment {
-    #[serde(rename = "@startTime")]
-    pub start_time: Attr,
-    #[serde(rename = "@stopTime")]
-    pub stop_time: Attr,
-    #[serde(rename = "@tolerance")]
-    pub tolerance: Attr,
-    #[serde(rename = "@stepSize")]
-    pub step_size: Attr,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawModelVariables {
-    #[serde(rename = "ScalarVariable", default)]
-    pub variables: Vec<RawScalarVariable>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawScalarVariable {
-    #[serde(rename = "@name")]
-    pub name: Attr,
-    #[serde(rename = "@valueReference")]
-    pub value_reference: Attr,
-    #[serde(rename = "@description")]
-    pub description: Attr,
-    #[serde(rename = "@causality")]
-    pub causality: Attr,
-    #[serde(rename = "@variability")]
-    pub variability: Attr,
-    #[serde(rename = "@initial")]
-    pub initial: Attr,
-    #[serde(rename = "Real")]
-    pub real: Option<RawTypeAttributes>,
-    #[serde(rename = "Integer")]
-    pub integer: Option<RawTypeAttributes>,
-    #[serde(rename = "Boolean")]
-    pub boolean: Option<RawTypeAttributes>,
-    #[serde(rename = "String")]
-    pub string: Option<RawTypeAttributes>,
-    #[serde(rename = "Enumeration")]
-    pub enumeration: Option<RawTypeAttributes>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawModelStructure {
-    #[serde(rename = "Outputs")]
-    pub outputs: Option<RawUnknowns>,
-    #[serde(rename = "Derivatives")]
-    pub derivatives: Option<RawUnknowns>,
-    #[serde(rename = "InitialUnknowns")]
-    pub initial_unknowns: Option<RawUnknowns>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawUnknowns {
-    #[serde(rename = "Unknown", default)]
-    pub unknowns: Vec<RawUnknown>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct RawUnknown {
-    #[serde(rename = "@index")]
-    pub index: Attr,
-    #[serde(rename = "@dependencies")]
-    pub dependencies: Attr,
-    #[serde(rename = "@dependenciesKind")]
-    pub dependencies_kind: Attr,
+raw_element! {
+    pub struct RawDefaultExperiment {
+        attributes: [
+            start_time = "@startTime", stop_time = "@stopTime", tolerance = "@tolerance",
+            step_size = "@stepSize",
+        ],
+    }
 }
