@@ -6,12 +6,16 @@
 //! Pointers passed are never NULL where the standard requires an array (an empty `Vec` gives a
 //! dangling, non-NULL pointer), and every buffer the FMU writes has the length passed with it.
 
-use std::ffi::{CString, c_char, c_int, c_void};
+use std::ffi::{CString, c_char, c_int};
 use std::sync::Arc;
 
 use libloading::Library;
 
-use super::call::{Op, Outcome, Token, Ty, materialize};
+use super::call::{Op, Outcome, Ty};
+use super::plumbing::{
+    Continuous, Names, States, cstring, messages_since, skipped, state_fns, status, symbol,
+    with_reals,
+};
 use super::session::{Session, Setup};
 use crate::import::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2Component, Functions, boolean};
 use crate::import::fmi2::logger::{self, LoggerEnv};
@@ -29,34 +33,14 @@ struct EventInfo {
     next_event_time: f64,
 }
 
-type Arr = unsafe extern "C" fn(Fmi2Component, *mut f64, usize) -> c_int;
-
 /// The Model Exchange functions (fmi2FunctionTypes.h).
 #[derive(Clone, Copy)]
 struct Me {
     enter_event_mode: unsafe extern "C" fn(Fmi2Component) -> c_int,
     new_discrete_states: unsafe extern "C" fn(Fmi2Component, *mut EventInfo) -> c_int,
-    enter_continuous_time_mode: unsafe extern "C" fn(Fmi2Component) -> c_int,
     completed_integrator_step:
         unsafe extern "C" fn(Fmi2Component, c_int, *mut c_int, *mut c_int) -> c_int,
-    set_time: unsafe extern "C" fn(Fmi2Component, f64) -> c_int,
-    set_continuous_states: unsafe extern "C" fn(Fmi2Component, *const f64, usize) -> c_int,
-    get_derivatives: Arr,
-    get_event_indicators: Arr,
-    get_continuous_states: Arr,
-    get_nominals: Arr,
-}
-
-/// Looks a function up by name.
-///
-/// # Safety
-/// `T` must be the function type the standard's header gives the symbol.
-unsafe fn symbol<T: Copy>(library: &Library, name: &str) -> Option<T> {
-    let name = format!("{name}\0");
-    // SAFETY: the caller guarantees `T` is the symbol's type.
-    unsafe { library.get::<T>(name.as_bytes()) }
-        .ok()
-        .map(|s| *s)
+    continuous: Continuous,
 }
 
 impl Me {
@@ -68,14 +52,19 @@ impl Me {
             Some(Me {
                 enter_event_mode: symbol(l, "fmi2EnterEventMode")?,
                 new_discrete_states: symbol(l, "fmi2NewDiscreteStates")?,
-                enter_continuous_time_mode: symbol(l, "fmi2EnterContinuousTimeMode")?,
                 completed_integrator_step: symbol(l, "fmi2CompletedIntegratorStep")?,
-                set_time: symbol(l, "fmi2SetTime")?,
-                set_continuous_states: symbol(l, "fmi2SetContinuousStates")?,
-                get_derivatives: symbol(l, "fmi2GetDerivatives")?,
-                get_event_indicators: symbol(l, "fmi2GetEventIndicators")?,
-                get_continuous_states: symbol(l, "fmi2GetContinuousStates")?,
-                get_nominals: symbol(l, "fmi2GetNominalsOfContinuousStates")?,
+                continuous: Continuous::resolve(
+                    l,
+                    [
+                        "fmi2EnterContinuousTimeMode",
+                        "fmi2SetTime",
+                        "fmi2SetContinuousStates",
+                        "fmi2GetDerivatives",
+                        "fmi2GetEventIndicators",
+                        "fmi2GetContinuousStates",
+                        "fmi2GetNominalsOfContinuousStates",
+                    ],
+                )?,
             })
         }
     }
@@ -86,13 +75,8 @@ pub struct Session2 {
     f: Functions,
     me: Option<Me>,
     component: Fmi2Component,
-    states: [*mut c_void; 3],
-    buffers: Vec<Vec<u8>>,
-    foreign: Vec<u8>,
-    name: CString,
-    token: CString,
-    wrong_token: CString,
-    empty: CString,
+    states: States,
+    names: Names,
     resource_uri: CString,
     // The FMU may keep pointers to the callbacks and the environment: they live as long as
     // the session, which outlives every instance.
@@ -100,10 +84,6 @@ pub struct Session2 {
     _env: Box<LoggerEnv>,
     sink: Arc<LogSink>,
     _library: Library,
-}
-
-fn cstring(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).unwrap_or_default()
 }
 
 impl Session2 {
@@ -125,18 +105,12 @@ impl Session2 {
             step_finished: None,
             component_environment: (&mut *env as *mut LoggerEnv).cast(),
         });
-        let wrong: String = setup.token.chars().rev().collect();
         Ok(Session2 {
             f,
             me,
             component: std::ptr::null_mut(),
-            states: [std::ptr::null_mut(); 3],
-            buffers: Vec::new(),
-            foreign: setup.foreign,
-            name: cstring("fuzz"),
-            token: cstring(&setup.token),
-            wrong_token: cstring(&wrong),
-            empty: cstring(""),
+            states: States::new(state_fns!(f), setup.foreign),
+            names: Names::new(&setup.token),
             resource_uri: cstring(&setup.resource_uri),
             callbacks,
             _env: env,
@@ -144,36 +118,14 @@ impl Session2 {
             _library: library,
         })
     }
-
-    fn status(raw: c_int) -> Outcome {
-        Outcome {
-            status: Some(raw),
-            ..Outcome::default()
-        }
-    }
-
-    fn with_reals(raw: c_int, reals: Vec<f64>) -> Outcome {
-        Outcome {
-            status: Some(raw),
-            reals,
-            ..Outcome::default()
-        }
-    }
-
-    fn skipped(why: &'static str) -> Outcome {
-        Outcome {
-            skipped: Some(why),
-            ..Outcome::default()
-        }
-    }
 }
 
 impl Session for Session2 {
     fn exec(&mut self, op: &Op) -> Outcome {
         let f = self.f;
         let c = self.component;
-        if c.is_null() && !matches!(op, Op::Instantiate { .. }) {
-            return Self::skipped("no instance");
+        if let Some(out) = self.states.call(c, op) {
+            return out;
         }
         match op {
             Op::Instantiate {
@@ -183,17 +135,12 @@ impl Session for Session2 {
                 logging_on,
                 ..
             } => {
-                let token = match token {
-                    Token::Right => self.token.as_ptr(),
-                    Token::Wrong => self.wrong_token.as_ptr(),
-                    Token::Empty => self.empty.as_ptr(),
-                    Token::Null => std::ptr::null(),
-                };
+                let token = self.names.token(token);
                 // SAFETY: the strings and callbacks live in the session, which outlives the
                 // instance; a NULL token is what is being tested.
                 let component = unsafe {
                     (f.instantiate)(
-                        self.name.as_ptr(),
+                        self.names.name.as_ptr(),
                         if *model_exchange { 0 } else { 1 },
                         token,
                         self.resource_uri.as_ptr(),
@@ -212,9 +159,7 @@ impl Session for Session2 {
                 let texts: Vec<CString> = categories.iter().map(|c| cstring(c)).collect();
                 let ptrs: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr()).collect();
                 // SAFETY: `ptrs` holds `ptrs.len()` strings alive during the call.
-                Self::status(unsafe {
-                    (f.set_debug_logging)(c, boolean(*on), ptrs.len(), ptrs.as_ptr())
-                })
+                status(unsafe { (f.set_debug_logging)(c, boolean(*on), ptrs.len(), ptrs.as_ptr()) })
             }
             Op::SetupExperiment {
                 tolerance,
@@ -222,7 +167,7 @@ impl Session for Session2 {
                 stop,
             } => {
                 // SAFETY: plain values only.
-                Self::status(unsafe {
+                status(unsafe {
                     (f.setup_experiment)(
                         c,
                         boolean(tolerance.is_some()),
@@ -235,16 +180,16 @@ impl Session for Session2 {
             }
             Op::EnterInitializationMode { .. } => {
                 // SAFETY: the instance handle only.
-                Self::status(unsafe { (f.enter_initialization_mode)(c) })
+                status(unsafe { (f.enter_initialization_mode)(c) })
             }
             Op::ExitInitializationMode => {
                 // SAFETY: the instance handle only.
-                Self::status(unsafe { (f.exit_initialization_mode)(c) })
+                status(unsafe { (f.exit_initialization_mode)(c) })
             }
             // SAFETY: the instance handle only.
-            Op::Terminate => Self::status(unsafe { (f.terminate)(c) }),
+            Op::Terminate => status(unsafe { (f.terminate)(c) }),
             // SAFETY: the instance handle only.
-            Op::Reset => Self::status(unsafe { (f.reset)(c) }),
+            Op::Reset => status(unsafe { (f.reset)(c) }),
             Op::FreeInstance => {
                 // SAFETY: the handle came from fmi2Instantiate and is not used afterwards.
                 unsafe { (f.free_instance)(c) };
@@ -258,28 +203,22 @@ impl Session for Session2 {
                         let mut out = vec![0.0; n];
                         // SAFETY: `vrs` and `out` both hold `n` elements.
                         let s = unsafe { (f.get_real)(c, vrs.as_ptr(), n, out.as_mut_ptr()) };
-                        Self::with_reals(s, out)
+                        with_reals(s, out)
                     }
                     Ty::Int32 | Ty::Int64 => {
                         let mut out = vec![0; n];
                         // SAFETY: as above.
-                        Self::status(unsafe {
-                            (f.get_integer)(c, vrs.as_ptr(), n, out.as_mut_ptr())
-                        })
+                        status(unsafe { (f.get_integer)(c, vrs.as_ptr(), n, out.as_mut_ptr()) })
                     }
                     Ty::Boolean => {
                         let mut out = vec![0; n];
                         // SAFETY: as above.
-                        Self::status(unsafe {
-                            (f.get_boolean)(c, vrs.as_ptr(), n, out.as_mut_ptr())
-                        })
+                        status(unsafe { (f.get_boolean)(c, vrs.as_ptr(), n, out.as_mut_ptr()) })
                     }
                     Ty::String | Ty::Binary => {
                         let mut out: Vec<*const c_char> = vec![std::ptr::null(); n];
                         // SAFETY: as above; the strings returned are not read.
-                        Self::status(unsafe {
-                            (f.get_string)(c, vrs.as_ptr(), n, out.as_mut_ptr())
-                        })
+                        status(unsafe { (f.get_string)(c, vrs.as_ptr(), n, out.as_mut_ptr()) })
                     }
                 }
             }
@@ -293,12 +232,12 @@ impl Session for Session2 {
                 match ty {
                     Ty::Float64 | Ty::Float32 => {
                         // SAFETY: `vrs` and `values` both hold `n` elements.
-                        Self::status(unsafe { (f.set_real)(c, vrs.as_ptr(), n, values.as_ptr()) })
+                        status(unsafe { (f.set_real)(c, vrs.as_ptr(), n, values.as_ptr()) })
                     }
                     Ty::Int32 | Ty::Int64 | Ty::Boolean => {
                         let ints: Vec<c_int> = values.iter().map(|v| *v as c_int).collect();
                         // SAFETY: as above.
-                        Self::status(unsafe {
+                        status(unsafe {
                             if *ty == Ty::Boolean {
                                 (f.set_boolean)(c, vrs.as_ptr(), n, ints.as_ptr())
                             } else {
@@ -310,16 +249,16 @@ impl Session for Session2 {
                         let owned: Vec<CString> = texts.iter().map(|t| cstring(t)).collect();
                         let ptrs: Vec<*const c_char> = owned.iter().map(|t| t.as_ptr()).collect();
                         // SAFETY: `n` strings alive during the call.
-                        Self::status(unsafe { (f.set_string)(c, vrs.as_ptr(), n, ptrs.as_ptr()) })
+                        status(unsafe { (f.set_string)(c, vrs.as_ptr(), n, ptrs.as_ptr()) })
                     }
                 }
             }
             Op::DoStep { t, h, no_set_prior } => {
                 // SAFETY: plain values only.
-                Self::status(unsafe { (f.do_step)(c, *t, *h, boolean(*no_set_prior)) })
+                status(unsafe { (f.do_step)(c, *t, *h, boolean(*no_set_prior)) })
             }
             // SAFETY: the instance handle only.
-            Op::CancelStep => Self::status(unsafe { (f.cancel_step)(c) }),
+            Op::CancelStep => status(unsafe { (f.cancel_step)(c) }),
             Op::Status { function, kind } => {
                 let mut real = f64::NAN;
                 let mut int: c_int = 0;
@@ -334,7 +273,7 @@ impl Session for Session2 {
                         _ => (f.get_string_status)(c, *kind, &mut text),
                     }
                 };
-                let mut out = Self::status(s);
+                let mut out = status(s);
                 if *function == "fmi2GetRealStatus" {
                     out.reals = vec![real];
                     if *kind == super::judge::FMI2_LAST_SUCCESSFUL_TIME && s <= 1 {
@@ -342,44 +281,6 @@ impl Session for Session2 {
                     }
                 }
                 out
-            }
-            Op::GetFmuState(slot) => {
-                // SAFETY: the slot is the FMU's own state pointer (or NULL) to update.
-                Self::status(unsafe { (f.get_fmu_state)(c, &mut self.states[*slot]) })
-            }
-            Op::SetFmuState(slot) => {
-                // SAFETY: a pointer the FMU issued (maybe freed or of another instance, which
-                // the FMU must detect) or NULL.
-                Self::status(unsafe { (f.set_fmu_state)(c, self.states[*slot]) })
-            }
-            Op::FreeFmuState(slot) => {
-                // SAFETY: as above.
-                Self::status(unsafe { (f.free_fmu_state)(c, &mut self.states[*slot]) })
-            }
-            Op::Serialize(slot) => {
-                let state = self.states[*slot];
-                let mut size = 0usize;
-                // SAFETY: `size` is a local the FMU writes.
-                let s = unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) };
-                if s > 1 || size > (64 << 20) {
-                    return Self::status(s);
-                }
-                let mut buffer = vec![0u8; size];
-                // SAFETY: `buffer` holds `size` bytes.
-                let s2 = unsafe { (f.serialize_fmu_state)(c, state, buffer.as_mut_ptr(), size) };
-                if s2 <= 1 {
-                    self.buffers.push(buffer);
-                }
-                Self::status(s.max(s2))
-            }
-            Op::Deserialize { bytes, slot } => {
-                let Some(data) = materialize(bytes, &self.buffers, &self.foreign) else {
-                    return Self::skipped("no such buffer");
-                };
-                // SAFETY: `data` holds `data.len()` bytes; the slot receives the new state.
-                Self::status(unsafe {
-                    (f.deserialize_fmu_state)(c, data.as_ptr(), data.len(), &mut self.states[*slot])
-                })
             }
             Op::DirectionalDerivative {
                 unknowns,
@@ -399,7 +300,7 @@ impl Session for Session2 {
                         out.as_mut_ptr(),
                     )
                 };
-                Self::with_reals(s, out)
+                with_reals(s, out)
             }
             Op::SetRealInputDerivatives {
                 vrs,
@@ -407,7 +308,7 @@ impl Session for Session2 {
                 values,
             } => {
                 // SAFETY: three arrays of vrs.len() elements.
-                Self::status(unsafe {
+                status(unsafe {
                     (f.set_real_input_derivatives)(
                         c,
                         vrs.as_ptr(),
@@ -429,15 +330,15 @@ impl Session for Session2 {
                         out.as_mut_ptr(),
                     )
                 };
-                Self::with_reals(s, out)
+                with_reals(s, out)
             }
             Op::EnterConfigurationMode
             | Op::ExitConfigurationMode
             | Op::EnterStepMode
-            | Op::AdjointDerivative { .. } => Self::skipped("not in FMI 2.0"),
+            | Op::AdjointDerivative { .. } => skipped("not in FMI 2.0"),
             _ => {
                 let Some(me) = self.me else {
-                    return Self::skipped("the binary has no Model Exchange functions");
+                    return skipped("the binary has no Model Exchange functions");
                 };
                 me_call(&me, c, op)
             }
@@ -460,48 +361,32 @@ impl Session for Session2 {
     }
 
     fn messages_since(&self, mark: u64) -> Vec<String> {
-        self.sink
-            .since(mark)
-            .iter()
-            .map(|m| m.to_string())
-            .collect()
+        messages_since(&self.sink, mark)
     }
 
     fn buffers(&self) -> &[Vec<u8>] {
-        &self.buffers
+        &self.states.buffers
     }
 
     fn add_buffer(&mut self, bytes: Vec<u8>) {
-        self.buffers.push(bytes);
+        self.states.buffers.push(bytes);
     }
 }
 
 /// The Model Exchange calls.
 fn me_call(me: &Me, c: Fmi2Component, op: &Op) -> Outcome {
-    let arr = |g: Arr, n: usize| {
-        let mut out = vec![0.0; n];
-        // SAFETY: `out` holds the `n` values passed as its length.
-        let s = unsafe { g(c, out.as_mut_ptr(), n) };
-        Session2::with_reals(s, out)
-    };
     match op {
         // SAFETY: the instance handle only.
-        Op::EnterEventMode => Session2::status(unsafe { (me.enter_event_mode)(c) }),
-        Op::EnterContinuousTimeMode => {
-            // SAFETY: the instance handle only.
-            Session2::status(unsafe { (me.enter_continuous_time_mode)(c) })
-        }
-        // SAFETY: the instance handle and a plain value.
-        Op::SetTime(t) => Session2::status(unsafe { (me.set_time)(c, *t) }),
+        Op::EnterEventMode => status(unsafe { (me.enter_event_mode)(c) }),
         Op::UpdateDiscreteStates => {
             let mut info = EventInfo::default();
             // SAFETY: `info` is laid out as fmi2EventInfo.
-            Session2::status(unsafe { (me.new_discrete_states)(c, &mut info) })
+            status(unsafe { (me.new_discrete_states)(c, &mut info) })
         }
         Op::CompletedIntegratorStep { no_set_prior } => {
             let (mut enter, mut terminate) = (0, 0);
             // SAFETY: two locals for the two out-arguments.
-            Session2::status(unsafe {
+            status(unsafe {
                 (me.completed_integrator_step)(
                     c,
                     boolean(*no_set_prior),
@@ -510,14 +395,9 @@ fn me_call(me: &Me, c: Fmi2Component, op: &Op) -> Outcome {
                 )
             })
         }
-        Op::SetContinuousStates(x) => {
-            // SAFETY: `x` holds the `x.len()` values passed.
-            Session2::status(unsafe { (me.set_continuous_states)(c, x.as_ptr(), x.len()) })
-        }
-        Op::GetDerivatives(n) => arr(me.get_derivatives, *n),
-        Op::GetEventIndicators(n) => arr(me.get_event_indicators, *n),
-        Op::GetContinuousStates(n) => arr(me.get_continuous_states, *n),
-        Op::GetNominals(n) => arr(me.get_nominals, *n),
-        _ => Session2::skipped("not an FMI 2.0 call"),
+        _ => me
+            .continuous
+            .call(c, op)
+            .unwrap_or_else(|| skipped("not an FMI 2.0 call")),
     }
 }

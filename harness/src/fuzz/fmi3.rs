@@ -9,7 +9,11 @@ use std::ffi::{CString, c_char, c_int, c_void};
 
 use libloading::Library;
 
-use super::call::{Op, Outcome, Reentry, ReentryResult, Token, Ty, materialize};
+use super::call::{Op, Outcome, Reentry, ReentryResult, Ty};
+use super::plumbing::{
+    Continuous, Names, States, cstring, messages_since, skipped, state_fns, status, symbol,
+    with_reals,
+};
 use super::session::{Session, Setup};
 use crate::import::fmi3::ffi::{
     Fmi3Boolean, Fmi3Instance, Fmi3IntermediateUpdateCallbackFn, Functions, OutBool,
@@ -17,7 +21,6 @@ use crate::import::fmi3::ffi::{
 use crate::import::fmi3::{LogEnv, log_callback};
 use crate::import::log::LogSink;
 
-type Arr = unsafe extern "C" fn(Fmi3Instance, *mut f64, usize) -> c_int;
 type InstantiateMe = unsafe extern "C" fn(
     *const c_char,
     *const c_char,
@@ -32,25 +35,9 @@ type InstantiateMe = unsafe extern "C" fn(
 #[derive(Clone, Copy)]
 struct Me {
     instantiate: InstantiateMe,
-    enter_continuous_time_mode: unsafe extern "C" fn(Fmi3Instance) -> c_int,
     completed_integrator_step:
         unsafe extern "C" fn(Fmi3Instance, bool, *mut OutBool, *mut OutBool) -> c_int,
-    set_time: unsafe extern "C" fn(Fmi3Instance, f64) -> c_int,
-    set_continuous_states: unsafe extern "C" fn(Fmi3Instance, *const f64, usize) -> c_int,
-    get_derivatives: Arr,
-    get_event_indicators: Arr,
-    get_continuous_states: Arr,
-    get_nominals: Arr,
-}
-
-/// # Safety
-/// `T` must be the function type the standard's header gives the symbol.
-unsafe fn symbol<T: Copy>(library: &Library, name: &str) -> Option<T> {
-    let name = format!("{name}\0");
-    // SAFETY: the caller guarantees `T` is the symbol's type.
-    unsafe { library.get::<T>(name.as_bytes()) }
-        .ok()
-        .map(|s| *s)
+    continuous: Continuous,
 }
 
 impl Me {
@@ -61,14 +48,19 @@ impl Me {
         unsafe {
             Some(Me {
                 instantiate: symbol(l, "fmi3InstantiateModelExchange")?,
-                enter_continuous_time_mode: symbol(l, "fmi3EnterContinuousTimeMode")?,
                 completed_integrator_step: symbol(l, "fmi3CompletedIntegratorStep")?,
-                set_time: symbol(l, "fmi3SetTime")?,
-                set_continuous_states: symbol(l, "fmi3SetContinuousStates")?,
-                get_derivatives: symbol(l, "fmi3GetContinuousStateDerivatives")?,
-                get_event_indicators: symbol(l, "fmi3GetEventIndicators")?,
-                get_continuous_states: symbol(l, "fmi3GetContinuousStates")?,
-                get_nominals: symbol(l, "fmi3GetNominalsOfContinuousStates")?,
+                continuous: Continuous::resolve(
+                    l,
+                    [
+                        "fmi3EnterContinuousTimeMode",
+                        "fmi3SetTime",
+                        "fmi3SetContinuousStates",
+                        "fmi3GetContinuousStateDerivatives",
+                        "fmi3GetEventIndicators",
+                        "fmi3GetContinuousStates",
+                        "fmi3GetNominalsOfContinuousStates",
+                    ],
+                )?,
             })
         }
     }
@@ -95,28 +87,12 @@ pub struct Session3 {
     me: Option<Me>,
     instance: Fmi3Instance,
     reentry: Option<(Reentry, bool)>,
-    states: [*mut c_void; 3],
-    buffers: Vec<Vec<u8>>,
-    foreign: Vec<u8>,
-    name: CString,
-    token: CString,
-    wrong_token: CString,
-    empty: CString,
+    states: States,
+    names: Names,
     resource_path: CString,
     env: &'static Env,
     sink: &'static LogSink,
     _library: Library,
-}
-
-fn cstring(text: &str) -> CString {
-    CString::new(text.replace('\0', " ")).unwrap_or_default()
-}
-
-fn status(raw: c_int) -> Outcome {
-    Outcome {
-        status: Some(raw),
-        ..Outcome::default()
-    }
 }
 
 /// The signature `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative` share.
@@ -158,21 +134,6 @@ fn derivative(
     with_reals(s, out)
 }
 
-fn with_reals(raw: c_int, reals: Vec<f64>) -> Outcome {
-    Outcome {
-        status: Some(raw),
-        reals,
-        ..Outcome::default()
-    }
-}
-
-fn skipped(why: &'static str) -> Outcome {
-    Outcome {
-        skipped: Some(why),
-        ..Outcome::default()
-    }
-}
-
 impl Session3 {
     pub fn open(setup: Setup) -> Result<Session3, String> {
         let library = crate::import::open_library(&setup.binary)
@@ -194,19 +155,13 @@ impl Session3 {
             inputs: setup.inputs,
             step: setup.step,
         }));
-        let wrong: String = setup.token.chars().rev().collect();
         Ok(Session3 {
             f,
             me,
             instance: std::ptr::null_mut(),
             reentry: None,
-            states: [std::ptr::null_mut(); 3],
-            buffers: Vec::new(),
-            foreign: setup.foreign,
-            name: cstring("fuzz"),
-            token: cstring(&setup.token),
-            wrong_token: cstring(&wrong),
-            empty: cstring(""),
+            states: States::new(state_fns!(f), setup.foreign),
+            names: Names::new(&setup.token),
             resource_path: cstring(&setup.resource_path),
             env,
             sink,
@@ -300,8 +255,8 @@ impl Session for Session3 {
     fn exec(&mut self, op: &Op) -> Outcome {
         let f = self.f;
         let c = self.instance;
-        if c.is_null() && !matches!(op, Op::Instantiate { .. }) {
-            return skipped("no instance");
+        if let Some(out) = self.states.call(c, op) {
+            return out;
         }
         match op {
             Op::Instantiate {
@@ -313,12 +268,7 @@ impl Session for Session3 {
                 early_return_allowed,
                 reentry,
             } => {
-                let token = match token {
-                    Token::Right => self.token.as_ptr(),
-                    Token::Wrong => self.wrong_token.as_ptr(),
-                    Token::Empty => self.empty.as_ptr(),
-                    Token::Null => std::ptr::null(),
-                };
+                let token = self.names.token(token);
                 let instance = if *model_exchange {
                     let Some(me) = self.me else {
                         return skipped("the binary has no Model Exchange functions");
@@ -326,7 +276,7 @@ impl Session for Session3 {
                     // SAFETY: the strings and the environment outlive the instance.
                     unsafe {
                         (me.instantiate)(
-                            self.name.as_ptr(),
+                            self.names.name.as_ptr(),
                             token,
                             self.resource_path.as_ptr(),
                             *visible,
@@ -340,7 +290,7 @@ impl Session for Session3 {
                     // SAFETY: as above; no required intermediate variables.
                     unsafe {
                         (f.instantiate_co_simulation)(
-                            self.name.as_ptr(),
+                            self.names.name.as_ptr(),
                             token,
                             self.resource_path.as_ptr(),
                             *visible,
@@ -447,44 +397,6 @@ impl Session for Session3 {
                 // SAFETY: five locals for the Boolean out-arguments and one for the time.
                 status(unsafe { (f.update_discrete_states)(c, a, b, cc, d, e, &mut next) })
             }
-            Op::GetFmuState(slot) => {
-                // SAFETY: the slot is the FMU's own state pointer (or NULL) to update.
-                status(unsafe { (f.get_fmu_state)(c, &mut self.states[*slot]) })
-            }
-            Op::SetFmuState(slot) => {
-                // SAFETY: a pointer the FMU issued (maybe freed or of another instance, which
-                // the FMU must detect) or NULL.
-                status(unsafe { (f.set_fmu_state)(c, self.states[*slot]) })
-            }
-            Op::FreeFmuState(slot) => {
-                // SAFETY: as above.
-                status(unsafe { (f.free_fmu_state)(c, &mut self.states[*slot]) })
-            }
-            Op::Serialize(slot) => {
-                let state = self.states[*slot];
-                let mut size = 0usize;
-                // SAFETY: `size` is a local the FMU writes.
-                let s = unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) };
-                if s > 1 || size > (64 << 20) {
-                    return status(s);
-                }
-                let mut buffer = vec![0u8; size];
-                // SAFETY: `buffer` holds `size` bytes.
-                let s2 = unsafe { (f.serialize_fmu_state)(c, state, buffer.as_mut_ptr(), size) };
-                if s2 <= 1 {
-                    self.buffers.push(buffer);
-                }
-                status(s.max(s2))
-            }
-            Op::Deserialize { bytes, slot } => {
-                let Some(data) = materialize(bytes, &self.buffers, &self.foreign) else {
-                    return skipped("no such buffer");
-                };
-                // SAFETY: `data` holds `data.len()` bytes; the slot receives the new state.
-                status(unsafe {
-                    (f.deserialize_fmu_state)(c, data.as_ptr(), data.len(), &mut self.states[*slot])
-                })
-            }
             Op::DirectionalDerivative {
                 unknowns,
                 knowns,
@@ -550,19 +462,15 @@ impl Session for Session3 {
     }
 
     fn messages_since(&self, mark: u64) -> Vec<String> {
-        self.sink
-            .since(mark)
-            .iter()
-            .map(|m| m.to_string())
-            .collect()
+        messages_since(self.sink, mark)
     }
 
     fn buffers(&self) -> &[Vec<u8>] {
-        &self.buffers
+        &self.states.buffers
     }
 
     fn add_buffer(&mut self, bytes: Vec<u8>) {
-        self.buffers.push(bytes);
+        self.states.buffers.push(bytes);
     }
 }
 
@@ -661,17 +569,7 @@ fn set(
 
 /// The Model Exchange calls.
 fn me_call(me: &Me, c: Fmi3Instance, op: &Op) -> Outcome {
-    let arr = |g: Arr, n: usize| {
-        let mut out = vec![0.0; n];
-        // SAFETY: `out` holds the `n` values passed as its length.
-        let s = unsafe { g(c, out.as_mut_ptr(), n) };
-        with_reals(s, out)
-    };
     match op {
-        // SAFETY: the handle only.
-        Op::EnterContinuousTimeMode => status(unsafe { (me.enter_continuous_time_mode)(c) }),
-        // SAFETY: a plain value.
-        Op::SetTime(t) => status(unsafe { (me.set_time)(c, *t) }),
         Op::CompletedIntegratorStep { no_set_prior } => {
             let (mut enter, mut terminate) = (0u8, 0u8);
             // SAFETY: two locals for the two out-arguments.
@@ -679,14 +577,9 @@ fn me_call(me: &Me, c: Fmi3Instance, op: &Op) -> Outcome {
                 (me.completed_integrator_step)(c, *no_set_prior, &mut enter, &mut terminate)
             })
         }
-        Op::SetContinuousStates(x) => {
-            // SAFETY: `x` holds the `x.len()` values passed.
-            status(unsafe { (me.set_continuous_states)(c, x.as_ptr(), x.len()) })
-        }
-        Op::GetDerivatives(n) => arr(me.get_derivatives, *n),
-        Op::GetEventIndicators(n) => arr(me.get_event_indicators, *n),
-        Op::GetContinuousStates(n) => arr(me.get_continuous_states, *n),
-        Op::GetNominals(n) => arr(me.get_nominals, *n),
-        _ => skipped("not an FMI 3.0 call"),
+        _ => me
+            .continuous
+            .call(c, op)
+            .unwrap_or_else(|| skipped("not an FMI 3.0 call")),
     }
 }

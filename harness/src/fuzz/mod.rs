@@ -15,6 +15,7 @@ mod fmi2;
 mod fmi3;
 mod generator;
 mod judge;
+mod plumbing;
 mod report;
 mod sequence;
 mod session;
