@@ -10,11 +10,13 @@ a process dies, its chunk is run again one point per fresh process, so that only
 kills a process on its own is recorded as crashed. On Dask the FMU's bytes travel with a worker
 plugin (workers cannot read the client's paths); each worker checks their SHA-256 and extracts them
 once into its own directory. A chunk whose workers died there (`KilledWorker`) is split into
-single-point tasks in the same way.
+single-point tasks in the same way, run one at a time (Dask counts a worker's death against every
+task assigned to it, so a good point queued beside the fatal one would be lost with it).
 """
 
 from __future__ import annotations
 
+from collections import deque
 import os
 import queue
 import select
@@ -405,11 +407,21 @@ class DaskExecutor:
         futures = {}  # future -> (chunk id, position of the point in a split chunk, or None)
         pending = _InFlight(chunks)
         ac = as_completed()
+        # The points of chunks whose workers died, run one at a time: the scheduler counts a death
+        # against every task assigned to the dying worker, so a good point queued next to the
+        # fatal one would be given up with it.
+        isolated = deque()
+        alone = [False]
 
         def submit(cid, values, pos=None):
             f = self.client.submit(_dask_chunk, name, job.plan, values, pure=False)
             futures[f] = (cid, pos)
             ac.add(f)
+
+        def next_alone():
+            if isolated and not alone[0]:
+                alone[0] = True
+                submit(*isolated.popleft())
 
         def feed():
             pending.fill(3 * self.workers, lambda cid, indices: submit(cid, job.values(indices)))
@@ -424,8 +436,8 @@ class DaskExecutor:
                     if pos is None:
                         indices = pending.split_up(cid)
                         self.stats.add(worker_deaths=1, isolated_runs=len(indices))
-                        for p, v in enumerate(job.values(indices)):
-                            submit(cid, [v], p)
+                        isolated.extend((cid, [v], p) for p, v in enumerate(job.values(indices)))
+                        next_alone()
                         continue
                     self.stats.add(worker_deaths=1)
                     results = [(CRASHED, "every Dask worker that ran this point died (KilledWorker), also with the "
@@ -433,6 +445,8 @@ class DaskExecutor:
                 if pos is None:
                     yield pending.chunk_done(cid), results
                 else:
+                    alone[0] = False
+                    next_alone()
                     whole = pending.point_done(cid, pos, results[0])
                     if whole is not None:
                         yield whole
