@@ -26,14 +26,6 @@ pub struct ResultTable {
     pub rows: Vec<Vec<f64>>,
 }
 
-fn csv_name(name: &str) -> String {
-    if name.contains([',', '"', '\n']) {
-        format!("\"{}\"", name.replace('"', "\"\""))
-    } else {
-        name.to_string()
-    }
-}
-
 impl ResultTable {
     pub fn new(names: Vec<String>, kinds: Vec<ColumnKind>) -> ResultTable {
         ResultTable {
@@ -64,11 +56,18 @@ impl ResultTable {
         let mut out = String::from("time");
         for n in &self.names {
             out.push(',');
-            out.push_str(&csv_name(n));
+            out.push_str(&crate::compare::quote(n));
         }
         out.push('\n');
+        self.write_rows(&mut out);
+        out
+    }
+
+    /// The data lines of [`ResultTable::to_csv`], appended to `out`: time first, Reals in the
+    /// shortest text that reads back to the same number (also a C literal), Integers and
+    /// Booleans as integers.
+    pub fn write_rows(&self, out: &mut String) {
         for (t, row) in self.time.iter().zip(&self.rows) {
-            // Debug formatting of f64 is the shortest text that reads back to the same number.
             let _ = write!(out, "{t:?}");
             for (v, kind) in row.iter().zip(&self.kinds) {
                 let _ = match kind {
@@ -78,7 +77,6 @@ impl ResultTable {
             }
             out.push('\n');
         }
-        out
     }
 
     pub fn write_csv(&self, path: &Path) -> Result<(), String> {

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use crate::results::{ColumnKind, ResultTable};
+use crate::results::ResultTable;
 
 /// Largest CSV file the rules allow (1 MB, as fmpy's validation counts it).
 pub const MAX_CSV_BYTES: usize = 1_000_000;
@@ -25,7 +25,6 @@ fn header(names: &[String]) -> String {
 /// `table` in the cross-check dialect, or why it cannot be one (too large, a time going
 /// backwards, a value that is not finite).
 pub fn to_csv(table: &ResultTable) -> Result<String, String> {
-    let mut out = header(&table.names);
     let mut last = f64::NEG_INFINITY;
     for (t, row) in table.time.iter().zip(&table.rows) {
         if !t.is_finite() || *t < last {
@@ -34,20 +33,14 @@ pub fn to_csv(table: &ResultTable) -> Result<String, String> {
             ));
         }
         last = *t;
-        // Debug formatting is the shortest text that reads back to the same number, and a C
-        // literal (`0.5`, `1e-7`).
-        let _ = write!(out, "{t:?}");
-        for ((v, kind), name) in row.iter().zip(&table.kinds).zip(&table.names) {
-            if !v.is_finite() {
-                return Err(format!("'{name}' is {v} at t = {t:?}"));
-            }
-            let _ = match kind {
-                ColumnKind::Real => write!(out, ",{v:?}"),
-                ColumnKind::Integer | ColumnKind::Boolean => write!(out, ",{}", *v as i64),
-            };
+        if let Some((v, name)) = row.iter().zip(&table.names).find(|(v, _)| !v.is_finite()) {
+            return Err(format!("'{name}' is {v} at t = {t:?}"));
         }
-        out.push('\n');
     }
+    // The data lines are the harness's own (shortest round-trip numbers, which are C literals
+    // such as `0.5` and `1e-7`); only the header is quoted differently.
+    let mut out = header(&table.names);
+    table.write_rows(&mut out);
     if out.len() > MAX_CSV_BYTES {
         return Err(format!(
             "{} bytes, more than the {MAX_CSV_BYTES} a compatibility CSV may have \
@@ -78,6 +71,7 @@ pub fn sample(table: &ResultTable, start: f64, interval: f64) -> ResultTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::ColumnKind;
 
     fn table(names: &[&str], kinds: &[ColumnKind]) -> ResultTable {
         ResultTable::new(
