@@ -3,6 +3,7 @@
 //! a hand-written C ViscoElasticJoint (the anchor); the whole-throw step of the Thrower; the
 //! thrower's stiffness sweep.
 
+use crate::registry::Excite;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -101,36 +102,6 @@ fn steps_per_run(fmu: &Fmu, h: f64, fallback: usize) -> usize {
 pub fn host_steps(tools: &Tools, path: &Path, h: f64, steps: usize) -> Result<f64, String> {
     host_steps_excited(tools, path, h, steps, &[])
 }
-
-/// How a model is set in motion for its second row of figures: at its defaults the arm rests
-/// and the controller's inputs never change, so their one-entry caches answer nearly every
-/// evaluation, which is not what a host driving them sees.
-#[derive(Debug, Clone, Copy)]
-pub enum Excite {
-    /// A start value or input set before every initialization.
-    Set(&'static str, f64),
-    /// An input set to `amplitude · sin(2π t)` before every step (the call is timed too).
-    Moving(&'static str, f64),
-}
-
-/// The models benchmarked a second time in motion, with the row's label.
-pub const EXCITED: &[(&str, &str, &[Excite])] = &[
-    (
-        "ModalArm",
-        "ModalArm (uz1 = 100)",
-        &[Excite::Set("uz1", 100.0)],
-    ),
-    (
-        "VsaArm",
-        "VsaArm (tau_m = 3, -1)",
-        &[Excite::Set("tau_m1", 3.0), Excite::Set("tau_m2", -1.0)],
-    ),
-    (
-        "ModalLimitCycleController",
-        "Controller (q1 moving)",
-        &[Excite::Moving("q1", 0.1)],
-    ),
-];
 
 /// [`host_steps`] with the model excited as `excite` says.
 pub fn host_steps_excited(
@@ -388,10 +359,14 @@ pub fn report(fmus: &[PathBuf], scratch: &Path, options: &Options) -> Result<Str
                 fmpy,
             });
         }
-        for (name, label, excite) in EXCITED {
-            if name != model {
-                continue;
-            }
+        // At their defaults the arm rests and the controller's inputs never change, so their
+        // one-entry caches answer nearly every evaluation: the registry says how to move them.
+        let motion = crate::registry::ENTRIES
+            .iter()
+            .flat_map(|e| e.fmus)
+            .find(|f| f.model == model)
+            .and_then(|f| f.motion);
+        if let Some((label, excite)) = motion {
             for h in STEPS {
                 rows.push(Row {
                     model: label.to_string(),

@@ -41,6 +41,18 @@ pub struct FmuEntry {
     /// The experiment behind its compatibility information (`harness package --compat`);
     /// every model has one, the fixtures none.
     pub experiment: Option<&'static Experiment>,
+    /// How `harness bench` sets the model in motion for a second row (label, excitation), for
+    /// models whose caches make a run at the defaults, at rest, unrepresentative.
+    pub motion: Option<(&'static str, &'static [Excite])>,
+}
+
+/// One excitation of a benchmarked model ([`FmuEntry::motion`]).
+#[derive(Debug, Clone, Copy)]
+pub enum Excite {
+    /// A start value or input set before every initialization.
+    Set(&'static str, f64),
+    /// An input set to `amplitude · sin(2π t)` before every step (the call is timed too).
+    Moving(&'static str, f64),
 }
 
 /// The FMU of model `M`, built from cargo package `package`, named after `M`'s declaration.
@@ -51,6 +63,7 @@ pub const fn fmu_entry<M: fmu::Model>(package: &'static str) -> FmuEntry {
         write: write::<M>,
         write3: write3::<M>,
         experiment: None,
+        motion: None,
     }
 }
 
@@ -59,6 +72,14 @@ impl FmuEntry {
     pub const fn with_experiment(self, experiment: &'static Experiment) -> FmuEntry {
         FmuEntry {
             experiment: Some(experiment),
+            ..self
+        }
+    }
+
+    /// The entry with its benchmark in motion, under `label`.
+    pub const fn with_motion(self, label: &'static str, excite: &'static [Excite]) -> FmuEntry {
+        FmuEntry {
+            motion: Some((label, excite)),
             ..self
         }
     }

@@ -180,7 +180,8 @@ fn a_tiny_bench_run_reports_every_row_and_ratio() {
 /// refused by the FMU (so the host fails), and an unknown variable is named.
 #[test]
 fn excitations_reach_the_fmu() {
-    use harness::bench::{Excite, host_steps_excited};
+    use harness::bench::host_steps_excited;
+    use harness::registry::Excite;
     let (rust, _) = fmus();
     let tools = bench::build_tools(&common::scratch("bench", "excite")).unwrap();
     let run = |x: &[Excite]| host_steps_excited(&tools, rust, 1e-3, 50, x);

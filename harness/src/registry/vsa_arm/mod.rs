@@ -7,16 +7,24 @@ pub mod reproduce;
 pub mod runs;
 pub mod verify;
 
-use super::{ModelEntry, fmu_entry};
+use super::{Excite, ModelEntry, fmu_entry};
 
 pub const ENTRY: ModelEntry = ModelEntry {
     name: "vsa_arm",
     fixture: false,
     fmus: &[
-        fmu_entry::<::modal_arm::ModalArm>("modal_arm_fmu").with_experiment(&compat::MODAL_ARM),
-        fmu_entry::<::vsa_arm::VsaArm>("vsa_arm_fmu").with_experiment(&compat::VSA_ARM),
+        fmu_entry::<::modal_arm::ModalArm>("modal_arm_fmu")
+            .with_experiment(&compat::MODAL_ARM)
+            .with_motion("ModalArm (uz1 = 100)", &[Excite::Set("uz1", 100.0)]),
+        fmu_entry::<::vsa_arm::VsaArm>("vsa_arm_fmu")
+            .with_experiment(&compat::VSA_ARM)
+            .with_motion(
+                "VsaArm (tau_m = 3, -1)",
+                &[Excite::Set("tau_m1", 3.0), Excite::Set("tau_m2", -1.0)],
+            ),
         fmu_entry::<::modal_controller::ModalLimitCycleController>("modal_controller_fmu")
-            .with_experiment(&compat::CONTROLLER),
+            .with_experiment(&compat::CONTROLLER)
+            .with_motion("Controller (q1 moving)", &[Excite::Moving("q1", 0.1)]),
     ],
     scenarios: &[verify::SCENARIO],
     scenarios3: &[],
