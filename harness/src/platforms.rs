@@ -593,14 +593,14 @@ fn check_state(native: &Runner, all: &[Runner], run: &StateRun) -> Vec<Finding> 
             continue;
         }
         if saver.platform == native.platform {
-            // Continuation in a fresh instance against the uninterrupted run: equal to the
-            // last bits is issue 13's goal; here it must agree to 1e-10.
+            // Continuation in a fresh instance against the uninterrupted run: the resume
+            // repeats the simulation's calls, so everything must be equal to the bit.
             let c = compare::result_files(&reference, &native_csv);
             let check = format!(
-                "state {model} ({version}) restored in a fresh instance vs uninterrupted (1e-10)"
+                "state {model} ({version}) restored in a fresh instance vs uninterrupted (bit for bit)"
             );
             out.push(match c {
-                Ok(c) => finding(&check, "native", c.passed_within(1e-10, 1e-12), c.summary()),
+                Ok(c) => finding(&check, "native", c.passed_within(0.0, 0.0), c.summary()),
                 Err(e) => finding(&check, "native", false, e),
             });
         }

@@ -3,8 +3,11 @@
 //!
 //! The file holds exactly the bytes of `fmi2SerializeFMUstate` / `fmi3SerializeFMUState`, so
 //! that it can be handed to any importer; when it was taken is the caller's to keep (the
-//! resume's `--from-step`). Both sides put communication point `k` at `start + k * step`, as
-//! `harness simulate` does, so a resumed run repeats an uninterrupted one call for call.
+//! resume's `--from-step`). Both sides put communication point `k` at `start + k * step` and
+//! step from it by the difference to the next point, as `harness simulate` does, so a resumed
+//! run repeats an uninterrupted one call for call: an FMU integrates from the host's time by the
+//! host's step, and a step of exactly `step` from `k * step` ends a few ulps away from
+//! `(k + 1) * step`, which changes the last bits of what follows.
 
 use std::path::Path;
 
@@ -43,6 +46,11 @@ impl Steps {
     fn time(&self, k: usize) -> f64 {
         self.start + (self.first + k) as f64 * self.step
     }
+
+    /// The step from the `k`-th communication point to the next.
+    fn size(&self, k: usize) -> f64 {
+        self.time(k + 1) - self.time(k)
+    }
 }
 
 fn instance(fmu: &Fmu) -> Result<Instance, String> {
@@ -64,7 +72,7 @@ pub fn save(fmu: &Fmu, set: &[(String, String)], steps: &Steps, out: &Path) -> R
     inst.enter_initialization_mode().map_err(e)?;
     inst.exit_initialization_mode().map_err(e)?;
     for k in 0..steps.n {
-        inst.do_step(steps.time(k), steps.step, true)
+        inst.do_step(steps.time(k), steps.size(k), true)
             .map_err(|err| format!("step from t = {:?}: {err}", steps.time(k)))?;
     }
     let state = inst.get_fmu_state().map_err(e)?;
@@ -99,7 +107,7 @@ pub fn resume(
     inst.free_fmu_state(state).map_err(e)?;
     table.push(steps.time(0), recorder.read(&mut inst)?);
     for k in 0..steps.n {
-        inst.do_step(steps.time(k), steps.step, true)
+        inst.do_step(steps.time(k), steps.size(k), true)
             .map_err(|err| format!("step from t = {:?}: {err}", steps.time(k)))?;
         table.push(steps.time(k + 1), recorder.read(&mut inst)?);
     }
@@ -139,5 +147,8 @@ mod tests {
         // The same instants as an uninterrupted run from 0: 101 * 1e-3, not 0.1 + 1e-3.
         assert_eq!(s.time(1), 101.0 * 1e-3);
         assert_eq!(s.time(0), 100.0 * 1e-3);
+        // Steps end on those instants: 101e-3 - 100e-3, not 1e-3.
+        assert_eq!(s.size(0), 101.0 * 1e-3 - 100.0 * 1e-3);
+        assert_ne!(s.size(0), 1e-3);
     }
 }
