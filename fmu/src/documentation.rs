@@ -25,7 +25,7 @@ pub fn html<M: Model>(platforms: &[Platform]) -> String {
 /// (`time` and one variable per event indicator).
 pub fn html3<M: Model>(platforms: &[Platform]) -> String {
     let decl = Decl::<M>::of();
-    let v3 = Fmi3Vars::new(&decl.vars, decl.state_names, decl.n_event_indicators).ok();
+    let v3 = Fmi3Vars::new(&decl.vars, decl.n_event_indicators).ok();
     render(&decl, Some(v3), platforms)
 }
 

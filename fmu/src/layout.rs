@@ -1,10 +1,10 @@
 //! Where the continuous states, their derivatives and the Real inputs sit among the value
 //! references: shared by the description writers and the instances of every FMI layer.
 //!
-//! The model declares its variables; the states are some of its Real outputs or locals (named
-//! by [`crate::Model::STATE_NAMES`]). The derivatives are not fields of the model: they are
-//! generated variables `der(<state>)` appended after the declared ones, so value reference
-//! `n_declared + i` is the derivative of state `i`, computed on demand.
+//! The model declares its variables; the states are some of its Real outputs or locals (those
+//! declared with [`crate::Var::state`], in the order of their indices). The derivatives are not
+//! fields of the model: they are generated variables `der(<state>)` appended after the declared
+//! ones, so value reference `n_declared + i` is the derivative of state `i`, computed on demand.
 
 use crate::model::{Access, Causality, Var, Variability};
 
@@ -23,30 +23,40 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// The layout of `vars` with states `state_names`, or why the declaration is unusable.
-    pub fn new<M>(vars: &[Var<M>], state_names: &[&str]) -> Result<Layout, String> {
-        let mut state_vrs = Vec::with_capacity(state_names.len());
-        for name in state_names {
-            let Some(i) = vars.iter().position(|v| v.name == *name) else {
-                return Err(format!(
-                    "state {name:?}: no variable of that name is declared"
-                ));
-            };
-            let v = &vars[i];
+    /// The layout of `vars`, whose states are the variables declared with
+    /// [`Var::state`](crate::Var::state), or why the declaration is unusable.
+    pub fn new<M>(vars: &[Var<M>]) -> Result<Layout, String> {
+        let n_states = vars.iter().filter(|v| v.state.is_some()).count();
+        let mut slots: Vec<Option<(u32, &str)>> = vec![None; n_states];
+        for (i, v) in vars.iter().enumerate() {
+            let Some(k) = v.state else { continue };
+            let name = v.name;
             let usable = matches!(v.access, Access::Real(_))
                 && matches!(v.causality, Causality::Output | Causality::Local)
                 && v.variability == Variability::Continuous;
             if !usable {
                 return Err(format!(
-                    "state {name:?}: must be a continuous Real output or local variable"
+                    "variable {name:?} (state {k}): a state must be a continuous Real output or \
+                     local variable"
+                ));
+            }
+            let Some(slot) = slots.get_mut(k) else {
+                return Err(format!(
+                    "variable {name:?}: state index {k} is out of range ({n_states} variables are \
+                     declared as states, so the indices are 0 to {})",
+                    n_states.saturating_sub(1)
+                ));
+            };
+            if let Some((_, first)) = slot {
+                return Err(format!(
+                    "variable {name:?}: state {k} is already shown by {first:?}"
                 ));
             }
             let vr = u32::try_from(i).map_err(|_| format!("state {name:?}: index overflow"))?;
-            if state_vrs.contains(&vr) {
-                return Err(format!("state {name:?}: listed twice"));
-            }
-            state_vrs.push(vr);
+            *slot = Some((vr, name));
         }
+        // n_states distinct indices below n_states: every slot is filled.
+        let state_vrs = slots.into_iter().flatten().map(|(vr, _)| vr).collect();
         let reals_of = |causality: Causality| -> Vec<u32> {
             vars.iter()
                 .enumerate()

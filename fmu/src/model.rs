@@ -129,6 +129,9 @@ pub struct Var<M> {
     /// For outputs: names of the inputs it depends on directly (feed-through). `None` means
     /// "not declared" (the XML then omits `dependencies`, i.e. depends on everything).
     pub depends_on: Option<&'static [&'static str]>,
+    /// For continuous Real outputs and locals: the index of the continuous state this variable
+    /// shows (its position in [`Model::states`]); see [`Var::state`].
+    pub state: Option<usize>,
 }
 
 impl<M> Clone for Var<M> {
@@ -161,6 +164,7 @@ impl<M> Var<M> {
             max: None,
             nominal: None,
             depends_on: None,
+            state: None,
         }
     }
 
@@ -277,6 +281,14 @@ impl<M> Var<M> {
         self.depends_on = Some(inputs);
         self
     }
+    /// Continuous Real outputs and locals only: this variable shows continuous state `index`
+    /// (`x[index]` of [`Model::states`]), and `outputs` keeps it equal to that state. Model
+    /// Exchange lists it as state `index`, with a generated `der(<name>)` variable as its
+    /// derivative; the indices of a model's states are `0..N_STATES`, each declared once.
+    pub fn state(mut self, index: usize) -> Self {
+        self.state = Some(index);
+        self
+    }
     /// Turns an Integer variable into one of the enumeration `ty`.
     pub fn enumeration(mut self, ty: &'static EnumType) -> Self {
         if let Access::Integer(f) = self.access {
@@ -298,6 +310,18 @@ pub struct DefaultExperiment {
     pub stop_time: f64,
     pub tolerance: f64,
     pub step_size: f64,
+}
+
+impl DefaultExperiment {
+    /// `startTime`, `stopTime`, `tolerance` and `stepSize`, in the order the standard lists them.
+    pub const fn new(start_time: f64, stop_time: f64, tolerance: f64, step_size: f64) -> Self {
+        DefaultExperiment {
+            start_time,
+            stop_time,
+            tolerance,
+            step_size,
+        }
+    }
 }
 
 /// Capability flags written to the description and honoured by the FMI layers.
@@ -323,6 +347,15 @@ impl Capabilities {
         provides_directional_derivative: false,
         fixed_internal_step_size: None,
     };
+
+    /// These capabilities with `providesDirectionalDerivative` (the model implements
+    /// [`Model::jacobian`]).
+    pub const fn with_directional_derivative(self) -> Self {
+        Capabilities {
+            provides_directional_derivative: true,
+            ..self
+        }
+    }
 }
 
 impl Default for Capabilities {
@@ -430,14 +463,12 @@ pub type ModelResult<T = ()> = Result<T, String>;
 /// field that influences the future must be serialized.
 pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static {
     const INFO: ModelInfo;
-    /// Number of continuous states.
+    /// Number of continuous states: as many variables are declared with [`Var::state`] (the
+    /// declaration check compares the two); a constant, so the solver sizes its work at compile
+    /// time.
     const N_STATES: usize;
     /// Number of event indicators (state events).
     const N_EVENT_INDICATORS: usize = 0;
-    /// Names of the declared Real outputs or locals that show the continuous states, in the order
-    /// of [`Model::states`] (`N_STATES` names). `outputs` must keep each equal to its state: Model
-    /// Exchange lists them as the states, with generated `der(<name>)` variables as derivatives.
-    const STATE_NAMES: &'static [&'static str] = &[];
 
     /// The variable declarations; value reference = position in this list.
     fn variables() -> Vec<Var<Self>>;

@@ -1,5 +1,5 @@
 //! Test support for model crates: a model's exact Jacobian against central finite differences of
-//! its derivatives, and the variables of `STATE_NAMES` against the states. Used by the model
+//! its derivatives, and the variables declared as states against the states. Used by the model
 //! crates' unit tests; these functions assert (they are test code), so nothing in an FMU's C ABI
 //! calls them.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
@@ -184,18 +184,21 @@ pub fn check<M: Model>(m: &M, t: f64, x: &[f64], input_side: Side, tol: f64) -> 
     d
 }
 
-/// After `set_states(x)` and `outputs(t)`, each variable named in `STATE_NAMES` (a continuous
-/// Real output or local) reads exactly `x[i]`.
-pub fn check_state_names<M: Model>(m: &mut M, t: f64, x: &[f64]) {
-    assert_eq!(M::STATE_NAMES.len(), M::N_STATES);
+/// After `set_states(x)` and `outputs(t)`, each variable declared as state `i` (a continuous
+/// Real output or local) reads exactly `x[i]`, and there are `N_STATES` of them.
+pub fn check_state_variables<M: Model>(m: &mut M, t: f64, x: &[f64]) {
     m.set_states(x);
     m.outputs(t);
     let vars = M::variables();
-    for (i, name) in M::STATE_NAMES.iter().enumerate() {
-        let v = vars
-            .iter()
-            .find(|v| v.name == *name)
-            .unwrap_or_else(|| panic!("state variable {name} is not declared"));
+    let layout = crate::layout::Layout::new(&vars).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        layout.n_states(),
+        M::N_STATES,
+        "variables declared as states"
+    );
+    for (i, &vr) in layout.state_vrs.iter().enumerate() {
+        let v = &vars[vr as usize];
+        let name = v.name;
         assert!(
             matches!(v.causality, Causality::Output | Causality::Local),
             "{name}: causality {:?}",

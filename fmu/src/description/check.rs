@@ -42,21 +42,26 @@ pub fn problems<M: Clone>(decl: &Decl<M>) -> Vec<String> {
     out
 }
 
-/// The state list names continuous Real outputs or locals, one per state; no declared name
-/// collides with a generated `der(...)` name.
+/// The variables declared as states are continuous Real outputs or locals numbered
+/// `0..N_STATES`, one per state; no declared name collides with a generated `der(...)` name.
 fn states<M>(decl: &Decl<M>, out: &mut Vec<String>) {
     let id = decl.info.name;
-    if decl.state_names.len() != decl.n_states {
+    let declared: Vec<&str> = decl
+        .state_indices()
+        .into_iter()
+        .map(|i| decl.vars[i - 1].name)
+        .collect();
+    if declared.len() != decl.n_states {
         out.push(format!(
-            "model {id}: STATE_NAMES lists {} variables but the model has {} states",
-            decl.state_names.len(),
+            "model {id}: {} variables are declared as states (.state(k)) but N_STATES is {}",
+            declared.len(),
             decl.n_states
         ));
     }
-    if let Err(msg) = Layout::new(&decl.vars, decl.state_names) {
+    if let Err(msg) = Layout::new(&decl.vars) {
         out.push(format!("model {id}: {msg}"));
     }
-    for name in decl.state_names {
+    for name in declared {
         let generated = Layout::derivative_name(name);
         if decl.vars.iter().any(|v| v.name == generated) {
             out.push(format!(

@@ -36,8 +36,7 @@ pub(crate) struct Decl<M> {
     pub vars: Vec<Var<M>>,
     pub defaults: M,
     pub n_event_indicators: usize,
-    /// Names of the variables showing the continuous states ([`Model::STATE_NAMES`]).
-    pub state_names: &'static [&'static str],
+    /// [`Model::N_STATES`], which the check compares with the variables declared as states.
     pub n_states: usize,
 }
 
@@ -48,7 +47,6 @@ impl<M: Model> Decl<M> {
             vars: M::variables(),
             defaults: M::default(),
             n_event_indicators: M::N_EVENT_INDICATORS,
-            state_names: M::STATE_NAMES,
             n_states: M::N_STATES,
         }
     }
@@ -88,13 +86,17 @@ impl<M> Decl<M> {
             .collect()
     }
 
-    /// 1-based indices of the state variables, in state order (unknown names are skipped; the
-    /// check reports them).
+    /// 1-based indices of the variables declared as states, in state order (a numbering with
+    /// gaps or repeats, which the check reports, still gives each such variable once).
     pub fn state_indices(&self) -> Vec<usize> {
-        self.state_names
+        let mut states: Vec<(usize, usize)> = self
+            .vars
             .iter()
-            .filter_map(|n| self.index_of(n))
-            .collect()
+            .enumerate()
+            .filter_map(|(i, v)| v.state.map(|k| (k, i + 1)))
+            .collect();
+        states.sort_unstable();
+        states.into_iter().map(|(_, i)| i).collect()
     }
 
     /// 1-based index in ModelVariables of the variable called `name`.
@@ -165,7 +167,7 @@ pub fn checked_token<M: Model>() -> Result<String, String> {
 /// Where the FMI 3.0-only variables (time, event indicators) of model `M` sit among the value
 /// references.
 pub fn fmi3_vars<M: Model>() -> Result<Fmi3Vars, String> {
-    Fmi3Vars::new(&M::variables(), M::STATE_NAMES, M::N_EVENT_INDICATORS)
+    Fmi3Vars::new(&M::variables(), M::N_EVENT_INDICATORS)
 }
 
 /// The complete FMI 3.0 modelDescription.xml (after [`check`]); its `instantiationToken` is
@@ -178,7 +180,7 @@ pub fn fmi3_xml<M: Model>() -> Result<String, String> {
 pub(crate) fn fmi3_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
     check::<M>()?;
     let decl = Decl::<M>::of();
-    let v3 = Fmi3Vars::new(&decl.vars, decl.state_names, decl.n_event_indicators)?;
+    let v3 = Fmi3Vars::new(&decl.vars, decl.n_event_indicators)?;
     let date = date::Civil::from_unix(unix_secs).iso8601();
     Ok(xml3::render(&decl, &v3, &token_of(&decl), &date))
 }
@@ -189,6 +191,6 @@ pub(crate) fn fmi3_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
 /// depend on every known, which is the list returned).
 pub fn fmi3_dependencies<M: Model>(vr: u32, phase: Phase) -> Option<(Vec<u32>, bool)> {
     let decl = Decl::<M>::of();
-    let v3 = Fmi3Vars::new(&decl.vars, decl.state_names, decl.n_event_indicators).ok()?;
+    let v3 = Fmi3Vars::new(&decl.vars, decl.n_event_indicators).ok()?;
     xml3::dependencies(&decl, &v3, vr, phase)
 }

@@ -65,17 +65,11 @@ impl Model for Demo {
         description: "Mass-spring-damper <test> & \"model\"",
         author: "elastic-fmu developers",
         version: "0.1.0",
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 2.0,
-            tolerance: 1e-9,
-            step_size: 1e-3,
-        },
+        default_experiment: DefaultExperiment::new(0.0, 2.0, 1e-9, 1e-3),
         capabilities: Capabilities::DEFAULT,
     };
     const N_STATES: usize = 2;
     const N_EVENT_INDICATORS: usize = 1;
-    const STATE_NAMES: &'static [&'static str] = &["x", "v"];
 
     fn variables() -> Vec<Var<Self>> {
         vec![
@@ -109,9 +103,12 @@ impl Model for Demo {
                 .max(100.0),
             Var::input("enable", "Force enabled", |m: &mut Demo| &mut m.enable),
             Var::output("x", "Position", |m: &mut Demo| &mut m.x)
+                .state(0)
                 .unit("m")
                 .depends_on(&[]),
-            Var::output("v", "Velocity", |m: &mut Demo| &mut m.v).unit("m/s"),
+            Var::output("v", "Velocity", |m: &mut Demo| &mut m.v)
+                .state(1)
+                .unit("m/s"),
             Var::output("f_spring", "Spring force", |m: &mut Demo| &mut m.f_spring)
                 .unit("N")
                 .depends_on(&["force", "enable"]),

@@ -197,7 +197,7 @@ fn variables_value_references_and_attributes() {
     let svs = &root.child("ModelVariables").children;
     // The declared variables, then one generated derivative per state.
     assert_eq!(svs.len(), vars.len() + Demo::N_STATES);
-    for (k, state) in Demo::STATE_NAMES.iter().enumerate() {
+    for (k, state) in ["x", "v"].iter().enumerate() {
         let sv = &svs[vars.len() + k];
         assert_eq!(sv.attr("name"), Some(format!("der({state})").as_str()));
         assert_eq!(
@@ -624,6 +624,47 @@ fn check_rejects_inconsistent_declarations() {
         (
             Box::new(|d| d.vars[0].description = "bell\u{7}"),
             &["\"mass\"", "control character"],
+        ),
+        (
+            Box::new(|d| {
+                let x = var(d, "x");
+                d.vars[x].state = None;
+                let force = var(d, "force");
+                d.vars[force].state = Some(0);
+            }),
+            &["\"force\" (state 0)", "continuous Real output or local"],
+        ),
+        (
+            Box::new(|d| {
+                let v = var(d, "v");
+                d.vars[v].state = Some(0);
+            }),
+            &["\"v\": state 0 is already shown by \"x\""],
+        ),
+        (
+            Box::new(|d| {
+                let v = var(d, "v");
+                d.vars[v].state = Some(2);
+            }),
+            &["\"v\": state index 2 is out of range"],
+        ),
+        (
+            Box::new(|d| d.n_states = 3),
+            &["2 variables are declared as states (.state(k)) but N_STATES is 3"],
+        ),
+        (
+            Box::new(|d| {
+                let v = var(d, "v");
+                d.vars[v].state = None;
+            }),
+            &["1 variables are declared as states (.state(k)) but N_STATES is 2"],
+        ),
+        (
+            Box::new(|d| {
+                d.vars
+                    .push(Var::local("der(x)", "", |m: &mut Demo| &mut m.energy));
+            }),
+            &["\"der(x)\": the name is reserved for the derivative of state \"x\""],
         ),
         (
             Box::new(|d| d.info.name = "my model"),

@@ -36,19 +36,15 @@ pub struct Fmi3Vars {
 }
 
 impl Fmi3Vars {
-    /// The FMI 3.0 layout of `vars` with the states `state_names` and `n_indicators` event
+    /// The FMI 3.0 layout of `vars` (with their declared states) and `n_indicators` event
     /// indicators.
-    pub fn new<M>(
-        vars: &[Var<M>],
-        state_names: &[&str],
-        n_indicators: usize,
-    ) -> Result<Self, String> {
-        let layout = Layout::new(vars, state_names)?;
+    pub fn new<M>(vars: &[Var<M>], n_indicators: usize) -> Result<Self, String> {
+        let layout = Layout::new(vars)?;
+        let derivatives: Vec<String> = (layout.state_vrs.iter())
+            .map(|&s| Layout::derivative_name(vars[s as usize].name))
+            .collect();
         let taken = |name: &str| {
-            vars.iter().any(|v| v.name == name)
-                || state_names
-                    .iter()
-                    .any(|s| Layout::derivative_name(s) == name)
+            vars.iter().any(|v| v.name == name) || derivatives.iter().any(|d| d == name)
         };
         let unique = |base: String| {
             let mut name = base;
@@ -635,10 +631,10 @@ mod tests {
             b: f64,
         }
         let vars: Vec<Var<Names>> = vec![
-            Var::output("time", "", |m: &mut Names| &mut m.a),
+            Var::output("time", "", |m: &mut Names| &mut m.a).state(0),
             Var::output("eventIndicator_1", "", |m: &mut Names| &mut m.b),
         ];
-        let v3 = Fmi3Vars::new(&vars, &["time"], 2).unwrap();
+        let v3 = Fmi3Vars::new(&vars, 2).unwrap();
         assert_eq!(v3.time_name, "_time");
         assert_eq!(
             v3.indicator_names,

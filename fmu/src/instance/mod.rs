@@ -221,7 +221,7 @@ impl<M: Model> Instance<M> {
     ) -> Result<Self, String> {
         let token = description::checked_token::<M>()?;
         let vars = M::variables();
-        let layout = Layout::new(&vars, M::STATE_NAMES)?;
+        let layout = Layout::new(&vars)?;
         let added = match api {
             Api::Fmi2 => None,
             Api::Fmi3 => Some(description::fmi3_vars::<M>()?),

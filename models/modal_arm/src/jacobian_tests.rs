@@ -3,7 +3,7 @@
 use crate::ModalArm;
 use arm::parameters::Gravity;
 use fmu::Model;
-use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
+use fmu::testing::{Side, check, check_state_variables, exact, rand_seq};
 
 /// The closed loop in each configuration: gamma compensated or not, limit cycle on either mode
 /// or off, vertical or horizontal plane, off-zero set point.
@@ -87,7 +87,7 @@ fn undefined_closed_loop_gives_nan() {
 fn state_variables_show_the_states() {
     let mut r = rand_seq(0xa11_0002);
     for mut m in configurations() {
-        check_state_names(&mut m, 0.0, &[r(), r(), 2.0 * r(), 2.0 * r()]);
+        check_state_variables(&mut m, 0.0, &[r(), r(), 2.0 * r(), 2.0 * r()]);
     }
 }
 

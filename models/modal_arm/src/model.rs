@@ -51,12 +51,14 @@ fmu::group! {
         pub uz2: f64 = 0.0 => input("uz2", "External modal input of mode 2"),
         /// Continuous states `(q1, q2, q1', q2')`.
         pub x: [f64; 4] = [0.0; 4],
-        pub q1: f64 = 0.0 => output("q1", "Position of joint 1 (from the horizontal)")
+        pub q1: f64 = 0.0 => output("q1", "Position of joint 1 (from the horizontal)").state(0)
             .unit("rad").depends_on(STATE_ONLY),
-        pub q2: f64 = 0.0 => output("q2", "Position of joint 2 (relative to link 1)")
+        pub q2: f64 = 0.0 => output("q2", "Position of joint 2 (relative to link 1)").state(1)
             .unit("rad").depends_on(STATE_ONLY),
-        pub dq1: f64 = 0.0 => output("dq1", "Velocity of joint 1").unit("rad/s").depends_on(STATE_ONLY),
-        pub dq2: f64 = 0.0 => output("dq2", "Velocity of joint 2").unit("rad/s").depends_on(STATE_ONLY),
+        pub dq1: f64 = 0.0 => output("dq1", "Velocity of joint 1").state(2)
+            .unit("rad/s").depends_on(STATE_ONLY),
+        pub dq2: f64 = 0.0 => output("dq2", "Velocity of joint 2").state(3)
+            .unit("rad/s").depends_on(STATE_ONLY),
         pub z1: f64 = 0.0 => output("z1", "Modal coordinate of mode 1 (eq. 6)").depends_on(STATE_ONLY),
         pub z2: f64 = 0.0 => output("z2", "Modal coordinate of mode 2 (eq. 6)").depends_on(STATE_ONLY),
         pub dz1: f64 = 0.0 => output("dz1", "Modal velocity of mode 1 (eq. 8)").depends_on(STATE_ONLY),
@@ -167,19 +169,10 @@ impl Model for ModalArm {
                       energy-based limit-cycle control (Lakatos et al., Sec. V.A)",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 5.0,
-            tolerance: 1e-8,
-            step_size: 1e-3,
-        },
-        capabilities: Capabilities {
-            provides_directional_derivative: true,
-            ..Capabilities::DEFAULT
-        },
+        default_experiment: DefaultExperiment::new(0.0, 5.0, 1e-8, 1e-3),
+        capabilities: Capabilities::DEFAULT.with_directional_derivative(),
     };
     const N_STATES: usize = 4;
-    const STATE_NAMES: &'static [&'static str] = &["q1", "q2", "dq1", "dq2"];
 
     fn variables() -> Vec<Var<Self>> {
         fmu::group::variables::<Self>()

@@ -213,12 +213,7 @@ impl Model for ModalLimitCycleController {
                       a whole multiple of it, its samples taken with the inputs held",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 10.0,
-            tolerance: 1e-8,
-            step_size: 1e-3,
-        },
+        default_experiment: DefaultExperiment::new(0.0, 10.0, 1e-8, 1e-3),
         capabilities: Capabilities {
             can_handle_variable_communication_step_size: false,
             // The default `period`.

@@ -78,12 +78,7 @@ impl Model for OptimalExcitation {
                       acceleration or torque",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            tolerance: 1e-10,
-            step_size: 1e-3,
-        },
+        default_experiment: DefaultExperiment::new(0.0, 1.0, 1e-10, 1e-3),
         capabilities: Capabilities::DEFAULT,
     };
     const N_STATES: usize = 0;

@@ -3,7 +3,7 @@
 use crate::Thrower;
 use crate::throw::Motor;
 use fmu::solve::Engine;
-use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
+use fmu::testing::{Side, check, check_state_variables, exact, rand_seq};
 use fmu::{Context, Model};
 use std::collections::BTreeSet;
 
@@ -113,7 +113,7 @@ fn state_variables_show_the_states() {
         for motor in MOTORS {
             let mut m = Thrower::default();
             m.set_phase_for_test(contact, motor);
-            check_state_names(&mut m, 0.1, &random_state(&mut r));
+            check_state_variables(&mut m, 0.1, &random_state(&mut r));
         }
     }
 }

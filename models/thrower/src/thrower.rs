@@ -80,10 +80,10 @@ fmu::group! {
             "Motor force command as a fraction of F_max, clipped to [0, 1]"
         ).unit("1"),
         // Continuous states.
-        pub x_l: f64 = 0.0 => output("x_l", "Load position").unit("m").depends_on(&[]),
-        pub v_l: f64 = 0.0 => output("v_l", "Load velocity").unit("m/s").depends_on(&[]),
-        pub x_m: f64 = 0.0 => output("x_m", "Motor position").unit("m").depends_on(&[]),
-        pub v_m: f64 = 0.0 => output("v_m", "Motor velocity").unit("m/s").depends_on(&[]),
+        pub x_l: f64 = 0.0 => output("x_l", "Load position").state(0).unit("m").depends_on(&[]),
+        pub v_l: f64 = 0.0 => output("v_l", "Load velocity").state(1).unit("m/s").depends_on(&[]),
+        pub x_m: f64 = 0.0 => output("x_m", "Motor position").state(2).unit("m").depends_on(&[]),
+        pub v_m: f64 = 0.0 => output("v_m", "Motor velocity").state(3).unit("m/s").depends_on(&[]),
         // Outputs (computed in `outputs`).
         pub delta: f64 = 0.0 => output(
             "delta",
@@ -399,20 +399,11 @@ impl Model for Thrower {
                       (Vejdani & Hurst), with motor stroke and velocity limits",
         author: "elastic-fmu developers",
         version: "0.1.0",
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 0.5,
-            tolerance: 1e-10,
-            step_size: 1e-3,
-        },
-        capabilities: Capabilities {
-            provides_directional_derivative: true,
-            ..Capabilities::DEFAULT
-        },
+        default_experiment: DefaultExperiment::new(0.0, 0.5, 1e-10, 1e-3),
+        capabilities: Capabilities::DEFAULT.with_directional_derivative(),
     };
     const N_STATES: usize = 4;
     const N_EVENT_INDICATORS: usize = N_INDICATORS;
-    const STATE_NAMES: &'static [&'static str] = &["x_l", "v_l", "x_m", "v_m"];
 
     fn variables() -> Vec<Var<Self>> {
         fmu::group::variables::<Self>()

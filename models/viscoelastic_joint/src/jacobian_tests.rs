@@ -2,7 +2,7 @@
 
 use crate::ViscoElasticJoint;
 use fmu::Model;
-use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
+use fmu::testing::{Side, check, check_state_variables, exact, rand_seq};
 use viscoelastic::Source;
 
 fn random_joint(r: &mut impl FnMut() -> f64, source: Source) -> ViscoElasticJoint {
@@ -53,7 +53,7 @@ fn state_variables_show_the_states_for_every_source() {
     let mut r = rand_seq(0x0e1a_0002);
     for source in Source::ALL {
         let mut m = random_joint(&mut r, source);
-        check_state_names(&mut m, 0.2, &[r(), r(), r(), r()]);
+        check_state_variables(&mut m, 0.2, &[r(), r(), r(), r()]);
     }
 }
 

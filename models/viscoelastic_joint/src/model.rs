@@ -39,9 +39,10 @@ fmu::group! {
             "Motor velocity theta' [rad/s] (velocity source), acceleration theta'' [rad/s2] \
              (acceleration source) or torque tau_m [N.m] (torque source)"
         ),
-        pub q: f64 = 0.0 => output("q", "Link position").unit("rad").depends_on(&[]),
-        pub dq: f64 = 0.0 => output("dq", "Link velocity").unit("rad/s").depends_on(&[]),
-        pub theta: f64 = 0.0 => output("theta", "Motor position").unit("rad").depends_on(&[]),
+        pub q: f64 = 0.0 => output("q", "Link position").state(0).unit("rad").depends_on(&[]),
+        pub dq: f64 = 0.0 => output("dq", "Link velocity").state(1).unit("rad/s").depends_on(&[]),
+        pub theta: f64 = 0.0
+            => output("theta", "Motor position").state(2).unit("rad").depends_on(&[]),
         pub dtheta: f64 = 0.0
             => output("dtheta", "Motor velocity (equals u under the velocity source)")
                 .unit("rad/s").depends_on(&["u"]),
@@ -51,11 +52,12 @@ fmu::group! {
                 .unit("N.m").depends_on(&["u"]),
         pub epsilon: f64 = 0.0
             => output("epsilon", "Speed gain dq/dtheta_max").unit("1").depends_on(&[]),
-        /// `(q, q', theta, theta')`.
+        /// `(q, q', theta, theta')`. The fourth state has its own variable: under the velocity
+        /// source the output `dtheta` is the input `u`, not the (unused) state.
         pub x: [f64; 4] = [0.0; 4] => [3] local(
             "dtheta_state",
             "Fourth continuous state theta' (under the velocity source unused: it keeps dtheta0)"
-        ).unit("rad/s"),
+        ).state(3).unit("rad/s"),
     }
 }
 
@@ -128,21 +130,10 @@ impl Model for ViscoElasticJoint {
                       spring and a damper, driven by a motor velocity, acceleration or torque source",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            tolerance: 1e-10,
-            step_size: 1e-3,
-        },
-        capabilities: Capabilities {
-            provides_directional_derivative: true,
-            ..Capabilities::DEFAULT
-        },
+        default_experiment: DefaultExperiment::new(0.0, 1.0, 1e-10, 1e-3),
+        capabilities: Capabilities::DEFAULT.with_directional_derivative(),
     };
     const N_STATES: usize = 4;
-    /// The fourth state has its own variable: under the velocity source the output `dtheta` is
-    /// the input `u`, not the (unused) state.
-    const STATE_NAMES: &'static [&'static str] = &["q", "dq", "theta", "dtheta_state"];
 
     fn variables() -> Vec<Var<Self>> {
         fmu::group::variables::<Self>()

@@ -3,7 +3,7 @@
 use crate::VsaArm;
 use arm::parameters::{Gravity, VsaDrive};
 use fmu::Model;
-use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
+use fmu::testing::{Side, check, check_state_variables, exact, rand_seq};
 
 fn random_state(r: &mut impl FnMut() -> f64) -> [f64; 8] {
     let q = [1.5 * r(), 1.5 * r()];
@@ -77,7 +77,7 @@ fn state_variables_show_the_states() {
     let mut r = rand_seq(0x75a_0003);
     let mut m = VsaArm::default();
     for _ in 0..5 {
-        check_state_names(&mut m, 0.0, &random_state(&mut r));
+        check_state_variables(&mut m, 0.0, &random_state(&mut r));
     }
 }
 

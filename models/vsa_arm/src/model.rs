@@ -42,21 +42,21 @@ fmu::group! {
         pub tau_m2: f64 = 0.0 => input("tau_m2", "Motor torque of joint 2").unit("N.m"),
         /// The continuous states.
         pub x: [f64; 8] = [0.0; 8],
-        pub q1: f64 = 0.0 => output("q1", "Link position of joint 1 (from the horizontal)")
+        pub q1: f64 = 0.0 => output("q1", "Link position of joint 1 (from the horizontal)").state(0)
             .unit("rad").depends_on(STATE_ONLY),
-        pub q2: f64 = 0.0 => output("q2", "Link position of joint 2 (relative to link 1)")
+        pub q2: f64 = 0.0 => output("q2", "Link position of joint 2 (relative to link 1)").state(1)
             .unit("rad").depends_on(STATE_ONLY),
-        pub dq1: f64 = 0.0 => output("dq1", "Link velocity of joint 1")
+        pub dq1: f64 = 0.0 => output("dq1", "Link velocity of joint 1").state(2)
             .unit("rad/s").depends_on(STATE_ONLY),
-        pub dq2: f64 = 0.0 => output("dq2", "Link velocity of joint 2")
+        pub dq2: f64 = 0.0 => output("dq2", "Link velocity of joint 2").state(3)
             .unit("rad/s").depends_on(STATE_ONLY),
-        pub theta1: f64 = 0.0 => output("theta1", "Motor position of joint 1")
+        pub theta1: f64 = 0.0 => output("theta1", "Motor position of joint 1").state(4)
             .unit("rad").depends_on(STATE_ONLY),
-        pub theta2: f64 = 0.0 => output("theta2", "Motor position of joint 2")
+        pub theta2: f64 = 0.0 => output("theta2", "Motor position of joint 2").state(5)
             .unit("rad").depends_on(STATE_ONLY),
-        pub dtheta1: f64 = 0.0 => output("dtheta1", "Motor velocity of joint 1")
+        pub dtheta1: f64 = 0.0 => output("dtheta1", "Motor velocity of joint 1").state(6)
             .unit("rad/s").depends_on(STATE_ONLY),
-        pub dtheta2: f64 = 0.0 => output("dtheta2", "Motor velocity of joint 2")
+        pub dtheta2: f64 = 0.0 => output("dtheta2", "Motor velocity of joint 2").state(7)
             .unit("rad/s").depends_on(STATE_ONLY),
         pub tau1: f64 = 0.0 => output("tau1", "Joint (spring) torque of joint 1")
             .unit("N.m").depends_on(STATE_ONLY),
@@ -91,21 +91,10 @@ impl Model for VsaArm {
                       and stiffening springs (Lakatos et al., Sec. IV)",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 10.0,
-            tolerance: 1e-8,
-            step_size: 1e-3,
-        },
-        capabilities: Capabilities {
-            provides_directional_derivative: true,
-            ..Capabilities::DEFAULT
-        },
+        default_experiment: DefaultExperiment::new(0.0, 10.0, 1e-8, 1e-3),
+        capabilities: Capabilities::DEFAULT.with_directional_derivative(),
     };
     const N_STATES: usize = 8;
-    const STATE_NAMES: &'static [&'static str] = &[
-        "q1", "q2", "dq1", "dq2", "theta1", "theta2", "dtheta1", "dtheta2",
-    ];
 
     fn variables() -> Vec<Var<Self>> {
         fmu::group::variables::<Self>()
