@@ -25,6 +25,22 @@ pub struct ModalRate<T: Real = f64> {
     pub w: Matrix2<T>,
 }
 
+impl<T: Real> ModalRate<T> {
+    /// The rate whose mode `i` has the eigenvalue rate and eigenvector rate `mode(i)`.
+    fn from_modes(mut mode: impl FnMut(usize) -> (T, Vector2<T>)) -> Self {
+        let mut out = ModalRate {
+            lambda: Vector2::zeros(),
+            w: Matrix2::zeros(),
+        };
+        for i in 0..2 {
+            let (lambda, w) = mode(i);
+            out.lambda[i] = lambda;
+            out.w.set_column(i, &w);
+        }
+        out
+    }
+}
+
 /// Smallest relative eigenvalue gap accepted: Appendix A needs simple eigenvalues.
 const MIN_RELATIVE_GAP: f64 = 1e-9;
 
@@ -192,11 +208,7 @@ pub fn modal_rate<T: Real>(
     dk: &Matrix2<T>,
     dm: &Matrix2<T>,
 ) -> ModalRate<T> {
-    let mut out = ModalRate {
-        lambda: Vector2::zeros(),
-        w: Matrix2::zeros(),
-    };
-    for i in 0..2 {
+    ModalRate::from_modes(|i| {
         let w: Vector2<T> = basis.w.column(i).into();
         let lam = basis.lambda[i];
         let a = k - m * lam;
@@ -206,10 +218,8 @@ pub fn modal_rate<T: Real>(
         // eq. 48, with eq. 49 in place of one row
         let rhs = (m * w * w.transpose() - Matrix2::identity()) * (da * w);
         let dw = solve_replaced(&a, &rhs, &(m * T::c(2.0) * w), -w.dot(&(dm * w)));
-        out.lambda[i] = dlam;
-        out.w.set_column(i, &dw);
-    }
-    out
+        (dlam, dw)
+    })
 }
 
 /// Second time derivative, from differentiating eq. 44-45 twice:
@@ -226,11 +236,7 @@ pub fn modal_second_rate<T: Real>(
     ddk: &Matrix2<T>,
     ddm: &Matrix2<T>,
 ) -> ModalRate<T> {
-    let mut out = ModalRate {
-        lambda: Vector2::zeros(),
-        w: Matrix2::zeros(),
-    };
-    for i in 0..2 {
+    ModalRate::from_modes(|i| {
         let w: Vector2<T> = basis.w.column(i).into();
         let dw: Vector2<T> = rate.w.column(i).into();
         let (lam, dlam) = (basis.lambda[i], rate.lambda[i]);
@@ -243,10 +249,8 @@ pub fn modal_second_rate<T: Real>(
         let rhs = -(dda * w) - (da * dw) * two;
         let c = -(two * dw.dot(&(m * dw)) + T::c(4.0) * w.dot(&(dm * dw)) + w.dot(&(ddm * w)));
         let ddw = solve_replaced(&a, &rhs, &(m * two * w), c);
-        out.lambda[i] = ddlam;
-        out.w.set_column(i, &ddw);
-    }
-    out
+        (ddlam, ddw)
+    })
 }
 
 #[cfg(test)]

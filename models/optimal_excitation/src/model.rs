@@ -89,12 +89,7 @@ impl Model for OptimalExcitation {
 
     fn validate(&self) -> ModelResult {
         self.params().validate()?;
-        if Source::from_i32(self.source).is_none() {
-            return Err(format!(
-                "source = {} is not a motor model (1 velocity, 2 acceleration, 3 torque)",
-                self.source
-            ));
-        }
+        Source::of_parameter(self.source)?;
         if !(self.t_f.is_finite() && self.t_f > 0.0) {
             return Err(format!("t_f = {} must be finite and > 0", self.t_f));
         }

@@ -73,14 +73,40 @@ pub fn first_up_crossing(
     None
 }
 
-/// Golden-section search for the maximum of `g` on `[a, b]` (unimodal there).
-fn golden_max(g: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
+/// Golden-section search for the maximum of `g` on `[a, b]` (unimodal there), stopping once
+/// the positive part is reached or the bracket cannot shrink any more.
+fn golden_max(g: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    let s = golden_section(g, a, b, 200, |a, b, gc, gd| {
+        gc.max(gd) > 0.0 || b - a <= 4.0 * f64::EPSILON * b.abs().max(a.abs())
+    });
+    if s.c.1 > s.d.1 { s.c } else { s.d }
+}
+
+/// The last bracket of a [`golden_section`] search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Golden {
+    pub a: f64,
+    pub b: f64,
+    /// The inner points `(c, g(c))` and `(d, g(d))`, `a < c < d < b`.
+    pub c: (f64, f64),
+    pub d: (f64, f64),
+}
+
+/// Golden-section search for a maximum of `g` on `[a, b]`: at most `rounds` reductions of the
+/// bracket, each made only while `done(a, b, g(c), g(d))` is false.
+pub(crate) fn golden_section(
+    g: &impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    rounds: usize,
+    done: impl Fn(f64, f64, f64, f64) -> bool,
+) -> Golden {
     let r = (5.0_f64.sqrt() - 1.0) / 2.0;
     let mut c = b - r * (b - a);
     let mut d = a + r * (b - a);
     let (mut gc, mut gd) = (g(c), g(d));
-    for _ in 0..200 {
-        if gc.max(gd) > 0.0 || b - a <= 4.0 * f64::EPSILON * b.abs().max(a.abs()) {
+    for _ in 0..rounds {
+        if done(a, b, gc, gd) {
             break;
         }
         if gc > gd {
@@ -97,7 +123,12 @@ fn golden_max(g: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
             gd = g(d);
         }
     }
-    if gc > gd { (c, gc) } else { (d, gd) }
+    Golden {
+        a,
+        b,
+        c: (c, gc),
+        d: (d, gd),
+    }
 }
 
 /// Bisection keeping `g(lo) <= 0 < g(hi)`, until the bracket cannot shrink any more.

@@ -2,6 +2,7 @@
 //! stiffnesses, and the stiffness that maximises a chosen velocity.
 
 use crate::analytic::Params;
+use crate::roots::golden_section;
 use crate::throw::{Throw, VelocityLimit};
 use fmu::math::PortableMath as _;
 
@@ -89,31 +90,10 @@ pub fn optimum(
             best = i;
         }
     }
-    let mut a = grid[best.saturating_sub(1)].ln_p();
-    let mut b = grid[(best + 1).min(grid.len() - 1)].ln_p();
-    let g = (5.0_f64.sqrt() - 1.0) / 2.0;
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..80 {
-        if (b - a).abs() < 1e-12 {
-            break;
-        }
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    let k = (0.5 * (a + b)).exp_p();
+    let a = grid[best.saturating_sub(1)].ln_p();
+    let b = grid[(best + 1).min(grid.len() - 1)].ln_p();
+    let last = golden_section(&f, a, b, 80, |a, b, _, _| (b - a).abs() < 1e-12);
+    let k = (0.5 * (last.a + last.b)).exp_p();
     let v = f(k.ln_p()).max(values[best]);
     if v > values[best] {
         (k, v)

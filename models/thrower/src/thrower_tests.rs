@@ -277,31 +277,13 @@ fn validation_names_the_parameter() {
 fn declarations_are_complete() {
     let vars = Thrower::variables();
     let names: Vec<&str> = vars.iter().map(|v| v.name).collect();
-    for n in [
-        "m_m",
-        "m_l",
-        "k",
-        "B",
-        "F_max",
-        "v_max",
-        "l_motor",
-        "l_spring",
-        "velocityLimit",
+    let expected = [
+        "m_m m_l k B F_max v_max l_motor l_spring velocityLimit",
         "throttle",
-        "x_l",
-        "v_l",
-        "x_m",
-        "v_m",
-        "delta",
-        "F_c",
-        "phase",
-        "released",
-        "t_release",
-        "v_release",
-        "v_at_stroke",
-        "delta_max",
+        "x_l v_l x_m v_m delta F_c phase released t_release v_release v_at_stroke delta_max",
         "springLimitExceeded",
-    ] {
+    ];
+    for n in expected.iter().flat_map(|line| line.split_whitespace()) {
         assert!(names.contains(&n), "{n} missing");
     }
     assert_eq!(VELOCITY_LIMIT.items.len(), 3);

@@ -27,6 +27,14 @@ impl Source {
         }
     }
 
+    /// The source of the parameter `source = v`, or the message naming it (a model's
+    /// `validate`).
+    pub fn of_parameter(v: i32) -> Result<Source, String> {
+        Source::from_i32(v).ok_or_else(|| {
+            format!("source = {v} is not a motor model (1 velocity, 2 acceleration, 3 torque)")
+        })
+    }
+
     /// The enumeration value.
     pub fn value(self) -> i32 {
         self as i32
@@ -199,5 +207,7 @@ mod tests {
         assert!(Physical::default().validate().is_ok());
         assert_eq!(Source::from_i32(4), None);
         assert_eq!(Source::from_i32(2), Some(Source::Acceleration));
+        assert_eq!(Source::of_parameter(3), Ok(Source::Torque));
+        assert!(Source::of_parameter(0).is_err_and(|e| e.starts_with("source = 0 ")));
     }
 }

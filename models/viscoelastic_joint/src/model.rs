@@ -141,12 +141,7 @@ impl Model for ViscoElasticJoint {
 
     fn validate(&self) -> ModelResult {
         self.physical().validate()?;
-        if Source::from_i32(self.source).is_none() {
-            return Err(format!(
-                "source = {} is not a motor model (1 velocity, 2 acceleration, 3 torque)",
-                self.source
-            ));
-        }
+        Source::of_parameter(self.source)?;
         if !(self.dtheta_max.is_finite() && self.dtheta_max > 0.0) {
             return Err(format!(
                 "dtheta_max = {} must be finite and > 0",

@@ -200,26 +200,18 @@ fn torque_source_momentum() {
 
 #[test]
 fn validate_names_the_parameter() {
-    let m = ViscoElasticJoint {
-        source: 4,
-        ..ViscoElasticJoint::default()
-    };
-    assert!(m.validate().is_err_and(|e| e.contains("source = 4")));
-    let m = ViscoElasticJoint {
-        k_j: -1.0,
-        ..ViscoElasticJoint::default()
-    };
-    assert!(m.validate().is_err_and(|e| e.contains("K_J")));
-    let m = ViscoElasticJoint {
-        dtheta_max: 0.0,
-        ..ViscoElasticJoint::default()
-    };
-    assert!(m.validate().is_err_and(|e| e.contains("dtheta_max")));
-    let m = ViscoElasticJoint {
-        q0: f64::NAN,
-        ..ViscoElasticJoint::default()
-    };
-    assert!(m.validate().is_err_and(|e| e.contains("q0")));
+    type Spoil = fn(&mut ViscoElasticJoint);
+    let cases: [(Spoil, &str); 4] = [
+        (|m| m.source = 4, "source = 4"),
+        (|m| m.k_j = -1.0, "K_J"),
+        (|m| m.dtheta_max = 0.0, "dtheta_max"),
+        (|m| m.q0 = f64::NAN, "q0"),
+    ];
+    for (spoil, name) in cases {
+        let mut m = ViscoElasticJoint::default();
+        spoil(&mut m);
+        assert!(m.validate().is_err_and(|e| e.contains(name)), "{name}");
+    }
     assert!(ViscoElasticJoint::default().validate().is_ok());
 }
 
