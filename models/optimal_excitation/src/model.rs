@@ -78,12 +78,7 @@ impl Model for OptimalExcitation {
                       acceleration or torque",
         author: "elastic-fmu developers",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            tolerance: 1e-10,
-            step_size: 1e-3,
-        },
+        default_experiment: DefaultExperiment::new(0.0, 1.0, 1e-10, 1e-3),
         capabilities: Capabilities::DEFAULT,
     };
     const N_STATES: usize = 0;
@@ -94,12 +89,7 @@ impl Model for OptimalExcitation {
 
     fn validate(&self) -> ModelResult {
         self.params().validate()?;
-        if Source::from_i32(self.source).is_none() {
-            return Err(format!(
-                "source = {} is not a motor model (1 velocity, 2 acceleration, 3 torque)",
-                self.source
-            ));
-        }
+        Source::of_parameter(self.source)?;
         if !(self.t_f.is_finite() && self.t_f > 0.0) {
             return Err(format!("t_f = {} must be finite and > 0", self.t_f));
         }
