@@ -1,5 +1,6 @@
 //! A loaded FMU binary: the shared library with the function table of its FMI version resolved.
 
+use std::ffi::c_char;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -90,57 +91,34 @@ impl Binary {
             path: source.clone(),
             message: format!("cannot load {}: {e}", path.display()),
         })?;
-        let (api, version_ptr, expected, other) = match description.fmi {
+        let binary_error = |message: String| ImportError::Binary {
+            path: source.clone(),
+            message,
+        };
+        let (api, version, other) = match description.fmi {
             FmiVersion::Fmi2 => {
-                // SAFETY: the library is an FMI 2.0 binary by the FMU's contract; the symbols
-                // are typed as in fmi2FunctionTypes.h.
-                let functions = resolved(
+                // SAFETY: an FMI 2.0 binary by the description; typed as fmi2FunctionTypes.h.
+                let f = resolved(
                     unsafe { fmi2::Functions::resolve(&library) },
                     &path,
                     "FMI 2.0",
                 )?;
-                // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
-                let version = unsafe { (functions.get_version)() };
-                (
-                    Api::Fmi2(functions),
-                    version,
-                    ("2.", "fmi2GetVersion", "2.0"),
-                    &fmi2::MODEL_EXCHANGE_FUNCTIONS[..],
-                )
+                let version =
+                    checked_version(f.get_version, description.fmi).map_err(binary_error)?;
+                (Api::Fmi2(f), version, &fmi2::MODEL_EXCHANGE_FUNCTIONS[..])
             }
             FmiVersion::Fmi3 => {
-                // SAFETY: the description says FMI 3.0, so the library follows
-                // fmi3FunctionTypes.h and the symbols are typed as there.
-                let functions = resolved(
+                // SAFETY: an FMI 3.0 binary by the description; typed as fmi3FunctionTypes.h.
+                let f = resolved(
                     unsafe { fmi3::Functions::resolve(&library) },
                     &path,
                     "FMI 3.0",
                 )?;
-                // SAFETY: fmi3GetVersion takes no arguments and returns a static string.
-                let version = unsafe { (functions.get_version)() };
-                (
-                    Api::Fmi3(functions),
-                    version,
-                    ("3.", "fmi3GetVersion", "3.0"),
-                    &fmi3::OTHER_INTERFACE_FUNCTIONS[..],
-                )
+                let version =
+                    checked_version(f.get_version, description.fmi).map_err(binary_error)?;
+                (Api::Fmi3(f), version, &fmi3::OTHER_INTERFACE_FUNCTIONS[..])
             }
         };
-        let version = if version_ptr.is_null() {
-            String::new()
-        } else {
-            // SAFETY: non-NULL pointer to the FMU's static, NUL-terminated version string.
-            unsafe { std::ffi::CStr::from_ptr(version_ptr) }
-                .to_string_lossy()
-                .into_owned()
-        };
-        let (prefix, function, wanted) = expected;
-        if !version.starts_with(prefix) {
-            return Err(ImportError::Binary {
-                path: source,
-                message: format!("{function} returned \"{version}\", expected \"{wanted}\""),
-            });
-        }
         let missing_model_exchange = function_table::missing_symbols(&library, other);
         Ok(Binary {
             api,
@@ -166,8 +144,36 @@ impl Binary {
     }
 }
 
+/// The string fmi2GetVersion / fmi3GetVersion returned, or why it is not the version's.
+pub(crate) fn checked_version(
+    get_version: unsafe extern "C" fn() -> *const c_char,
+    fmi: FmiVersion,
+) -> std::result::Result<String, String> {
+    // SAFETY: the GetVersion functions take no arguments and return a static string.
+    let p = unsafe { get_version() };
+    let version = if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-NULL pointer to the FMU's static, NUL-terminated version string.
+        unsafe { std::ffi::CStr::from_ptr(p) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let (prefix, function, wanted) = match fmi {
+        FmiVersion::Fmi2 => ("2.", "fmi2GetVersion", "2.0"),
+        FmiVersion::Fmi3 => ("3.", "fmi3GetVersion", "3.0"),
+    };
+    if version.starts_with(prefix) {
+        Ok(version)
+    } else {
+        Err(format!(
+            "{function} returned \"{version}\", expected \"{wanted}\""
+        ))
+    }
+}
+
 /// A resolved function table, or the names it lacks as [`ImportError::MissingFunctions`].
-fn resolved<T>(
+pub(crate) fn resolved<T>(
     table: std::result::Result<T, Vec<String>>,
     path: &Path,
     standard: &'static str,

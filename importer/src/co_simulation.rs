@@ -239,7 +239,7 @@ impl Instance {
 
     /// Reals into `out` (same length as `vrs`); no allocation, for tight loops.
     pub fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
-        self.slave_mut().get_real_into(vrs, out)
+        self.slave_mut().values().get_real_into(vrs, out)
     }
 
     pub fn get_real(&mut self, vrs: &[ValueReference]) -> Result<Vec<f64>> {
@@ -249,31 +249,31 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
-        self.slave_mut().set_real(vrs, values)
+        self.slave_mut().values().set_real(vrs, values)
     }
 
     pub fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
-        self.slave_mut().get_integer(vrs)
+        self.slave_mut().values().get_integer(vrs)
     }
 
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
-        self.slave_mut().set_integer(vrs, values)
+        self.slave_mut().values().set_integer(vrs, values)
     }
 
     pub fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
-        self.slave_mut().get_boolean(vrs)
+        self.slave_mut().values().get_boolean(vrs)
     }
 
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
-        self.slave_mut().set_boolean(vrs, values)
+        self.slave_mut().values().set_boolean(vrs, values)
     }
 
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
-        self.slave_mut().get_string(vrs)
+        self.slave_mut().values().get_string(vrs)
     }
 
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
-        self.slave_mut().set_string(vrs, values)
+        self.slave_mut().values().set_string(vrs, values)
     }
 
     // ----- values by name -----

@@ -26,6 +26,51 @@ pub(crate) fn cstring(text: &str, what: &str, instance: &str) -> Result<CString>
     })
 }
 
+/// Start, stop and tolerance: fmi2SetupExperiment's, or fmi3EnterInitializationMode's.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Experiment {
+    pub tolerance: Option<f64>,
+    pub start: f64,
+    pub stop: Option<f64>,
+}
+
+/// What a version's instance of either interface is made from.
+pub(crate) struct Setup<'a, F> {
+    /// The version's common function table.
+    pub functions: F,
+    pub description: Arc<ModelDescription>,
+    pub name: &'a str,
+    /// The unpacked resources/ directory: a `file://` URI (FMI 2.0) or an absolute path with
+    /// a trailing separator (FMI 3.0).
+    pub resources: &'a str,
+    pub options: crate::slave::InstanceOptions,
+}
+
+/// The strings an instantiate function takes, kept alive across the call.
+pub(crate) struct InstantiateStrings {
+    pub name: CString,
+    pub token: CString,
+    pub resources: CString,
+}
+
+impl<F> Setup<'_, F> {
+    /// The instance name, the token and the resources as C strings; `token` and `resources`
+    /// are what the version calls them, for the error of a NUL character.
+    pub fn strings(&self, token: &str, resources: &str) -> Result<InstantiateStrings> {
+        let name = self.name;
+        Ok(InstantiateStrings {
+            name: cstring(name, "instance name", name)?,
+            token: cstring(&self.description.guid, token, name)?,
+            resources: cstring(self.resources, resources, name)?,
+        })
+    }
+
+    /// The log of the new instance.
+    pub fn sink(&self) -> Arc<LogSink> {
+        Arc::new(LogSink::new(self.options.echo_log))
+    }
+}
+
 /// `fmi2Component` / `fmi3Instance`.
 pub(crate) type Handle = *mut c_void;
 /// `fmi2FMUstate` / `fmi3FMUState`.
@@ -179,6 +224,53 @@ impl InstanceHandle {
                 log: self.sink.since(mark),
             }),
         }
+    }
+
+    /// A call that takes the instance only, e.g. fmi2Terminate / fmi3Terminate.
+    pub fn call_plain(
+        &self,
+        function: &'static str,
+        f: unsafe extern "C" fn(Handle) -> c_int,
+    ) -> Result<()> {
+        // SAFETY: a live instance, no other arguments.
+        self.call(function, |c| unsafe { f(c) })?;
+        Ok(())
+    }
+
+    /// fmi2SetDebugLogging / fmi3SetDebugLogging, with the version's Boolean `logging_on`; an
+    /// empty `categories` means all categories.
+    pub fn set_debug_logging<B>(
+        &self,
+        function: &'static str,
+        f: unsafe extern "C" fn(Handle, B, usize, *const *const c_char) -> c_int,
+        logging_on: B,
+        categories: &[&str],
+    ) -> Result<()> {
+        let ptrs = self.c_strings(categories, "log category")?;
+        // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
+        self.call(function, |c| unsafe {
+            f(c, logging_on, ptrs.len(), ptrs.as_ptr())
+        })?;
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment / fmi3EnterInitializationMode with `e`, whether a value is
+    /// defined given as the version's Boolean (`boolean`).
+    pub fn call_with_experiment<B>(
+        &self,
+        function: &'static str,
+        f: unsafe extern "C" fn(Handle, B, f64, f64, B, f64) -> c_int,
+        boolean: fn(bool) -> B,
+        e: Experiment,
+    ) -> Result<()> {
+        let (tolerance_defined, stop_defined) =
+            (boolean(e.tolerance.is_some()), boolean(e.stop.is_some()));
+        let (tolerance, stop) = (e.tolerance.unwrap_or(0.0), e.stop.unwrap_or(0.0));
+        // SAFETY: scalar arguments on a live instance.
+        self.call(function, |c| unsafe {
+            f(c, tolerance_defined, tolerance, e.start, stop_defined, stop)
+        })?;
+        Ok(())
     }
 
     pub fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
@@ -339,3 +431,17 @@ impl Drop for InstanceHandle {
         unsafe { (self.functions.free_instance)(self.handle.as_ptr()) };
     }
 }
+
+/// Methods that make the calls of `NAMES` that take the instance only, on a type with fields
+/// `handle` ([`InstanceHandle`]) and `functions` (the table `NAMES` names).
+macro_rules! plain_calls {
+    ($($name:ident),* $(,)?) => {
+        $(
+            pub fn $name(&mut self) -> $crate::error::Result<()> {
+                self.handle
+                    .call_plain(NAMES.$name, self.functions.$name)
+            }
+        )*
+    };
+}
+pub(crate) use plain_calls;

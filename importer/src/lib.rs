@@ -29,6 +29,7 @@ pub mod host;
 pub mod log;
 pub mod model_exchange;
 pub mod slave;
+mod values;
 
 pub use binary::Binary;
 pub use co_simulation::Instance;

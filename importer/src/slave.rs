@@ -3,9 +3,9 @@
 //! and `FMU3Slave`), which [`crate::fmi2::Fmi2Slave`] and [`crate::fmi3::Fmi3Slave`] implement
 //! and [`crate::Instance`] drives without knowing the version.
 
-use crate::ValueReference;
 use crate::error::Result;
 use crate::handle::InstanceHandle;
+use crate::values::Values;
 
 /// How an instance is created.
 #[derive(Debug, Clone, Copy, Default)]
@@ -75,6 +75,8 @@ pub(crate) trait Slave: Send {
     /// The handle, name, log and FMU-state calls.
     fn handle(&self) -> &InstanceHandle;
     fn handle_mut(&mut self) -> &mut InstanceHandle;
+    /// The values by value reference, read as the version's Model Exchange instances do.
+    fn values(&mut self) -> &mut dyn Values;
     /// The FMI 3.0 modes the instance was created with (the default for FMI 2.0).
     fn co_simulation_options(&self) -> CoSimulationOptions;
 
@@ -104,13 +106,4 @@ pub(crate) trait Slave: Send {
     fn last_successful_time(&mut self) -> Result<f64>;
     /// Whether the FMU asked to end the simulation.
     fn terminated(&mut self) -> Result<bool>;
-
-    fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()>;
-    fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()>;
-    fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>>;
-    fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()>;
-    fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>>;
-    fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()>;
-    fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>>;
-    fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()>;
 }

@@ -32,12 +32,17 @@ const GOOD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
   </ModelStructure>
 </fmiModelDescription>"#;
 
-fn with(from: &str, to: &str) -> String {
-    assert!(GOOD.contains(from), "test fixture lacks {from}");
-    GOOD.replacen(from, to, 1)
+/// `base` with the first `from` replaced by `to`.
+pub(super) fn edited(base: &str, from: &str, to: &str) -> String {
+    assert!(base.contains(from), "test fixture lacks {from}");
+    base.replacen(from, to, 1)
 }
 
-fn inconsistent(xml: &str) -> String {
+fn with(from: &str, to: &str) -> String {
+    edited(GOOD, from, to)
+}
+
+pub(super) fn inconsistent(xml: &str) -> String {
     match ModelDescription::parse(xml) {
         Err(DescriptionError::Inconsistent(m)) => m,
         other => panic!("expected an inconsistency, got {other:?}"),

@@ -1,17 +1,10 @@
+use super::tests::{edited, inconsistent};
 use super::*;
 /// The hand-written description of the harness's C test FMU.
 const DECAY3_XML: &str = include_str!("../../../harness/tests/c_fmu3/modelDescription.xml");
 
 fn with(from: &str, to: &str) -> String {
-    assert!(DECAY3_XML.contains(from), "test fixture lacks {from}");
-    DECAY3_XML.replacen(from, to, 1)
-}
-
-fn inconsistent(xml: &str) -> String {
-    match ModelDescription::parse(xml) {
-        Err(DescriptionError::Inconsistent(m)) => m,
-        other => panic!("expected an inconsistency, got {other:?}"),
-    }
+    edited(DECAY3_XML, from, to)
 }
 
 #[test]

@@ -5,21 +5,20 @@
 //! values are read with the getter of each variable's exact type, and with Event Mode in use the
 //! event iteration after initialization and after a step that needs it runs automatically.
 
-use std::collections::HashMap;
 use std::ffi::c_int;
 use std::sync::Arc;
 
-use super::ffi::{Fmi3Instance, Fmi3String, Functions, OutBool};
-use super::logger::{self, LogEnv};
-use crate::ValueReference;
-use crate::description::{Fmi3Type, ModelDescription};
+use super::ffi::{Fmi3Instance as Fmi3Handle, Functions, NAMES};
+use super::instance::{self, Fmi3Instance, flag, instantiate};
+use super::logger;
+use crate::description::ModelDescription;
 use crate::error::{ImportError, Result, Status};
-use crate::handle::{InstanceHandle, Names, cstring};
+use crate::handle::{Experiment, InstanceHandle};
 use crate::host::KeepAlive;
-use crate::log::LogSink;
 use crate::slave::{
     CoSimulationOptions, DiscreteStates, EventUpdate, InstanceOptions, Slave, StepOutcome,
 };
+use crate::values::shared_instance;
 
 /// How many consecutive early returns without progress `do_step` tolerates before it reports
 /// the FMU as stuck.
@@ -39,60 +38,24 @@ pub struct Setup<'a> {
     pub co_simulation: CoSimulationOptions,
 }
 
-/// Start, stop and tolerance for fmi3EnterInitializationMode.
-#[derive(Debug, Clone, Copy)]
-struct Experiment {
-    tolerance: Option<f64>,
-    start: f64,
-    stop: Option<f64>,
-}
-
-/// The FMI 3.0 spelling of the names in messages.
-static NAMES: Names = Names {
-    get_fmu_state: "fmi3GetFMUState",
-    set_fmu_state: "fmi3SetFMUState",
-    free_fmu_state: "fmi3FreeFMUState",
-    serialized_fmu_state_size: "fmi3SerializedFMUStateSize",
-    serialize_fmu_state: "fmi3SerializeFMUState",
-    deserialize_fmu_state: "fmi3DeserializeFMUState",
-    can_get_and_set_fmu_state: "canGetAndSetFMUState",
-    can_serialize_fmu_state: "canSerializeFMUState",
-};
-
-/// One FMI 3.0 instance. Dropping it calls fmi3FreeInstance.
+/// One FMI 3.0 Co-Simulation instance. Dropping it calls fmi3FreeInstance.
 pub struct Fmi3Slave {
-    // First, so that fmi3FreeInstance runs while the log environment and the library exist.
-    handle: InstanceHandle,
+    // First, so that fmi3FreeInstance runs while the library exists.
+    instance: Fmi3Instance,
     functions: Functions,
-    /// The exact type of every value reference the description declares.
-    types: HashMap<ValueReference, Fmi3Type>,
-    /// No Float32 variable: every Real access is one fmi3GetFloat64/SetFloat64 call.
-    reals_are_float64: bool,
-    /// No integer variable other than Int32: every Integer access is one Int32 call.
-    integers_are_int32: bool,
     experiment: Experiment,
     options: CoSimulationOptions,
     terminated: bool,
     last_successful_time: f64,
     next_event_time: Option<f64>,
-    // Must outlive the instance: the FMU keeps a pointer to it.
-    _env: Box<LogEnv>,
     // Keeps the library loaded while the instance exists.
     _binary: KeepAlive,
 }
 
-// SAFETY: an FMI 3.0 instance may be used from any thread as long as calls are not concurrent;
-// `&mut self` on every call guarantees that, and the log sink is behind a Mutex.
-unsafe impl Send for Fmi3Slave {}
-
 impl std::fmt::Debug for Fmi3Slave {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.handle.debug(f, "Fmi3Slave")
+        self.instance.handle().debug(f, "Fmi3Slave")
     }
-}
-
-fn flag(b: OutBool) -> bool {
-    b != 0
 }
 
 impl Fmi3Slave {
@@ -106,66 +69,33 @@ impl Fmi3Slave {
             options,
             co_simulation,
         } = setup;
-        let c_name = cstring(name, "instance name", name)?;
-        let c_token = cstring(&description.guid, "instantiation token", name)?;
-        let c_resources = cstring(resource_path, "resource path", name)?;
-        let sink = Arc::new(LogSink::new(options.echo_log));
-        let mut env = Box::new(LogEnv::new(Arc::as_ptr(&sink), name));
-        // SAFETY: all strings are NUL-terminated and live across the call; the environment is
-        // boxed and kept by the instance for its whole life; no intermediate variables are
-        // requested (NULL, 0) and no intermediate-update callback is given.
-        let instance = unsafe {
-            (functions.instantiate_co_simulation)(
-                c_name.as_ptr(),
-                c_token.as_ptr(),
-                c_resources.as_ptr(),
-                options.visible,
-                options.logging_on,
-                co_simulation.event_mode_used,
-                co_simulation.early_return_allowed,
-                std::ptr::null(),
-                0,
-                (&mut *env as *mut LogEnv).cast(),
-                Some(logger::callback()),
-                None,
-            )
-        };
-        let handle = InstanceHandle::new(
-            instance,
-            "fmi3InstantiateCoSimulation",
-            name,
-            description.clone(),
-            sink,
-            functions.shared(),
-            &NAMES,
-        )?;
-        let mut types = HashMap::with_capacity(description.variables.len());
-        for v in &description.variables {
-            if let Some(t) = v.fmi3_type {
-                types.insert(v.value_reference, t);
-            }
-        }
-        let reals_are_float64 = !types.values().any(|t| *t == Fmi3Type::Float32);
-        let integers_are_int32 = !types.values().any(|t| {
-            matches!(
-                t,
-                Fmi3Type::Int8
-                    | Fmi3Type::UInt8
-                    | Fmi3Type::Int16
-                    | Fmi3Type::UInt16
-                    | Fmi3Type::UInt32
-                    | Fmi3Type::Int64
-                    | Fmi3Type::UInt64
-                    | Fmi3Type::Enumeration
-            )
-        });
         let start = description.default_experiment.start_time.unwrap_or(0.0);
+        let setup = instance::Setup {
+            functions: functions.common,
+            description,
+            name,
+            resources: resource_path,
+            options,
+        };
+        let instance = Fmi3Instance::new(setup, NAMES.instantiate_co_simulation, |i| {
+            // SAFETY: the strings live across the call and the environment as long as the
+            // instance; no intermediate variables are requested (NULL, 0) and no
+            // intermediate-update callback is given.
+            unsafe {
+                instantiate!(functions.instantiate_co_simulation, i;
+                    co_simulation.event_mode_used,
+                    co_simulation.early_return_allowed,
+                    std::ptr::null(),
+                    0,
+                    i.environment,
+                    Some(logger::callback()),
+                    None,
+                )
+            }
+        })?;
         Ok(Fmi3Slave {
-            handle,
+            instance,
             functions,
-            types,
-            reals_are_float64,
-            integers_are_int32,
             experiment: Experiment {
                 tolerance: None,
                 start,
@@ -175,36 +105,31 @@ impl Fmi3Slave {
             terminated: false,
             last_successful_time: start,
             next_event_time: None,
-            _env: env,
             _binary: binary,
         })
     }
 
     fn usage(&self, message: impl Into<String>) -> ImportError {
-        self.handle.usage(message)
+        self.instance.usage(message)
     }
 
-    /// Runs one FMI call and turns its status into a `Result`.
+    /// Runs one Co-Simulation call and turns its status into a `Result`.
     fn call(
         &mut self,
         function: &'static str,
-        f: impl FnOnce(&Functions, Fmi3Instance) -> c_int,
+        f: impl FnOnce(&Functions, Fmi3Handle) -> c_int,
     ) -> Result<Status> {
         let functions = &self.functions;
-        self.handle.call(function, |c| f(functions, c))
+        self.instance.handle().call(function, |c| f(functions, c))
     }
 
     fn terminated_error(&self, function: &'static str, time: f64) -> ImportError {
         ImportError::Terminated {
             function,
-            instance: self.handle.name().to_string(),
+            instance: self.instance.handle().name().to_string(),
             time,
-            log: self.handle.last_messages(5),
+            log: self.instance.handle().last_messages(5),
         }
-    }
-
-    fn check_lengths(&self, function: &str, vrs: usize, values: usize) -> Result<()> {
-        self.handle.check_lengths(function, vrs, values)
     }
 
     /// One fmi3DoStep, as the FMU reports it, without event handling.
@@ -216,7 +141,7 @@ impl Fmi3Slave {
     ) -> Result<StepOutcome> {
         let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
         let mut last = current_time;
-        let called = self.call("fmi3DoStep", |f, c| {
+        let called = self.call(NAMES.do_step, |f, c| {
             // SAFETY: scalar arguments and four out pointers valid for the call.
             unsafe {
                 (f.do_step)(
@@ -284,51 +209,21 @@ impl Fmi3Slave {
 
     pub fn enter_event_mode(&mut self) -> Result<()> {
         self.require_event_mode()?;
-        self.call("fmi3EnterEventMode", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.enter_event_mode)(c) }
-        })?;
-        Ok(())
+        self.instance.enter_event_mode()
     }
 
     /// One fmi3UpdateDiscreteStates call.
     pub fn update_discrete_states(&mut self) -> Result<DiscreteStates> {
         self.require_event_mode()?;
-        let (mut again, mut terminate, mut nominals, mut values, mut defined) =
-            (0u8, 0u8, 0u8, 0u8, 0u8);
-        let mut next = 0.0;
-        self.call("fmi3UpdateDiscreteStates", |f, c| {
-            // SAFETY: six out pointers valid for the call.
-            unsafe {
-                (f.update_discrete_states)(
-                    c,
-                    &mut again,
-                    &mut terminate,
-                    &mut nominals,
-                    &mut values,
-                    &mut defined,
-                    &mut next,
-                )
-            }
-        })?;
-        let states = DiscreteStates {
-            discrete_states_need_update: flag(again),
-            terminate_simulation: flag(terminate),
-            nominals_of_continuous_states_changed: flag(nominals),
-            values_of_continuous_states_changed: flag(values),
-            next_event_time: flag(defined).then_some(next),
-        };
+        let states = self.instance.update_discrete_states()?;
         self.terminated |= states.terminate_simulation;
         Ok(states)
     }
 
     pub fn enter_step_mode(&mut self) -> Result<()> {
         self.require_event_mode()?;
-        self.call("fmi3EnterStepMode", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.enter_step_mode)(c) }
-        })?;
-        Ok(())
+        let f = self.functions.enter_step_mode;
+        self.instance.handle().call_plain(NAMES.enter_step_mode, f)
     }
 
     /// fmi3UpdateDiscreteStates until no further update is needed (or termination).
@@ -367,66 +262,13 @@ impl Fmi3Slave {
         }
         Ok(update)
     }
-
-    // ----- values by value reference -----
-
-    fn type_of(&self, vr: ValueReference, default: Fmi3Type) -> Fmi3Type {
-        self.types.get(&vr).copied().unwrap_or(default)
-    }
-
-    /// Positions in `vrs` grouped by exact type (unknown references get `default`); one group
-    /// of `default` when the model is known to have no other type of the family.
-    fn group(
-        &self,
-        vrs: &[ValueReference],
-        default: Fmi3Type,
-        all_default: bool,
-    ) -> Vec<(Fmi3Type, Vec<usize>)> {
-        if all_default {
-            return vec![(default, (0..vrs.len()).collect())];
-        }
-        let mut groups: Vec<(Fmi3Type, Vec<usize>)> = Vec::new();
-        for (i, &vr) in vrs.iter().enumerate() {
-            let t = self.type_of(vr, default);
-            match groups.iter_mut().find(|(g, _)| *g == t) {
-                Some((_, list)) => list.push(i),
-                None => groups.push((t, vec![i])),
-            }
-        }
-        groups
-    }
-
-    fn get_float64_raw(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
-        self.call("fmi3GetFloat64", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements (scalars: nValues = nvr).
-            unsafe { (f.get_float64)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
-        })?;
-        Ok(())
-    }
-
-    fn get_float32_raw(&mut self, vrs: &[ValueReference]) -> Result<Vec<f32>> {
-        let mut out = vec![0f32; vrs.len()];
-        self.call("fmi3GetFloat32", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable.
-            unsafe { (f.get_float32)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
-        })?;
-        Ok(out)
-    }
-
-    fn wrong_family(&self, vrs: &[ValueReference], t: Fmi3Type, family: &str) -> ImportError {
-        self.usage(format!(
-            "value reference(s) {vrs:?} are {t} variables, not {family}"
-        ))
-    }
 }
 
 impl Slave for Fmi3Slave {
-    fn handle(&self) -> &InstanceHandle {
-        &self.handle
-    }
+    shared_instance!(instance);
 
     fn handle_mut(&mut self) -> &mut InstanceHandle {
-        &mut self.handle
+        self.instance.handle_mut()
     }
 
     fn co_simulation_options(&self) -> CoSimulationOptions {
@@ -434,12 +276,7 @@ impl Slave for Fmi3Slave {
     }
 
     fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<()> {
-        let ptrs = self.handle.c_strings(categories, "log category")?;
-        self.call("fmi3SetDebugLogging", |f, c| {
-            // SAFETY: `ptrs` holds `ptrs.len()` valid C strings that outlive the call.
-            unsafe { (f.set_debug_logging)(c, logging_on, ptrs.len(), ptrs.as_ptr()) }
-        })?;
-        Ok(())
+        self.instance.set_debug_logging(logging_on, categories)
     }
 
     /// FMI 3.0 has no fmi3SetupExperiment: the values are kept for
@@ -460,30 +297,13 @@ impl Slave for Fmi3Slave {
     }
 
     fn enter_initialization_mode(&mut self) -> Result<()> {
-        let e = self.experiment;
-        self.call("fmi3EnterInitializationMode", |f, c| {
-            // SAFETY: scalar arguments on a live instance.
-            unsafe {
-                (f.enter_initialization_mode)(
-                    c,
-                    e.tolerance.is_some(),
-                    e.tolerance.unwrap_or(0.0),
-                    e.start,
-                    e.stop.is_some(),
-                    e.stop.unwrap_or(0.0),
-                )
-            }
-        })?;
-        Ok(())
+        self.instance.enter_initialization_mode(self.experiment)
     }
 
     /// fmi3ExitInitializationMode; with Event Mode in use the FMU is then in Event Mode, so the
     /// event iteration runs and the instance enters Step Mode.
     fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.call("fmi3ExitInitializationMode", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.exit_initialization_mode)(c) }
-        })?;
+        self.instance.exit_initialization_mode()?;
         if self.options.event_mode_used {
             let update = self.iterate_discrete_states()?;
             if update.terminate_simulation {
@@ -498,18 +318,11 @@ impl Slave for Fmi3Slave {
     }
 
     fn terminate(&mut self) -> Result<()> {
-        self.call("fmi3Terminate", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.terminate)(c) }
-        })?;
-        Ok(())
+        self.instance.terminate()
     }
 
     fn reset(&mut self) -> Result<()> {
-        self.call("fmi3Reset", |f, c| {
-            // SAFETY: a live instance, no other arguments.
-            unsafe { (f.reset)(c) }
-        })?;
+        self.instance.reset()?;
         self.terminated = false;
         self.next_event_time = None;
         self.last_successful_time = self.experiment.start;
@@ -581,196 +394,5 @@ impl Slave for Fmi3Slave {
     /// Whether the FMU asked to end the simulation (terminateSimulation) so far.
     fn terminated(&mut self) -> Result<bool> {
         Ok(self.terminated)
-    }
-
-    /// Float64 (and Float32) values into `out`; no allocation when the model has no Float32.
-    fn get_real_into(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Result<()> {
-        self.check_lengths("fmi3GetFloat64", vrs.len(), out.len())?;
-        if self.reals_are_float64 {
-            return self.get_float64_raw(vrs, out);
-        }
-        for (t, positions) in self.group(vrs, Fmi3Type::Float64, false) {
-            let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
-            match t {
-                Fmi3Type::Float32 => {
-                    let values = self.get_float32_raw(&sub)?;
-                    for (&i, v) in positions.iter().zip(values) {
-                        out[i] = f64::from(v);
-                    }
-                }
-                Fmi3Type::Float64 => {
-                    let mut values = vec![0.0; sub.len()];
-                    self.get_float64_raw(&sub, &mut values)?;
-                    for (&i, v) in positions.iter().zip(values) {
-                        out[i] = v;
-                    }
-                }
-                other => return Err(self.wrong_family(&sub, other, "Real")),
-            }
-        }
-        Ok(())
-    }
-
-    fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<()> {
-        self.check_lengths("fmi3SetFloat64", vrs.len(), values.len())?;
-        let groups = self.group(vrs, Fmi3Type::Float64, self.reals_are_float64);
-        for (t, positions) in groups {
-            let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
-            match t {
-                Fmi3Type::Float64 => {
-                    let v: Vec<f64> = positions.iter().map(|&i| values[i]).collect();
-                    self.call("fmi3SetFloat64", |f, c| {
-                        // SAFETY: both slices have `sub.len()` elements.
-                        unsafe { (f.set_float64)(c, sub.as_ptr(), sub.len(), v.as_ptr(), v.len()) }
-                    })?;
-                }
-                Fmi3Type::Float32 => {
-                    let v: Vec<f32> = positions.iter().map(|&i| values[i] as f32).collect();
-                    self.call("fmi3SetFloat32", |f, c| {
-                        // SAFETY: both slices have `sub.len()` elements.
-                        unsafe { (f.set_float32)(c, sub.as_ptr(), sub.len(), v.as_ptr(), v.len()) }
-                    })?;
-                }
-                other => return Err(self.wrong_family(&sub, other, "Real")),
-            }
-        }
-        Ok(())
-    }
-
-    fn get_integer(&mut self, vrs: &[ValueReference]) -> Result<Vec<i32>> {
-        let mut out = vec![0i32; vrs.len()];
-        let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
-        macro_rules! get_as {
-            ($getter:ident, $name:literal, $t:ty, $sub:expr, $positions:expr) => {{
-                let sub: &Vec<ValueReference> = $sub;
-                let mut values: Vec<$t> = vec![Default::default(); sub.len()];
-                self.call($name, |f, c| {
-                    // SAFETY: both buffers have `sub.len()` elements; `values` is writable.
-                    unsafe {
-                        (f.$getter)(c, sub.as_ptr(), sub.len(), values.as_mut_ptr(), values.len())
-                    }
-                })?;
-                for ((&i, v), vr) in $positions.iter().zip(values).zip(sub) {
-                    out[i] = i32::try_from(v).map_err(|_| {
-                        self.usage(format!(
-                            "value reference {vr} holds {v}, outside the 32-bit range of get_integer"
-                        ))
-                    })?;
-                }
-            }};
-        }
-        for (t, positions) in groups {
-            let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
-            match t {
-                Fmi3Type::Int32 => {
-                    let mut values = vec![0i32; sub.len()];
-                    self.call("fmi3GetInt32", |f, c| {
-                        // SAFETY: both buffers have `sub.len()` elements.
-                        unsafe {
-                            (f.get_int32)(
-                                c,
-                                sub.as_ptr(),
-                                sub.len(),
-                                values.as_mut_ptr(),
-                                values.len(),
-                            )
-                        }
-                    })?;
-                    for (&i, v) in positions.iter().zip(values) {
-                        out[i] = v;
-                    }
-                }
-                Fmi3Type::Int8 => get_as!(get_int8, "fmi3GetInt8", i8, &sub, positions),
-                Fmi3Type::UInt8 => get_as!(get_uint8, "fmi3GetUInt8", u8, &sub, positions),
-                Fmi3Type::Int16 => get_as!(get_int16, "fmi3GetInt16", i16, &sub, positions),
-                Fmi3Type::UInt16 => get_as!(get_uint16, "fmi3GetUInt16", u16, &sub, positions),
-                Fmi3Type::UInt32 => get_as!(get_uint32, "fmi3GetUInt32", u32, &sub, positions),
-                Fmi3Type::Int64 | Fmi3Type::Enumeration => {
-                    get_as!(get_int64, "fmi3GetInt64", i64, &sub, positions)
-                }
-                Fmi3Type::UInt64 => get_as!(get_uint64, "fmi3GetUInt64", u64, &sub, positions),
-                other => return Err(self.wrong_family(&sub, other, "Integer")),
-            }
-        }
-        Ok(out)
-    }
-
-    fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Result<()> {
-        self.check_lengths("fmi3SetInt32", vrs.len(), values.len())?;
-        let groups = self.group(vrs, Fmi3Type::Int32, self.integers_are_int32);
-        macro_rules! set_as {
-            ($setter:ident, $name:literal, $t:ty, $sub:expr, $positions:expr) => {{
-                let sub: &Vec<ValueReference> = $sub;
-                let mut v: Vec<$t> = Vec::with_capacity(sub.len());
-                for (&i, vr) in $positions.iter().zip(sub) {
-                    v.push(<$t>::try_from(values[i]).map_err(|_| {
-                        self.usage(format!(
-                            "value {} does not fit value reference {vr} ({})",
-                            values[i],
-                            stringify!($t)
-                        ))
-                    })?);
-                }
-                self.call($name, |f, c| {
-                    // SAFETY: both slices have `sub.len()` elements.
-                    unsafe { (f.$setter)(c, sub.as_ptr(), sub.len(), v.as_ptr(), v.len()) }
-                })?;
-            }};
-        }
-        for (t, positions) in groups {
-            let sub: Vec<ValueReference> = positions.iter().map(|&i| vrs[i]).collect();
-            match t {
-                Fmi3Type::Int32 => set_as!(set_int32, "fmi3SetInt32", i32, &sub, positions),
-                Fmi3Type::Int8 => set_as!(set_int8, "fmi3SetInt8", i8, &sub, positions),
-                Fmi3Type::UInt8 => set_as!(set_uint8, "fmi3SetUInt8", u8, &sub, positions),
-                Fmi3Type::Int16 => set_as!(set_int16, "fmi3SetInt16", i16, &sub, positions),
-                Fmi3Type::UInt16 => set_as!(set_uint16, "fmi3SetUInt16", u16, &sub, positions),
-                Fmi3Type::UInt32 => set_as!(set_uint32, "fmi3SetUInt32", u32, &sub, positions),
-                Fmi3Type::Int64 | Fmi3Type::Enumeration => {
-                    set_as!(set_int64, "fmi3SetInt64", i64, &sub, positions)
-                }
-                Fmi3Type::UInt64 => set_as!(set_uint64, "fmi3SetUInt64", u64, &sub, positions),
-                other => return Err(self.wrong_family(&sub, other, "Integer")),
-            }
-        }
-        Ok(())
-    }
-
-    fn get_boolean(&mut self, vrs: &[ValueReference]) -> Result<Vec<bool>> {
-        let mut out: Vec<OutBool> = vec![0; vrs.len()];
-        self.call("fmi3GetBoolean", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `out` is writable bytes, the size
-            // and alignment of C bool.
-            unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
-        })?;
-        Ok(out.into_iter().map(flag).collect())
-    }
-
-    fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Result<()> {
-        self.check_lengths("fmi3SetBoolean", vrs.len(), values.len())?;
-        self.call("fmi3SetBoolean", |f, c| {
-            // SAFETY: both slices have `vrs.len()` elements; Rust bool is C bool.
-            unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
-        })?;
-        Ok(())
-    }
-
-    fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
-        let mut ptrs: Vec<Fmi3String> = vec![std::ptr::null(); vrs.len()];
-        self.call("fmi3GetString", |f, c| {
-            // SAFETY: both buffers have `vrs.len()` elements; `ptrs` is writable.
-            unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr(), ptrs.len()) }
-        })?;
-        self.handle.copy_strings("fmi3GetString", vrs, ptrs)
-    }
-
-    fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
-        self.check_lengths("fmi3SetString", vrs.len(), values.len())?;
-        let ptrs = self.handle.c_strings(values, "string value")?;
-        self.call("fmi3SetString", |f, c| {
-            // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
-            unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr(), ptrs.len()) }
-        })?;
-        Ok(())
     }
 }

@@ -1,8 +1,10 @@
-//! FMI 3.0: the function tables (Co-Simulation, Model Exchange), the log callback and the
-//! Co-Simulation slave.
+//! FMI 3.0: the function tables (common, Co-Simulation, Model Exchange), the log callback, the
+//! part of an instance both interfaces share and the Co-Simulation slave and Model Exchange
+//! model built on it.
 
 mod co_simulation;
 pub mod ffi;
+pub(crate) mod instance;
 pub mod logger;
 pub(crate) mod model_exchange;
 
