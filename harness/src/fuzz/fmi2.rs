@@ -13,11 +13,14 @@ use libloading::Library;
 
 use super::call::{Op, Outcome, Ty};
 use super::plumbing::{
-    Continuous, Names, States, cstring, messages_since, skipped, state_fns, status, symbol,
-    with_reals,
+    Continuous, Handle, Names, States, continuous_names, cstring, skipped, state_fns, status,
+    symbol, with_reals,
 };
 use super::session::{Session, Setup};
-use crate::import::fmi2::ffi::{Fmi2CallbackFunctions, Fmi2Component, Functions, boolean};
+use crate::import::FmiVersion;
+use crate::import::fmi2::ffi::{
+    Fmi2CallbackFunctions, Fmi2Component, Functions, MODEL_EXCHANGE_FUNCTIONS, boolean,
+};
 use crate::import::fmi2::logger::{self, LoggerEnv};
 use crate::import::log::LogSink;
 
@@ -47,24 +50,16 @@ impl Me {
     /// # Safety
     /// The library follows fmi2Functions.h.
     unsafe fn resolve(l: &Library) -> Option<Me> {
+        // The event functions precede the continuous-time ones in the list.
+        let names = &MODEL_EXCHANGE_FUNCTIONS;
+        let continuous = continuous_names(FmiVersion::Fmi2);
         // SAFETY: each type below is the one fmi2FunctionTypes.h gives the symbol.
         unsafe {
             Some(Me {
-                enter_event_mode: symbol(l, "fmi2EnterEventMode")?,
-                new_discrete_states: symbol(l, "fmi2NewDiscreteStates")?,
-                completed_integrator_step: symbol(l, "fmi2CompletedIntegratorStep")?,
-                continuous: Continuous::resolve(
-                    l,
-                    [
-                        "fmi2EnterContinuousTimeMode",
-                        "fmi2SetTime",
-                        "fmi2SetContinuousStates",
-                        "fmi2GetDerivatives",
-                        "fmi2GetEventIndicators",
-                        "fmi2GetContinuousStates",
-                        "fmi2GetNominalsOfContinuousStates",
-                    ],
-                )?,
+                enter_event_mode: symbol(l, names[0])?,
+                new_discrete_states: symbol(l, names[1])?,
+                completed_integrator_step: symbol(l, continuous[1])?,
+                continuous: Continuous::resolve(l, continuous)?,
             })
         }
     }
@@ -121,12 +116,25 @@ impl Session2 {
 }
 
 impl Session for Session2 {
-    fn exec(&mut self, op: &Op) -> Outcome {
+    fn handle(&self) -> Handle {
+        self.component
+    }
+
+    fn states(&self) -> &States {
+        &self.states
+    }
+
+    fn states_mut(&mut self) -> &mut States {
+        &mut self.states
+    }
+
+    fn sink(&self) -> &LogSink {
+        &self.sink
+    }
+
+    fn version_call(&mut self, op: &Op) -> Outcome {
         let f = self.f;
         let c = self.component;
-        if let Some(out) = self.states.call(c, op) {
-            return out;
-        }
         match op {
             Op::Instantiate {
                 model_exchange,
@@ -354,22 +362,6 @@ impl Session for Session2 {
         let s =
             unsafe { (self.f.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
-    }
-
-    fn mark(&self) -> u64 {
-        self.sink.mark()
-    }
-
-    fn messages_since(&self, mark: u64) -> Vec<String> {
-        messages_since(&self.sink, mark)
-    }
-
-    fn buffers(&self) -> &[Vec<u8>] {
-        &self.states.buffers
-    }
-
-    fn add_buffer(&mut self, bytes: Vec<u8>) {
-        self.states.buffers.push(bytes);
     }
 }
 

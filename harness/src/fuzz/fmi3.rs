@@ -11,12 +11,14 @@ use libloading::Library;
 
 use super::call::{Op, Outcome, Reentry, ReentryResult, Ty};
 use super::plumbing::{
-    Continuous, Names, States, cstring, messages_since, skipped, state_fns, status, symbol,
-    with_reals,
+    Continuous, Handle, Names, States, continuous_names, cstring, skipped, state_fns, status,
+    symbol, with_reals,
 };
 use super::session::{Session, Setup};
+use crate::import::FmiVersion;
 use crate::import::fmi3::ffi::{
-    Fmi3Boolean, Fmi3Instance, Fmi3IntermediateUpdateCallbackFn, Functions, OutBool,
+    COMMON_FUNCTIONS, Fmi3Boolean, Fmi3Instance, Fmi3IntermediateUpdateCallbackFn, Functions,
+    OutBool,
 };
 use crate::import::fmi3::{LogEnv, log_callback};
 use crate::import::log::LogSink;
@@ -44,23 +46,13 @@ impl Me {
     /// # Safety
     /// The library follows fmi3Functions.h.
     unsafe fn resolve(l: &Library) -> Option<Me> {
+        let continuous = continuous_names(FmiVersion::Fmi3);
         // SAFETY: each type below is the one fmi3FunctionTypes.h gives the symbol.
         unsafe {
             Some(Me {
-                instantiate: symbol(l, "fmi3InstantiateModelExchange")?,
-                completed_integrator_step: symbol(l, "fmi3CompletedIntegratorStep")?,
-                continuous: Continuous::resolve(
-                    l,
-                    [
-                        "fmi3EnterContinuousTimeMode",
-                        "fmi3SetTime",
-                        "fmi3SetContinuousStates",
-                        "fmi3GetContinuousStateDerivatives",
-                        "fmi3GetEventIndicators",
-                        "fmi3GetContinuousStates",
-                        "fmi3GetNominalsOfContinuousStates",
-                    ],
-                )?,
+                instantiate: symbol(l, COMMON_FUNCTIONS[2])?,
+                completed_integrator_step: symbol(l, continuous[1])?,
+                continuous: Continuous::resolve(l, continuous)?,
             })
         }
     }
@@ -252,12 +244,25 @@ unsafe extern "C" fn intermediate_update(
 }
 
 impl Session for Session3 {
-    fn exec(&mut self, op: &Op) -> Outcome {
+    fn handle(&self) -> Handle {
+        self.instance
+    }
+
+    fn states(&self) -> &States {
+        &self.states
+    }
+
+    fn states_mut(&mut self) -> &mut States {
+        &mut self.states
+    }
+
+    fn sink(&self) -> &LogSink {
+        self.sink
+    }
+
+    fn version_call(&mut self, op: &Op) -> Outcome {
         let f = self.f;
         let c = self.instance;
-        if let Some(out) = self.states.call(c, op) {
-            return out;
-        }
         match op {
             Op::Instantiate {
                 model_exchange,
@@ -455,22 +460,6 @@ impl Session for Session3 {
         let s =
             unsafe { (self.f.get_float64)(self.instance, vrs.as_ptr(), n, out.as_mut_ptr(), n) };
         (s, out)
-    }
-
-    fn mark(&self) -> u64 {
-        self.sink.mark()
-    }
-
-    fn messages_since(&self, mark: u64) -> Vec<String> {
-        messages_since(self.sink, mark)
-    }
-
-    fn buffers(&self) -> &[Vec<u8>] {
-        &self.states.buffers
-    }
-
-    fn add_buffer(&mut self, bytes: Vec<u8>) {
-        self.states.buffers.push(bytes);
     }
 }
 

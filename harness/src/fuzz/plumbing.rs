@@ -8,6 +8,7 @@ use std::ffi::{CString, c_char, c_int, c_void};
 use libloading::Library;
 
 use super::call::{Op, Outcome, Token, materialize};
+use crate::import::FmiVersion;
 use crate::import::log::LogSink;
 
 /// An `fmi2Component` or `fmi3Instance`.
@@ -185,6 +186,16 @@ impl States {
     }
 }
 
+/// The part of `fmi_common`'s list of the version's Model Exchange functions that both versions
+/// order alike: enter continuous-time mode, completed integrator step, set time, set states,
+/// derivatives, event indicators, states, nominals.
+pub fn continuous_names(version: FmiVersion) -> &'static [&'static str] {
+    match version {
+        FmiVersion::Fmi2 => &fmi_common::fmi2::MODEL_EXCHANGE_FUNCTIONS[2..],
+        FmiVersion::Fmi3 => &fmi_common::fmi3::MODEL_EXCHANGE_FUNCTIONS[..8],
+    }
+}
+
 /// The continuous-time Model Exchange functions.
 #[derive(Clone, Copy)]
 pub struct Continuous {
@@ -198,22 +209,26 @@ pub struct Continuous {
 }
 
 impl Continuous {
-    /// `names`: the version's symbols for enter-continuous-time-mode, set-time,
-    /// set-continuous-states, get-derivatives, get-event-indicators, get-continuous-states and
-    /// get-nominals, in that order.
+    /// Resolved by the names of `fmi_common`'s list of the version's Model Exchange functions
+    /// from its enter-continuous-time-mode on ([`continuous_names`]).
     ///
     /// # Safety
-    /// The names are the standard's for those functions, which the library follows.
-    pub unsafe fn resolve(l: &Library, names: [&str; 7]) -> Option<Continuous> {
+    /// The library follows the standard's header of the version the names are of.
+    pub unsafe fn resolve(l: &Library, names: &[&str]) -> Option<Continuous> {
         let [
             enter,
+            _completed,
             time,
             set_states,
             derivatives,
             indicators,
             states,
             nominals,
-        ] = names;
+            ..,
+        ] = names
+        else {
+            return None;
+        };
         // SAFETY: each type below is the one the standard's header gives the symbol.
         unsafe {
             Some(Continuous {
@@ -251,5 +266,37 @@ impl Continuous {
             Op::GetNominals(n) => arr(self.get_nominals, *n),
             _ => return None,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_versions_list_the_continuous_time_functions_in_the_same_order() {
+        let (two, three) = (
+            continuous_names(FmiVersion::Fmi2),
+            continuous_names(FmiVersion::Fmi3),
+        );
+        assert_eq!(two[0], "fmi2EnterContinuousTimeMode");
+        assert_eq!(two[1], "fmi2CompletedIntegratorStep");
+        assert_eq!(two.len(), 8);
+        // The other names the sessions take from the lists by position.
+        assert_eq!(
+            fmi_common::fmi2::MODEL_EXCHANGE_FUNCTIONS[..2],
+            ["fmi2EnterEventMode", "fmi2NewDiscreteStates"]
+        );
+        assert_eq!(
+            fmi_common::fmi3::COMMON_FUNCTIONS[2],
+            "fmi3InstantiateModelExchange"
+        );
+        for (a, b) in two.iter().zip(three) {
+            let b = b.replace("fmi3", "fmi2");
+            assert!(
+                *a == b || (*a == "fmi2GetDerivatives" && b == "fmi2GetContinuousStateDerivatives"),
+                "{a} ~ {b}"
+            );
+        }
     }
 }
