@@ -25,6 +25,7 @@ use crate::binary_deps;
 use crate::compare::{self, Comparison};
 use crate::cross::{self, MINGW_GCC, Route};
 use crate::package;
+use crate::registry;
 
 /// Where the checks write their files.
 pub fn out_dir(root: &Path) -> PathBuf {
@@ -278,22 +279,23 @@ pub fn native() -> Result<Runner, String> {
     })
 }
 
-/// The Model Exchange runs: model, stop time and step of the fixed-step host loop.
-pub const ME_RUNS: &[(&str, f64, f64)] = &[
-    ("Thrower", 0.3, 1e-4),
-    ("ViscoElasticJoint", 0.5, 1e-4),
-    ("OptimalExcitation", 0.5, 1e-3),
-    ("ModalArm", 1.0, 1e-3),
-    ("VsaArm", 0.5, 1e-4),
-    ("ModalLimitCycleController", 0.05, 1e-3),
-];
+/// The Model Exchange runs: model, stop time and step of the fixed-step host loop, from the
+/// registry's entries ([`crate::registry::FmuEntry::with_me_run`]).
+pub fn me_runs() -> Vec<(&'static str, f64, f64)> {
+    registry::models()
+        .into_iter()
+        .filter_map(|e| e.me_run.map(|r| (e.model, r.stop, r.step)))
+        .collect()
+}
 
-/// The state exchange runs: model, step, steps before saving, steps after.
-pub const STATE_RUNS: &[(&str, f64, usize, usize)] = &[
-    ("Thrower", 1e-3, 100, 200),
-    ("ViscoElasticJoint", 1e-3, 100, 200),
-    ("VsaArm", 1e-3, 100, 100),
-];
+/// The state exchange runs: model, step, steps before saving, steps after, from the
+/// registry's entries ([`crate::registry::FmuEntry::with_state_run`]).
+pub fn state_runs() -> Vec<(&'static str, f64, usize, usize)> {
+    registry::models()
+        .into_iter()
+        .filter_map(|e| e.state_run.map(|r| (e.model, r.step, r.before, r.after)))
+        .collect()
+}
 
 /// A comparison as a finding, its values written to `csv`.
 fn compared(
@@ -387,7 +389,7 @@ pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Findin
         ));
     }
     let mut me = Vec::new();
-    for &(model, stop, step) in ME_RUNS {
+    for (model, stop, step) in me_runs() {
         for (version, fmu) in fmu_paths(root, model) {
             let t = tag(model, &version);
             for r in &all {
@@ -455,7 +457,7 @@ pub fn check_runs(root: &Path, native: &Runner, others: &[Runner]) -> Vec<Findin
     }
 
     // 5. A state saved on one platform, resumed on another.
-    for &(model, step, before, after) in STATE_RUNS {
+    for (model, step, before, after) in state_runs() {
         for (version, fmu) in fmu_paths(root, model) {
             out.extend(check_state(
                 native,

@@ -44,6 +44,27 @@ pub struct FmuEntry {
     /// How `harness bench` sets the model in motion for a second row (label, excitation), for
     /// models whose caches make a run at the defaults, at rest, unrepresentative.
     pub motion: Option<(&'static str, &'static [Excite])>,
+    /// `harness check-platforms`' Model Exchange run of the fixed-step host loop, if it has one.
+    pub me_run: Option<MeRun>,
+    /// `harness check-platforms`' state saved on one platform and resumed on another, if it
+    /// has one.
+    pub state_run: Option<StateExchange>,
+}
+
+/// A Model Exchange run of the fixed-step host loop ([`FmuEntry::me_run`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeRun {
+    pub stop: f64,
+    pub step: f64,
+}
+
+/// A state exchange ([`FmuEntry::state_run`]): `before` steps of `step`, the state saved,
+/// `after` steps more from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateExchange {
+    pub step: f64,
+    pub before: usize,
+    pub after: usize,
 }
 
 /// One excitation of a benchmarked model ([`FmuEntry::motion`]).
@@ -64,6 +85,8 @@ pub const fn fmu_entry<M: fmu::Model>(package: &'static str) -> FmuEntry {
         write3: write3::<M>,
         experiment: None,
         motion: None,
+        me_run: None,
+        state_run: None,
     }
 }
 
@@ -80,6 +103,26 @@ impl FmuEntry {
     pub const fn with_motion(self, label: &'static str, excite: &'static [Excite]) -> FmuEntry {
         FmuEntry {
             motion: Some((label, excite)),
+            ..self
+        }
+    }
+
+    /// The entry with its Model Exchange run in `harness check-platforms`.
+    pub const fn with_me_run(self, stop: f64, step: f64) -> FmuEntry {
+        FmuEntry {
+            me_run: Some(MeRun { stop, step }),
+            ..self
+        }
+    }
+
+    /// The entry with its state exchange in `harness check-platforms`.
+    pub const fn with_state_run(self, step: f64, before: usize, after: usize) -> FmuEntry {
+        FmuEntry {
+            state_run: Some(StateExchange {
+                step,
+                before,
+                after,
+            }),
             ..self
         }
     }

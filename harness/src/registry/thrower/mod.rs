@@ -11,7 +11,10 @@ use super::{ModelEntry, fmu_entry};
 pub const ENTRY: ModelEntry = ModelEntry {
     name: "thrower",
     fixture: false,
-    fmus: &[fmu_entry::<::thrower::Thrower>("thrower_fmu").with_experiment(&compat::EXPERIMENT)],
+    fmus: &[fmu_entry::<::thrower::Thrower>("thrower_fmu")
+        .with_experiment(&compat::EXPERIMENT)
+        .with_me_run(0.3, 1e-4)
+        .with_state_run(1e-3, 100, 200)],
     scenarios: &[verify::SCENARIO],
     scenarios3: &[verify::EARLY_RETURN_SCENARIO],
     reproductions: &[reproduce::REPRODUCTION],

@@ -14,9 +14,12 @@ pub const ENTRY: ModelEntry = ModelEntry {
     fixture: false,
     fmus: &[
         fmu_entry::<::viscoelastic_joint::ViscoElasticJoint>("viscoelastic_joint_fmu")
-            .with_experiment(&compat::JOINT),
+            .with_experiment(&compat::JOINT)
+            .with_me_run(0.5, 1e-4)
+            .with_state_run(1e-3, 100, 200),
         fmu_entry::<::optimal_excitation::OptimalExcitation>("optimal_excitation_fmu")
-            .with_experiment(&compat::EXCITATION),
+            .with_experiment(&compat::EXCITATION)
+            .with_me_run(0.5, 1e-3),
     ],
     scenarios: &[verify::SCENARIO],
     scenarios3: &[],
