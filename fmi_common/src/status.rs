@@ -3,8 +3,9 @@
 use std::fmt;
 
 /// A status code returned by an FMI function. The codes are the same in FMI 2.0 and 3.0
-/// (`Pending` exists only in FMI 2.0's asynchronous Co-Simulation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// (`Pending` exists only in FMI 2.0's asynchronous Co-Simulation). Ordered as the codes are,
+/// so that `s <= Status::Warning` says the call succeeded and `max` gives the worse of two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
     Ok,
     Warning,
@@ -27,6 +28,19 @@ impl Status {
             4 => Status::Fatal,
             5 => Status::Pending,
             other => Status::Invalid(other),
+        }
+    }
+
+    /// The code a C function returns for this status (the inverse of [`Status::from_raw`]).
+    pub const fn code(self) -> i32 {
+        match self {
+            Status::Ok => 0,
+            Status::Warning => 1,
+            Status::Discard => 2,
+            Status::Error => 3,
+            Status::Fatal => 4,
+            Status::Pending => 5,
+            Status::Invalid(v) => v,
         }
     }
 
@@ -76,6 +90,10 @@ mod tests {
             ]
         );
         assert_eq!(Status::from_raw(-1), Status::Invalid(-1));
+        for c in -1..7 {
+            assert_eq!(Status::from_raw(c).code(), c);
+        }
+        assert!(Status::Warning < Status::Discard && Status::Error < Status::Fatal);
         assert_eq!(Status::Discard.name_in("fmi3"), "fmi3Discard");
     }
 }

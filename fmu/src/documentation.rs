@@ -163,13 +163,13 @@ fn variables<M: Clone>(h: &mut String, decl: &Decl<M>, fmi3: Option<&Fmi3Vars>) 
         let initial = if var.causality == crate::model::Causality::Input {
             ""
         } else {
-            effective_initial(var).map_or("", |i| i.xml_name())
+            effective_initial(var).map_or("", |i| i.as_xml())
         };
         let cells = [
             format!("<code>{}</code>", escape(var.name)),
             vr.to_string(),
-            var.causality.xml_name().to_string(),
-            var.variability.xml_name().to_string(),
+            var.causality.as_xml().to_string(),
+            var.variability.as_xml().to_string(),
             initial.to_string(),
             escape(&ty),
             escape(var.unit.unwrap_or("")),

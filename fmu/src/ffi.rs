@@ -17,16 +17,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The C status code of `s`: `fmi2Status` and `fmi3Status` enumerate the same five codes in
-/// the same order.
+/// The C status code of `s`: `fmi2Status` and `fmi3Status` enumerate the same codes in the
+/// same order.
 pub const fn status_code(s: Status) -> c_int {
-    match s {
-        Status::Ok => 0,
-        Status::Warning => 1,
-        Status::Discard => 2,
-        Status::Error => 3,
-        Status::Fatal => 4,
-    }
+    s.code()
 }
 
 /// The name of a log category as the host knows it (the same in both versions).
@@ -56,9 +50,41 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
     }
 }
 
-/// What an FMI instance handle points to: the instance and what the C layer keeps beside it.
-pub trait Wrapper<M: Model> {
-    fn instance(&mut self) -> &mut Instance<M>;
+/// What an FMI instance handle of one version points to: the instance, the FMU states it
+/// issued and what the version's C layer keeps beside them; with the version's C boolean.
+pub trait Wrapper {
+    type Model: Model;
+    /// `fmi2Boolean` (an `int`) or `fmi3Boolean` (a byte).
+    type Boolean: CBoolean;
+    /// The version, for the names in messages.
+    const API: Api;
+    fn parts(&mut self) -> (&mut Instance<Self::Model>, &mut FmuStates<Self::Model>);
+}
+
+/// A C boolean: `fmi2Boolean` is an `int`, `fmi3Boolean` a byte (C `bool`, read as `u8` so
+/// that a host passing another non-zero byte cannot create an invalid Rust `bool`).
+pub trait CBoolean: Copy {
+    fn of(b: bool) -> Self;
+    /// Whether a C boolean from the host is true (any non-zero value is).
+    fn is_true(self) -> bool;
+}
+
+impl CBoolean for c_int {
+    fn of(b: bool) -> c_int {
+        c_int::from(b)
+    }
+    fn is_true(self) -> bool {
+        self != 0
+    }
+}
+
+impl CBoolean for u8 {
+    fn of(b: bool) -> u8 {
+        u8::from(b)
+    }
+    fn is_true(self) -> bool {
+        self != 0
+    }
 }
 
 /// What an FMI instance handle points to: the wrapper, and beside it what a call may use while
@@ -118,12 +144,12 @@ impl<W> Handle<W> {
 ///
 /// # Safety
 /// `c` must be NULL or a pointer from [`Handle::into_raw`] of a `W`, not yet freed.
-pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
+pub unsafe fn guarded<W: Wrapper>(
     c: *mut c_void,
     call: Call,
-    api: Api,
     f: impl FnOnce(&mut W) -> Status,
 ) -> Option<Status> {
+    let api = W::API;
     if c.is_null() {
         return None;
     }
@@ -141,7 +167,7 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
         Ok(Status::Error) => {
             // SAFETY: as above; the reference used inside the closure is gone.
             let w = unsafe { &mut *p };
-            let _ = catch_unwind(AssertUnwindSafe(|| w.instance().failed()));
+            let _ = catch_unwind(AssertUnwindSafe(|| w.parts().0.failed()));
             Status::Error
         }
         Ok(s) => s,
@@ -149,7 +175,7 @@ pub unsafe fn guarded<M: Model, W: Wrapper<M>>(
             let what = panic_message(payload.as_ref());
             // SAFETY: as above; the reference used inside the closure is gone.
             let w = unsafe { &mut *p };
-            let s = catch_unwind(AssertUnwindSafe(|| w.instance().poisoned(call, &what)));
+            let s = catch_unwind(AssertUnwindSafe(|| w.parts().0.poisoned(call, &what)));
             s.unwrap_or(Status::Error)
         }
     };

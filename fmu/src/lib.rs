@@ -21,6 +21,7 @@ pub mod model;
 #[cfg(any(feature = "package", test))]
 pub mod package;
 pub mod platform;
+pub mod shared_abi;
 pub mod snapshot;
 pub mod solve;
 pub mod testing;

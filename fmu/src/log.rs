@@ -3,15 +3,9 @@
 //! Independent of the FMI version: the C-ABI layers provide a [`LogSink`] that forwards to the
 //! host's logger callback.
 
-/// Status of a call, in FMI order (the FMI layers map it to their own enums).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-}
+/// Status of a call, the one the importer uses too (the FMUs return only the five codes of
+/// both versions, never `Pending`).
+pub use fmi_common::Status;
 
 /// The log categories declared in every model description.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,6 +62,8 @@ impl Category {
             Status::Discard => Category::StatusDiscard,
             Status::Error => Category::StatusError,
             Status::Fatal => Category::StatusFatal,
+            // Never returned by these FMUs; logged as the errors they would be to a host.
+            Status::Pending | Status::Invalid(_) => Category::StatusError,
         }
     }
 

@@ -13,33 +13,10 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Serialize, de::DeserializeOwned};
 use std::fmt;
 
-/// FMI causality of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-}
-
-/// FMI variability of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// FMI `initial` attribute.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
+/// FMI causality, variability and `initial` of a variable, as the importer knows them too.
+/// The exporter's declarations use the FMI 2.0 subset (no structural parameters, no
+/// independent variable: the description check refuses them).
+pub use fmi_common::{Causality, Initial, Variability};
 
 /// An enumeration type, listed once in TypeDefinitions and referenced by its variables.
 #[derive(Debug)]

@@ -126,7 +126,7 @@ fn text_ok(who: &str, what: &str, s: &str, out: &mut Vec<String>) {
 
 /// Causality/variability/initial combinations of FMI 2.0, section 2.2.7.
 fn combination<M>(who: &str, var: &Var<M>, out: &mut Vec<String>) {
-    let (c, v) = (var.causality.xml_name(), var.variability.xml_name());
+    let (c, v) = (var.causality.as_xml(), var.variability.as_xml());
     if var.variability == Variability::Continuous && !matches!(var.access, Access::Real(_)) {
         out.push(format!(
             "{who}: a {} variable cannot be continuous (use discrete)",
@@ -140,14 +140,14 @@ fn combination<M>(who: &str, var: &Var<M>, out: &mut Vec<String>) {
         Some(allowed) => match var.initial {
             Some(initial) if allowed.is_empty() => out.push(format!(
                 "{who}: an {c} must not declare initial (got initial=\"{}\")",
-                initial.xml_name()
+                initial.as_xml()
             )),
             Some(initial) if !allowed.contains(&initial) => {
-                let names: Vec<&str> = allowed.iter().map(|i| i.xml_name()).collect();
+                let names: Vec<&str> = allowed.iter().map(|i| i.as_xml()).collect();
                 out.push(format!(
                     "{who}: initial=\"{}\" is not allowed with causality=\"{c}\" and \
                      variability=\"{v}\" (allowed: {})",
-                    initial.xml_name(),
+                    initial.as_xml(),
                     names.join(", ")
                 ));
             }
@@ -242,7 +242,7 @@ fn dependencies<M>(who: &str, var: &Var<M>, decl: &Decl<M>, out: &mut Vec<String
     if var.causality != Causality::Output {
         out.push(format!(
             "{who}: only outputs can declare depends_on (this is a {})",
-            var.causality.xml_name()
+            var.causality.as_xml()
         ));
     }
     for (k, name) in inputs.iter().enumerate() {
@@ -252,7 +252,7 @@ fn dependencies<M>(who: &str, var: &Var<M>, decl: &Decl<M>, out: &mut Vec<String
             )),
             Some(v) if v.causality != Causality::Input => out.push(format!(
                 "{who}: depends_on names {name:?}, which is a {}, not an input",
-                v.causality.xml_name()
+                v.causality.as_xml()
             )),
             Some(_) if inputs[..k].contains(name) => {
                 out.push(format!("{who}: depends_on names {name:?} twice"))

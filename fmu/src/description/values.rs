@@ -4,43 +4,6 @@
 
 use crate::model::{Access, Causality, EnumType, Initial, Var, Variability};
 
-impl Causality {
-    /// The attribute value in modelDescription.xml.
-    pub fn xml_name(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-        }
-    }
-}
-
-impl Variability {
-    /// The attribute value in modelDescription.xml.
-    pub fn xml_name(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-impl Initial {
-    /// The attribute value in modelDescription.xml.
-    pub fn xml_name(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Approx => "approx",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
-
 /// The `initial` values FMI 2.0 (section 2.2.7) allows for a causality/variability pair, the
 /// default first; `None` if the pair itself is not allowed. An empty list means `initial` must
 /// not be given (inputs).

@@ -118,9 +118,9 @@ fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>) {
                 .set("name", var.name)
                 .set("valueReference", i)
                 .text("description", var.description)
-                .set("causality", var.causality.xml_name())
-                .set("variability", var.variability.xml_name())
-                .opt("initial", initial.map(Initial::xml_name)),
+                .set("causality", var.causality.as_xml())
+                .set("variability", var.variability.as_xml())
+                .opt("initial", initial.map(Initial::as_xml)),
         );
         let start = has_start(var).then(|| Value::read(&var.access, &mut model).xml());
         w.empty(type_name(&var.access), type_attrs(var, start));

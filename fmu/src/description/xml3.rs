@@ -304,9 +304,9 @@ fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>, v3: &Fmi3Vars) {
             .set("name", var.name)
             .set("valueReference", i)
             .text("description", var.description)
-            .set("causality", var.causality.xml_name())
-            .set("variability", var.variability.xml_name())
-            .opt("initial", initial.map(Initial::xml_name));
+            .set("causality", var.causality.as_xml())
+            .set("variability", var.variability.as_xml())
+            .opt("initial", initial.map(Initial::as_xml));
         attrs = match var.access {
             Access::Real(_) => attrs
                 .opt("unit", var.unit)

@@ -11,19 +11,6 @@ pub mod types;
 /// Names of every function in `fmi2Functions.h` (FMI 2.0.x), which each FMU exports.
 pub use fmi_common::fmi2::FUNCTIONS;
 
-/// One exported function taking a single array of Reals (the Model Exchange state calls).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_real_array {
-    ($name:ident, $call:ident, $f:ident, $array:ty, $method:path) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: Fmi2Component, x: $array, n: usize) -> Fmi2Status {
-            // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-            unsafe { abi::$f::<M>(c, Call::$call, x, n, $method) }
-        }
-    };
-}
-
 /// Emits the FMI 2.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
 ///
 /// ```ignore
@@ -36,11 +23,40 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         mod __fmi2_exports {
             use super::*;
-            use ::std::ffi::{c_char, c_void};
+            use ::std::ffi::c_char;
             use $crate::fmi2::abi;
             use $crate::fmi2::types::*;
-            use $crate::instance::{Call, Instance, StatusKind, ValueType};
+            use $crate::instance::{Call, StatusKind, ValueType};
+            use $crate::shared_abi;
             type M = $model;
+            type W = abi::Fmi2Instance<M>;
+
+            $crate::__fmi_shared_exports! {
+                types: Fmi2Component, Fmi2Status, Fmi2Boolean, Fmi2String, Fmi2Byte, Fmi2FmuState;
+                set_debug_logging: fmi2SetDebugLogging; free_instance: fmi2FreeInstance;
+                experiment: fmi2SetupExperiment = SetupExperiment;
+                lifecycle: fmi2EnterInitializationMode = EnterInitializationMode(enter_initialization_mode),
+                    fmi2ExitInitializationMode = ExitInitializationMode(exit_initialization_mode),
+                    fmi2Terminate = Terminate(terminate), fmi2Reset = Reset(reset),
+                    fmi2EnterEventMode = EnterEventMode(enter_event_mode),
+                    fmi2EnterContinuousTimeMode = EnterContinuousTimeMode(enter_continuous_time_mode);
+                set_time: fmi2SetTime; completed_integrator_step: fmi2CompletedIntegratorStep;
+                arrays_in: fmi2SetContinuousStates = SetContinuousStates(set_continuous_states);
+                arrays_out: fmi2GetDerivatives = GetDerivatives(get_derivatives),
+                    fmi2GetEventIndicators = GetEventIndicators(get_event_indicators),
+                    fmi2GetContinuousStates = GetContinuousStates(get_continuous_states),
+                    fmi2GetNominalsOfContinuousStates = GetNominals(get_nominals);
+                states: fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate, fmi2SerializedFMUstateSize,
+                    fmi2SerializeFMUstate, fmi2DeSerializeFMUstate;
+            }
+            $crate::__fmi_values!(Fmi2Component, Fmi2Status;
+                fmi2GetReal = shared_abi::get_scalars::<W, Fmi2Real> => (*mut Fmi2Real),
+                fmi2GetInteger = shared_abi::get_scalars::<W, Fmi2Integer> => (*mut Fmi2Integer),
+                fmi2GetBoolean = shared_abi::get_booleans::<W, Fmi2Boolean> => (*mut Fmi2Boolean),
+                fmi2SetReal = shared_abi::set_scalars::<W, Fmi2Real> => (*const Fmi2Real),
+                fmi2SetInteger = shared_abi::set_scalars::<W, Fmi2Integer> => (*const Fmi2Integer),
+                fmi2SetBoolean = shared_abi::set_booleans::<W, Fmi2Boolean> => (*const Fmi2Boolean),
+            );
 
             #[unsafe(no_mangle)]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -49,16 +65,6 @@ macro_rules! export_fmi2 {
             #[unsafe(no_mangle)]
             pub extern "C" fn fmi2GetVersion() -> *const c_char {
                 abi::get_version()
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(
-                c: Fmi2Component,
-                on: Fmi2Boolean,
-                n: usize,
-                cats: *const Fmi2String,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -74,85 +80,6 @@ macro_rules! export_fmi2 {
                 unsafe { abi::instantiate::<M>(name, ty, guid, res, f, visible, logging) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::free_instance::<M>(c) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(
-                c: Fmi2Component,
-                tol_def: Fmi2Boolean,
-                tol: f64,
-                start: f64,
-                stop_def: Fmi2Boolean,
-                stop: f64,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(
-                        c,
-                        Call::EnterInitializationMode,
-                        Instance::enter_initialization_mode,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(
-                        c,
-                        Call::ExitInitializationMode,
-                        Instance::exit_initialization_mode,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, Call::Terminate, Instance::terminate) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, Call::Reset, Instance::reset) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Real,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_values::<M, f64>(c, vr, n, v) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Integer,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_values::<M, i32>(c, vr, n, v) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Boolean,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_boolean::<M>(c, vr, n, v) }
-            }
-            #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetString(
                 c: Fmi2Component,
                 vr: *const Fmi2ValueReference,
@@ -161,36 +88,6 @@ macro_rules! export_fmi2 {
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe { abi::string_values::<M>(c, Call::Get(ValueType::String), vr, n) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Real,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_values::<M, f64>(c, vr, n, v) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Integer,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_values::<M, i32>(c, vr, n, v) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Boolean,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_boolean::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetString(
@@ -203,59 +100,6 @@ macro_rules! export_fmi2 {
                 unsafe { abi::string_values::<M>(c, Call::Set(ValueType::String), vr, n) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(
-                c: Fmi2Component,
-                s: *mut *mut c_void,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(
-                c: Fmi2Component,
-                s: *mut c_void,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(
-                c: Fmi2Component,
-                s: *mut *mut c_void,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::free_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-                c: Fmi2Component,
-                s: *mut c_void,
-                size: *mut usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::serialized_fmu_state_size::<M>(c, s, size) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(
-                c: Fmi2Component,
-                s: *mut c_void,
-                bytes: *mut Fmi2Byte,
-                size: usize,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::serialize_fmu_state::<M>(c, s, bytes, size) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-                c: Fmi2Component,
-                bytes: *const Fmi2Byte,
-                size: usize,
-                s: *mut *mut c_void,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::deserialize_fmu_state::<M>(c, bytes, size, s) }
-            }
-            #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Fmi2Component,
                 unknowns: *const Fmi2ValueReference,
@@ -265,19 +109,10 @@ macro_rules! export_fmi2 {
                 dv_known: *const Fmi2Real,
                 dv_unknown: *mut Fmi2Real,
             ) -> Fmi2Status {
+                let (u, k) = ((unknowns, n_unknowns), (knowns, n_knowns));
+                let (seed, sensitivity) = ((dv_known, n_knowns), (dv_unknown, n_unknowns));
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::directional_derivative::<M>(
-                        c, unknowns, n_unknowns, knowns, n_knowns, dv_known, dv_unknown,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(c, Call::EnterEventMode, Instance::enter_event_mode)
-                }
+                unsafe { shared_abi::derivative::<W>(c, false, u, k, seed, sensitivity) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
@@ -287,121 +122,24 @@ macro_rules! export_fmi2 {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe { abi::new_discrete_states::<M>(c, info) }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(
-                        c,
-                        Call::EnterContinuousTimeMode,
-                        Instance::enter_continuous_time_mode,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-                c: Fmi2Component,
-                _no_set_prior: Fmi2Boolean,
-                enter_event_mode: *mut Fmi2Boolean,
-                terminate: *mut Fmi2Boolean,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::completed_integrator_step::<M>(c, enter_event_mode, terminate) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, t: Fmi2Real) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::set_time::<M>(c, t) }
-            }
-            $crate::__fmi2_real_array!(
-                fmi2SetContinuousStates,
-                SetContinuousStates,
-                real_array_in,
-                *const Fmi2Real,
-                Instance::set_continuous_states
+            $crate::__fmi_unsupported!(Fmi2Component, Fmi2Status;
+                fmi2SetRealInputDerivatives = SetInputDerivatives(
+                    _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *const Fmi2Real
+                ), "canInterpolateInputs is false: inputs are held over each step";
+                fmi2GetRealOutputDerivatives = GetOutputDerivatives(
+                    _vr: *const Fmi2ValueReference, _n: usize, _order: *const Fmi2Integer, _v: *mut Fmi2Real
+                ), "maxOutputDerivativeOrder is 0";
+                fmi2CancelStep = CancelStep(), "fmi2DoStep always completes synchronously";
             );
-            $crate::__fmi2_real_array!(
-                fmi2GetDerivatives,
-                GetDerivatives,
-                real_array_out,
-                *mut Fmi2Real,
-                Instance::get_derivatives
-            );
-            $crate::__fmi2_real_array!(
-                fmi2GetEventIndicators,
-                GetEventIndicators,
-                real_array_out,
-                *mut Fmi2Real,
-                Instance::get_event_indicators
-            );
-            $crate::__fmi2_real_array!(
-                fmi2GetContinuousStates,
-                GetContinuousStates,
-                real_array_out,
-                *mut Fmi2Real,
-                Instance::get_continuous_states
-            );
-            $crate::__fmi2_real_array!(
-                fmi2GetNominalsOfContinuousStates,
-                GetNominals,
-                real_array_out,
-                *mut Fmi2Real,
-                Instance::get_nominals
-            );
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-                c: Fmi2Component,
-                _vr: *const Fmi2ValueReference,
-                _n: usize,
-                _order: *const Fmi2Integer,
-                _v: *const Fmi2Real,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        Call::SetInputDerivatives,
-                        "canInterpolateInputs is false: inputs are held over each step",
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-                c: Fmi2Component,
-                _vr: *const Fmi2ValueReference,
-                _n: usize,
-                _order: *const Fmi2Integer,
-                _v: *mut Fmi2Real,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        Call::GetOutputDerivatives,
-                        "maxOutputDerivativeOrder is 0",
-                    )
-                }
-            }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2DoStep(
                 c: Fmi2Component,
                 t: Fmi2Real,
                 h: Fmi2Real,
-                no_prior: Fmi2Boolean,
+                _no_prior: Fmi2Boolean,
             ) -> Fmi2Status {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::do_step::<M>(c, t, h, no_prior) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe {
-                    abi::unsupported::<M>(
-                        c,
-                        Call::CancelStep,
-                        "fmi2DoStep always completes synchronously",
-                    )
-                }
+                unsafe { abi::do_step::<M>(c, t, h) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetStatus(
@@ -418,8 +156,10 @@ macro_rules! export_fmi2 {
                 kind: Fmi2StatusKind,
                 v: *mut Fmi2Real,
             ) -> Fmi2Status {
+                let query = (StatusKind::Real, "Real");
+                let known = (kind, FMI2_LAST_SUCCESSFUL_TIME);
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_real_status::<M>(c, kind, v) }
+                unsafe { abi::status_value::<M, _>(c, query, known, v, |inst| inst.time()) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetIntegerStatus(
@@ -436,8 +176,10 @@ macro_rules! export_fmi2 {
                 kind: Fmi2StatusKind,
                 v: *mut Fmi2Boolean,
             ) -> Fmi2Status {
+                let query = (StatusKind::Boolean, "Boolean");
+                let known = (kind, FMI2_TERMINATED);
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::get_boolean_status::<M>(c, kind, v) }
+                unsafe { abi::status_value::<M, _>(c, query, known, v, |_| FMI2_FALSE) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetStringStatus(

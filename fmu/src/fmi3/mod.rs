@@ -32,7 +32,7 @@ macro_rules! export_fmi {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_no_variables {
-    ($name:ident, $call:expr, $label:literal, ($($arg:ident : $ty:ty),*)) => {
+    ($name:ident, $call:expr, $label:expr, ($($arg:ident : $ty:ty),*)) => {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(
             c: Fmi3Instance,
@@ -49,50 +49,42 @@ macro_rules! __fmi3_no_variables {
     };
 }
 
-/// One exported getter or setter of a type the model has variables of, over `abi::$f`.
+/// The exported getter and setter of each value type the model has no variables of.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __fmi3_values {
-    ($name:ident, $f:ident, $values:ty) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(
-            c: Fmi3Instance,
-            vr: *const Fmi3ValueReference,
-            n: usize,
-            v: $values,
-            nv: usize,
-        ) -> Fmi3Status {
-            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::$f::<M>(c, vr, n, v, nv) }
-        }
+macro_rules! __fmi3_absent_values {
+    ($($t:ident: $get:ident($get_ty:ty), $set:ident($set_ty:ty);)*) => {
+        $(
+            $crate::__fmi3_no_variables!($get, Call::Get(ValueType::$t), stringify!($t), (_v: $get_ty, _nv: usize));
+            $crate::__fmi3_no_variables!($set, Call::Set(ValueType::$t), stringify!($t), (_v: $set_ty, _nv: usize));
+        )*
     };
 }
 
-/// One exported call taking or filling one array of Reals, over `abi::$f` and the instance's
-/// `$method`.
+/// The exported `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative`.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __fmi3_real_array {
-    ($name:ident, $call:ident, $f:ident, $array:ty, $method:path) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: Fmi3Instance, x: $array, n: usize) -> Fmi3Status {
-            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::$f::<M>(c, Call::$call, x, n, $method) }
-        }
-    };
-}
-
-/// One exported function this FMU does not provide: `fmi3Error` with the reason logged.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi3_unsupported {
-    ($name:ident, $call:ident, $why:literal, ($($arg:ident : $ty:ty),*)) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $ty),*) -> Fmi3Status {
-            $(let _ = $arg;)*
-            // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-            unsafe { abi::unsupported::<M>(c, Call::$call, $why) }
-        }
+macro_rules! __fmi3_derivatives {
+    ($($name:ident = $adjoint:literal),*) => {
+        $(
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn $name(
+                c: Fmi3Instance,
+                unknowns: *const Fmi3ValueReference,
+                n_unknowns: usize,
+                knowns: *const Fmi3ValueReference,
+                n_knowns: usize,
+                seed: *const f64,
+                n_seed: usize,
+                sensitivity: *mut f64,
+                n_sensitivity: usize,
+            ) -> Fmi3Status {
+                let (u, k) = ((unknowns, n_unknowns), (knowns, n_knowns));
+                let (s, out) = ((seed, n_seed), (sensitivity, n_sensitivity));
+                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
+                unsafe { $crate::shared_abi::derivative::<W>(c, $adjoint, u, k, s, out) }
+            }
+        )*
     };
 }
 
@@ -112,21 +104,42 @@ macro_rules! export_fmi3 {
             use $crate::fmi3::abi;
             use $crate::fmi3::types::*;
             use $crate::instance::{Call, ClockTiming, Instance, ValueType};
+            use $crate::shared_abi;
             type M = $model;
+            type W = abi::InstanceData<M>;
+
+            $crate::__fmi_shared_exports! {
+                types: Fmi3Instance, Fmi3Status, Fmi3Boolean, Fmi3String, Fmi3Byte, Fmi3FmuState;
+                set_debug_logging: fmi3SetDebugLogging; free_instance: fmi3FreeInstance;
+                experiment: fmi3EnterInitializationMode = EnterInitializationMode;
+                lifecycle: fmi3ExitInitializationMode = ExitInitializationMode(exit_initialization_mode),
+                    fmi3EnterEventMode = EnterEventMode(enter_event_mode),
+                    fmi3Terminate = Terminate(terminate), fmi3Reset = Reset(reset),
+                    fmi3EnterContinuousTimeMode = EnterContinuousTimeMode(enter_continuous_time_mode),
+                    fmi3EnterStepMode = EnterStepMode(enter_step_mode);
+                set_time: fmi3SetTime; completed_integrator_step: fmi3CompletedIntegratorStep;
+                arrays_in: fmi3SetContinuousStates = SetContinuousStates(set_continuous_states);
+                arrays_out: fmi3GetContinuousStateDerivatives = GetDerivatives(get_derivatives),
+                    fmi3GetEventIndicators = GetEventIndicators(get_event_indicators),
+                    fmi3GetContinuousStates = GetContinuousStates(get_continuous_states),
+                    fmi3GetNominalsOfContinuousStates = GetNominals(get_nominals);
+                states: fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState, fmi3SerializedFMUStateSize,
+                    fmi3SerializeFMUState, fmi3DeserializeFMUState;
+            }
+            $crate::__fmi_values!(Fmi3Instance, Fmi3Status;
+                fmi3GetFloat64 = shared_abi::get_scalars::<W, f64> => (*mut f64, nv),
+                fmi3GetInt32 = shared_abi::get_scalars::<W, i32> => (*mut i32, nv),
+                fmi3GetInt64 = abi::get_int64::<M> => (*mut i64, nv),
+                fmi3GetBoolean = shared_abi::get_booleans::<W, Fmi3Boolean> => (*mut Fmi3Boolean, nv),
+                fmi3SetFloat64 = shared_abi::set_scalars::<W, f64> => (*const f64, nv),
+                fmi3SetInt32 = shared_abi::set_scalars::<W, i32> => (*const i32, nv),
+                fmi3SetInt64 = abi::set_int64::<M> => (*const i64, nv),
+                fmi3SetBoolean = shared_abi::set_booleans::<W, Fmi3Boolean> => (*const Fmi3Boolean, nv),
+            );
 
             #[unsafe(no_mangle)]
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
                 abi::get_version()
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetDebugLogging(
-                c: Fmi3Instance,
-                on: Fmi3Boolean,
-                n: usize,
-                cats: *const Fmi3String,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -193,82 +206,23 @@ macro_rules! export_fmi3 {
             ) -> Fmi3Instance {
                 abi::instantiate_scheduled_execution::<M>(env, log)
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::free_instance::<M>(c) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterInitializationMode(
-                c: Fmi3Instance,
-                tol_def: Fmi3Boolean,
-                tol: f64,
-                start: f64,
-                stop_def: Fmi3Boolean,
-                stop: f64,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::enter_initialization_mode::<M>(c, tol_def, tol, start, stop_def, stop) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(
-                        c,
-                        Call::ExitInitializationMode,
-                        Instance::exit_initialization_mode,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterEventMode(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(c, Call::EnterEventMode, Instance::enter_event_mode)
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3Terminate(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, Call::Terminate, Instance::terminate) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3Reset(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, Call::Reset, Instance::reset) }
-            }
 
-            $crate::__fmi3_no_variables!(fmi3GetFloat32, Call::Get(ValueType::Float32), "Float32", (_v: *mut f32, _nv: usize));
-            $crate::__fmi3_values!(fmi3GetFloat64, get_float64, *mut f64);
-            $crate::__fmi3_no_variables!(fmi3GetInt8, Call::Get(ValueType::Int8), "Int8", (_v: *mut i8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetUInt8, Call::Get(ValueType::UInt8), "UInt8", (_v: *mut u8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetInt16, Call::Get(ValueType::Int16), "Int16", (_v: *mut i16, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3GetUInt16, Call::Get(ValueType::UInt16), "UInt16", (_v: *mut u16, _nv: usize));
-            $crate::__fmi3_values!(fmi3GetInt32, get_int32, *mut i32);
-            $crate::__fmi3_no_variables!(fmi3GetUInt32, Call::Get(ValueType::UInt32), "UInt32", (_v: *mut u32, _nv: usize));
-            $crate::__fmi3_values!(fmi3GetInt64, get_int64, *mut i64);
-            $crate::__fmi3_no_variables!(fmi3GetUInt64, Call::Get(ValueType::UInt64), "UInt64", (_v: *mut u64, _nv: usize));
-            $crate::__fmi3_values!(fmi3GetBoolean, get_boolean, *mut Fmi3Boolean);
-            $crate::__fmi3_no_variables!(fmi3GetString, Call::Get(ValueType::String), "String", (_v: *mut Fmi3String, _nv: usize));
+            $crate::__fmi3_absent_values!(
+                Float32: fmi3GetFloat32(*mut f32), fmi3SetFloat32(*const f32);
+                Int8: fmi3GetInt8(*mut i8), fmi3SetInt8(*const i8);
+                UInt8: fmi3GetUInt8(*mut u8), fmi3SetUInt8(*const u8);
+                Int16: fmi3GetInt16(*mut i16), fmi3SetInt16(*const i16);
+                UInt16: fmi3GetUInt16(*mut u16), fmi3SetUInt16(*const u16);
+                UInt32: fmi3GetUInt32(*mut u32), fmi3SetUInt32(*const u32);
+                UInt64: fmi3GetUInt64(*mut u64), fmi3SetUInt64(*const u64);
+                String: fmi3GetString(*mut Fmi3String), fmi3SetString(*const Fmi3String);
+            );
             $crate::__fmi3_no_variables!(
                 fmi3GetBinary, Call::Get(ValueType::Binary),
                 "Binary",
                 (_sizes: *mut usize, _v: *mut *const Fmi3Byte, _nv: usize)
             );
             $crate::__fmi3_no_variables!(fmi3GetClock, Call::Get(ValueType::Clock), "Clock", (_v: *mut Fmi3Boolean));
-            $crate::__fmi3_no_variables!(fmi3SetFloat32, Call::Set(ValueType::Float32), "Float32", (_v: *const f32, _nv: usize));
-            $crate::__fmi3_values!(fmi3SetFloat64, set_float64, *const f64);
-            $crate::__fmi3_no_variables!(fmi3SetInt8, Call::Set(ValueType::Int8), "Int8", (_v: *const i8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetUInt8, Call::Set(ValueType::UInt8), "UInt8", (_v: *const u8, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetInt16, Call::Set(ValueType::Int16), "Int16", (_v: *const i16, _nv: usize));
-            $crate::__fmi3_no_variables!(fmi3SetUInt16, Call::Set(ValueType::UInt16), "UInt16", (_v: *const u16, _nv: usize));
-            $crate::__fmi3_values!(fmi3SetInt32, set_int32, *const i32);
-            $crate::__fmi3_no_variables!(fmi3SetUInt32, Call::Set(ValueType::UInt32), "UInt32", (_v: *const u32, _nv: usize));
-            $crate::__fmi3_values!(fmi3SetInt64, set_int64, *const i64);
-            $crate::__fmi3_no_variables!(fmi3SetUInt64, Call::Set(ValueType::UInt64), "UInt64", (_v: *const u64, _nv: usize));
-            $crate::__fmi3_values!(fmi3SetBoolean, set_boolean, *const Fmi3Boolean);
-            $crate::__fmi3_no_variables!(fmi3SetString, Call::Set(ValueType::String), "String", (_v: *const Fmi3String, _nv: usize));
             $crate::__fmi3_no_variables!(
                 fmi3SetBinary, Call::Set(ValueType::Binary),
                 "Binary",
@@ -308,107 +262,12 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetFMUState(
-                c: Fmi3Instance,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::get_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, s: Fmi3FmuState) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3FreeFMUState(
-                c: Fmi3Instance,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::free_fmu_state::<M>(c, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                c: Fmi3Instance,
-                s: Fmi3FmuState,
-                size: *mut usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::serialized_fmu_state_size::<M>(c, s, size) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(
-                c: Fmi3Instance,
-                s: Fmi3FmuState,
-                bytes: *mut Fmi3Byte,
-                size: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::serialize_fmu_state::<M>(c, s, bytes, size) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                c: Fmi3Instance,
-                bytes: *const Fmi3Byte,
-                size: usize,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::deserialize_fmu_state::<M>(c, bytes, size, s) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-                c: Fmi3Instance,
-                unknowns: *const Fmi3ValueReference,
-                n_unknowns: usize,
-                knowns: *const Fmi3ValueReference,
-                n_knowns: usize,
-                seed: *const f64,
-                n_seed: usize,
-                sensitivity: *mut f64,
-                n_sensitivity: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::derivative::<M>(
-                        c, false, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed,
-                        sensitivity, n_sensitivity,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-                c: Fmi3Instance,
-                unknowns: *const Fmi3ValueReference,
-                n_unknowns: usize,
-                knowns: *const Fmi3ValueReference,
-                n_knowns: usize,
-                seed: *const f64,
-                n_seed: usize,
-                sensitivity: *mut f64,
-                n_sensitivity: usize,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::derivative::<M>(
-                        c, true, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed,
-                        sensitivity, n_sensitivity,
-                    )
-                }
-            }
-            $crate::__fmi3_unsupported!(
-                fmi3EnterConfigurationMode,
-                EnterConfigurationMode,
-                "the model has no structural parameters",
-                ()
+            $crate::__fmi3_derivatives!(fmi3GetDirectionalDerivative = false, fmi3GetAdjointDerivative = true);
+            $crate::__fmi_unsupported!(Fmi3Instance, Fmi3Status;
+                fmi3EnterConfigurationMode = EnterConfigurationMode(), "the model has no structural parameters";
             );
-            $crate::__fmi3_unsupported!(
-                fmi3ExitConfigurationMode,
-                ExitConfigurationMode,
-                "the model has no structural parameters, so it is never in Configuration Mode",
-                ()
+            $crate::__fmi_unsupported!(Fmi3Instance, Fmi3Status;
+                fmi3ExitConfigurationMode = ExitConfigurationMode(), "the model has no structural parameters, so it is never in Configuration Mode";
             );
             $crate::__fmi3_no_variables!(
                 fmi3GetIntervalDecimal, Call::GetTiming(ClockTiming::IntervalDecimal),
@@ -442,11 +301,8 @@ macro_rules! export_fmi3 {
                 "Clock",
                 (_counters: *const u64, _resolutions: *const u64)
             );
-            $crate::__fmi3_unsupported!(
-                fmi3EvaluateDiscreteStates,
-                EvaluateDiscreteStates,
-                "providesEvaluateDiscreteStates is false",
-                ()
+            $crate::__fmi_unsupported!(Fmi3Instance, Fmi3Status;
+                fmi3EvaluateDiscreteStates = EvaluateDiscreteStates(), "providesEvaluateDiscreteStates is false";
             );
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
@@ -458,50 +314,10 @@ macro_rules! export_fmi3 {
                 next_defined: *mut Fmi3Boolean,
                 next_time: *mut f64,
             ) -> Fmi3Status {
+                let flags = [needs_update, terminate, nominals_changed, values_changed, next_defined];
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::update_discrete_states::<M>(
-                        c,
-                        needs_update,
-                        terminate,
-                        nominals_changed,
-                        values_changed,
-                        next_defined,
-                        next_time,
-                    )
-                }
+                unsafe { abi::update_discrete_states::<M>(c, flags, next_time) }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe {
-                    abi::lifecycle_call::<M>(
-                        c,
-                        Call::EnterContinuousTimeMode,
-                        Instance::enter_continuous_time_mode,
-                    )
-                }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-                c: Fmi3Instance,
-                _no_set_prior: Fmi3Boolean,
-                enter_event_mode: *mut Fmi3Boolean,
-                terminate: *mut Fmi3Boolean,
-            ) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::completed_integrator_step::<M>(c, enter_event_mode, terminate) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, t: f64) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::set_time::<M>(c, t) }
-            }
-            $crate::__fmi3_real_array!(fmi3SetContinuousStates, SetContinuousStates, real_array_in, *const f64, Instance::set_continuous_states);
-            $crate::__fmi3_real_array!(fmi3GetContinuousStateDerivatives, GetDerivatives, real_array_out, *mut f64, Instance::get_derivatives);
-            $crate::__fmi3_real_array!(fmi3GetEventIndicators, GetEventIndicators, real_array_out, *mut f64, Instance::get_event_indicators);
-            $crate::__fmi3_real_array!(fmi3GetContinuousStates, GetContinuousStates, real_array_out, *mut f64, Instance::get_continuous_states);
-            $crate::__fmi3_real_array!(fmi3GetNominalsOfContinuousStates, GetNominals, real_array_out, *mut f64, Instance::get_nominals);
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
                 c: Fmi3Instance,
@@ -532,22 +348,8 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterStepMode(c: Fmi3Instance) -> Fmi3Status {
-                // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
-                unsafe { abi::lifecycle_call::<M>(c, Call::EnterStepMode, Instance::enter_step_mode) }
-            }
-            $crate::__fmi3_unsupported!(
-                fmi3GetOutputDerivatives,
-                GetOutputDerivatives,
-                "maxOutputDerivativeOrder is 0",
-                (
-                    _vr: *const Fmi3ValueReference,
-                    _n: usize,
-                    _orders: *const i32,
-                    _v: *mut f64,
-                    _nv: usize
-                )
+            $crate::__fmi_unsupported!(Fmi3Instance, Fmi3Status;
+                fmi3GetOutputDerivatives = GetOutputDerivatives(_vr: *const Fmi3ValueReference, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize), "maxOutputDerivativeOrder is 0";
             );
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3DoStep(
@@ -569,11 +371,8 @@ macro_rules! export_fmi3 {
                 // SAFETY: arguments as the FMI 3.0 standard requires of the caller.
                 unsafe { abi::do_step::<M>(c, t, h, out) }
             }
-            $crate::__fmi3_unsupported!(
-                fmi3ActivateModelPartition,
-                ActivateModelPartition,
-                "the FMU does not support Scheduled Execution",
-                (_clock: Fmi3ValueReference, _t: f64)
+            $crate::__fmi_unsupported!(Fmi3Instance, Fmi3Status;
+                fmi3ActivateModelPartition = ActivateModelPartition(_clock: Fmi3ValueReference, _t: f64), "the FMU does not support Scheduled Execution";
             );
         }
     };

@@ -26,6 +26,22 @@ impl Api {
             Api::Fmi3 => "FMUState",
         }
     }
+
+    /// The names of the value-reference and value arguments of the get and set calls.
+    pub const fn value_args(self) -> (&'static str, &'static str) {
+        match self {
+            Api::Fmi2 => ("vr", "value"),
+            Api::Fmi3 => ("valueReferences", "values"),
+        }
+    }
+
+    /// The name of the instantiate argument that carries the description's token.
+    pub const fn token_arg(self) -> &'static str {
+        match self {
+            Api::Fmi2 => "fmuGUID",
+            Api::Fmi3 => "instantiationToken",
+        }
+    }
 }
 
 /// A set of lifecycle states, one bit per state.
@@ -132,6 +148,11 @@ pub enum StatusKind {
 /// `fmi3EnterInitializationMode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Call {
+    /// FMI 2.0 `fmi2Instantiate` (either interface), FMI 3.0 `fmi3InstantiateModelExchange`
+    /// and `fmi3InstantiateCoSimulation`: named in messages, never checked against a state.
+    Instantiate(Interface),
+    /// FMI 3.0 only: this FMU refuses it.
+    InstantiateScheduledExecution,
     SetDebugLogging,
     FreeInstance,
     SetupExperiment,
@@ -217,6 +238,7 @@ impl Call {
             },
             DoStep => States::of(&[STEP]),
             GetStatus(_) => STATUS,
+            Instantiate(_) | InstantiateScheduledExecution => ANY,
             SetDebugLogging | FreeInstance | FreeFmuState => ANY,
             GetNumberOfVariableDependencies | GetVariableDependencies => ANY,
             GetNumberOfEventIndicators | GetNumberOfContinuousStates => ANY,
@@ -254,6 +276,7 @@ impl Call {
     const fn fmi2_name(self) -> &'static str {
         use Call::*;
         match self {
+            Instantiate(_) => "fmi2Instantiate",
             SetDebugLogging => "fmi2SetDebugLogging",
             FreeInstance => "fmi2FreeInstance",
             SetupExperiment => "fmi2SetupExperiment",
@@ -304,6 +327,9 @@ impl Call {
         use Call::*;
         use ValueType as T;
         match self {
+            Instantiate(Interface::ModelExchange) => "fmi3InstantiateModelExchange",
+            Instantiate(Interface::CoSimulation) => "fmi3InstantiateCoSimulation",
+            InstantiateScheduledExecution => "fmi3InstantiateScheduledExecution",
             SetDebugLogging => "fmi3SetDebugLogging",
             FreeInstance => "fmi3FreeInstance",
             SetupExperiment | EnterInitializationMode => "fmi3EnterInitializationMode",
@@ -514,6 +540,11 @@ mod tests {
         let mut all: Vec<Call> = types.iter().flat_map(|&t| [Get(t), Set(t)]).collect();
         all.extend(timings.iter().flat_map(|&t| [GetTiming(t), SetTiming(t)]));
         all.extend(kinds.iter().map(|&k| GetStatus(k)));
+        // FMI 2.0 names both interfaces' instantiation alike: one of them here.
+        all.extend([
+            Instantiate(Interface::CoSimulation),
+            InstantiateScheduledExecution,
+        ]);
         all
     }
 

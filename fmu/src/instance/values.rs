@@ -313,6 +313,13 @@ impl<M: Model> Instance<M> {
                     }
                 ));
             }
+            // The description check refuses both, so no instance has such a variable.
+            Causality::StructuralParameter | Causality::Independent => {
+                return Err(format!(
+                    "{call}: {} has causality {}, which this FMU does not support",
+                    var.name, var.causality
+                ));
+            }
             Causality::Parameter | Causality::Input => {}
         }
         match (lc, var.causality) {
