@@ -26,51 +26,34 @@ pub trait PortableMath: Copy {
     fn cosh_p(self) -> Self;
 }
 
+/// Each method over the libm function of the same meaning.
+macro_rules! through_libm {
+    ($($method:ident => $libm:ident($($arg:ident),*) -> $out:ty;)*) => {
+        $(
+            fn $method(self $(, $arg: f64)*) -> $out {
+                libm::$libm(self $(, $arg)*)
+            }
+        )*
+    };
+}
+
 impl PortableMath for f64 {
-    fn exp_p(self) -> f64 {
-        libm::exp(self)
-    }
-    fn ln_p(self) -> f64 {
-        libm::log(self)
-    }
-    fn log2_p(self) -> f64 {
-        libm::log2(self)
-    }
-    fn powf_p(self, e: f64) -> f64 {
-        libm::pow(self, e)
-    }
-    fn cbrt_p(self) -> f64 {
-        libm::cbrt(self)
-    }
-    fn hypot_p(self, y: f64) -> f64 {
-        libm::hypot(self, y)
-    }
-    fn sin_p(self) -> f64 {
-        libm::sin(self)
-    }
-    fn cos_p(self) -> f64 {
-        libm::cos(self)
-    }
-    fn sin_cos_p(self) -> (f64, f64) {
-        libm::sincos(self)
-    }
-    fn asin_p(self) -> f64 {
-        libm::asin(self)
-    }
-    fn acos_p(self) -> f64 {
-        libm::acos(self)
-    }
-    fn atan_p(self) -> f64 {
-        libm::atan(self)
-    }
-    fn atan2_p(self, x: f64) -> f64 {
-        libm::atan2(self, x)
-    }
-    fn sinh_p(self) -> f64 {
-        libm::sinh(self)
-    }
-    fn cosh_p(self) -> f64 {
-        libm::cosh(self)
+    through_libm! {
+        exp_p => exp() -> f64;
+        ln_p => log() -> f64;
+        log2_p => log2() -> f64;
+        powf_p => pow(e) -> f64;
+        cbrt_p => cbrt() -> f64;
+        hypot_p => hypot(y) -> f64;
+        sin_p => sin() -> f64;
+        cos_p => cos() -> f64;
+        sin_cos_p => sincos() -> (f64, f64);
+        asin_p => asin() -> f64;
+        acos_p => acos() -> f64;
+        atan_p => atan() -> f64;
+        atan2_p => atan2(x) -> f64;
+        sinh_p => sinh() -> f64;
+        cosh_p => cosh() -> f64;
     }
 }
 

@@ -257,6 +257,13 @@ mod tests {
         out
     }
 
+    /// The archive's entry names, sorted, separated by spaces.
+    fn entries(zip: &zip::ZipArchive<fs::File>) -> String {
+        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
+        names.sort_unstable();
+        names.join(" ")
+    }
+
     fn read(zip: &mut zip::ZipArchive<fs::File>, name: &str) -> Vec<u8> {
         let mut f = zip.by_name(name).unwrap();
         let mut v = Vec::new();
@@ -269,20 +276,9 @@ mod tests {
         let dir = scratch("layout");
         let out = demo_fmu(&dir, b"\x7fELF stand-in");
         let mut zip = zip::ZipArchive::new(fs::File::open(&out).unwrap()).unwrap();
-        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
-        names.sort();
         assert_eq!(
-            names,
-            [
-                "binaries/",
-                "binaries/linux64/",
-                "binaries/linux64/Demo.so",
-                "documentation/",
-                "documentation/figures/plot.svg",
-                "documentation/index.html",
-                "documentation/notes.txt",
-                "modelDescription.xml",
-            ]
+            entries(&zip),
+            "binaries/ binaries/linux64/ binaries/linux64/Demo.so documentation/ documentation/figures/plot.svg documentation/index.html documentation/notes.txt modelDescription.xml"
         );
         assert_eq!(
             read(&mut zip, "binaries/linux64/Demo.so"),
@@ -321,19 +317,9 @@ mod tests {
         let out = dir.join("fmi3").join("Demo.fmu");
         write_fmu3::<Demo>(&[native(&so)], &out, &[("notes.txt", b"hi".to_vec())]).unwrap();
         let mut zip = zip::ZipArchive::new(fs::File::open(&out).unwrap()).unwrap();
-        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().to_string()).collect();
-        names.sort();
         assert_eq!(
-            names,
-            [
-                "binaries/",
-                "binaries/x86_64-linux/",
-                "binaries/x86_64-linux/Demo.so",
-                "documentation/",
-                "documentation/index.html",
-                "documentation/notes.txt",
-                "modelDescription.xml",
-            ]
+            entries(&zip),
+            "binaries/ binaries/x86_64-linux/ binaries/x86_64-linux/Demo.so documentation/ documentation/index.html documentation/notes.txt modelDescription.xml"
         );
         assert_eq!(
             read(&mut zip, "binaries/x86_64-linux/Demo.so"),

@@ -537,102 +537,155 @@ pub unsafe fn deserialize_fmu_state<W: Wrapper, B>(
 }
 
 /// Emits the `extern "C"` functions both versions have, each only its C signature over the
-/// function of [`crate::shared_abi`] of the same name; the invoking module defines `W` (its
-/// [`Wrapper`]) and imports the version's C types, and the arguments give the version's
-/// function names.
+/// function of [`crate::shared_abi`] of its kind, under the name `$version` (`fmi2` or `fmi3`)
+/// gives it. The invoking module defines `M` (the model), `W` (its [`Wrapper`]) and passes the
+/// version's C types: instance, status, boolean, string, byte, FMU state.
+///
+/// The table is the one list of these calls with both versions' names side by side (Rust
+/// macros cannot build identifiers, and the names differ irregularly: `fmi2GetFMUstate` and
+/// `fmi3GetFMUState`, `fmi2GetDerivatives` and `fmi3GetContinuousStateDerivatives`).
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi_shared_exports {
-    (
-        types: $inst:ty, $status:ty, $boolean:ty, $string:ty, $byte:ty, $state:ty;
-        set_debug_logging: $sdl:ident; free_instance: $free:ident;
-        experiment: $exp:ident = $expcall:ident;
-        lifecycle: $($lname:ident = $lcall:ident($lmethod:ident)),*;
-        set_time: $st:ident; completed_integrator_step: $cis:ident;
-        arrays_in: $($ainame:ident = $aicall:ident($aimethod:ident)),*;
-        arrays_out: $($aoname:ident = $aocall:ident($aomethod:ident)),*;
-        states: $get:ident, $set:ident, $free_state:ident, $size:ident, $ser:ident, $de:ident;
-    ) => {
+    ($version:ident, $types:tt) => {
+        $crate::__fmi_shared_exports!(@pick $version, $types;
+            debug_logging(SetDebugLogging): fmi2SetDebugLogging fmi3SetDebugLogging;
+            free_instance(FreeInstance): fmi2FreeInstance fmi3FreeInstance;
+            experiment(SetupExperiment): fmi2SetupExperiment fmi3EnterInitializationMode;
+            lifecycle(ExitInitializationMode, exit_initialization_mode):
+                fmi2ExitInitializationMode fmi3ExitInitializationMode;
+            lifecycle(Terminate, terminate): fmi2Terminate fmi3Terminate;
+            lifecycle(Reset, reset): fmi2Reset fmi3Reset;
+            lifecycle(EnterEventMode, enter_event_mode): fmi2EnterEventMode fmi3EnterEventMode;
+            lifecycle(EnterContinuousTimeMode, enter_continuous_time_mode):
+                fmi2EnterContinuousTimeMode fmi3EnterContinuousTimeMode;
+            set_time(SetTime): fmi2SetTime fmi3SetTime;
+            completed_integrator_step(CompletedIntegratorStep):
+                fmi2CompletedIntegratorStep fmi3CompletedIntegratorStep;
+            array_in(SetContinuousStates, set_continuous_states):
+                fmi2SetContinuousStates fmi3SetContinuousStates;
+            array_out(GetDerivatives, get_derivatives):
+                fmi2GetDerivatives fmi3GetContinuousStateDerivatives;
+            array_out(GetEventIndicators, get_event_indicators):
+                fmi2GetEventIndicators fmi3GetEventIndicators;
+            array_out(GetContinuousStates, get_continuous_states):
+                fmi2GetContinuousStates fmi3GetContinuousStates;
+            array_out(GetNominals, get_nominals):
+                fmi2GetNominalsOfContinuousStates fmi3GetNominalsOfContinuousStates;
+            get_state(GetFmuState): fmi2GetFMUstate fmi3GetFMUState;
+            set_state(SetFmuState): fmi2SetFMUstate fmi3SetFMUState;
+            free_state(FreeFmuState): fmi2FreeFMUstate fmi3FreeFMUState;
+            state_size(SerializedFmuStateSize):
+                fmi2SerializedFMUstateSize fmi3SerializedFMUStateSize;
+            serialize(SerializeFmuState): fmi2SerializeFMUstate fmi3SerializeFMUState;
+            deserialize(DeserializeFmuState): fmi2DeSerializeFMUstate fmi3DeserializeFMUState;
+        );
+    };
+    (@pick fmi2, $types:tt; $($kind:ident $args:tt: $fmi2:ident $fmi3:ident;)*) => {
+        $($crate::__fmi_shared_exports!(@emit $types; $kind $args $fmi2);)*
+    };
+    (@pick fmi3, $types:tt; $($kind:ident $args:tt: $fmi2:ident $fmi3:ident;)*) => {
+        $($crate::__fmi_shared_exports!(@emit $types; $kind $args $fmi3);)*
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); debug_logging($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $sdl(c: $inst, on: $boolean, n: usize, cats: *const $string) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, on: $b, n: usize, cats: *const $str) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::set_debug_logging::<W>(c, on, n, cats) }
         }
+    };
+    (@emit ($inst:ty, $($t:ty),*); free_instance($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $exp(c: $inst, tol_def: $boolean, tol: f64, start: f64, stop_def: $boolean, stop: f64) -> $status {
-            let call = $crate::instance::Call::$expcall;
-            // SAFETY: arguments as the standard requires of the caller.
-            unsafe { $crate::shared_abi::experiment::<W>(c, call, (tol_def, tol), start, (stop_def, stop)) }
-        }
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $free(c: $inst) {
+        pub unsafe extern "C" fn $name(c: $inst) {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::free_instance::<W>(c) }
         }
-        $(
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn $lname(c: $inst) -> $status {
-                let call = $crate::instance::Call::$lcall;
-                let f = $crate::instance::Instance::<M>::$lmethod;
-                // SAFETY: arguments as the standard requires of the caller.
-                unsafe { $crate::shared_abi::lifecycle::<W>(c, call, f) }
-            }
-        )*
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $($t:ty),*); experiment($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $st(c: $inst, t: f64) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, tol_def: $b, tol: f64, start: f64, stop_def: $b, stop: f64) -> $status {
+            // FMI 3.0 enters Initialization Mode with the experiment.
+            let call = $crate::instance::Call::$call.in_version(<W as $crate::ffi::Wrapper>::API);
+            // SAFETY: arguments as the standard requires of the caller.
+            unsafe { $crate::shared_abi::experiment::<W>(c, call, (tol_def, tol), start, (stop_def, stop)) }
+        }
+    };
+    (@emit ($inst:ty, $status:ty, $($t:ty),*); lifecycle($call:ident, $method:ident) $name:ident) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: $inst) -> $status {
+            let (call, f) = ($crate::instance::Call::$call, $crate::instance::Instance::<M>::$method);
+            // SAFETY: arguments as the standard requires of the caller.
+            unsafe { $crate::shared_abi::lifecycle::<W>(c, call, f) }
+        }
+    };
+    (@emit ($inst:ty, $status:ty, $($t:ty),*); set_time($call:ident) $name:ident) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: $inst, t: f64) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::set_time::<W>(c, t) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $($t:ty),*); completed_integrator_step($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $cis(c: $inst, _no_set_prior: $boolean, enter: *mut $boolean, terminate: *mut $boolean) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, _no_set_prior: $b, enter: *mut $b, terminate: *mut $b) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::completed_integrator_step::<W>(c, enter, terminate) }
         }
-        $(
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn $ainame(c: $inst, x: *const f64, n: usize) -> $status {
-                let call = $crate::instance::Call::$aicall;
-                let f = $crate::instance::Instance::<M>::$aimethod;
-                // SAFETY: arguments as the standard requires of the caller.
-                unsafe { $crate::shared_abi::real_array_in::<W>(c, call, x, n, f) }
-            }
-        )*
-        $(
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn $aoname(c: $inst, x: *mut f64, n: usize) -> $status {
-                let call = $crate::instance::Call::$aocall;
-                let f = $crate::instance::Instance::<M>::$aomethod;
-                // SAFETY: arguments as the standard requires of the caller.
-                unsafe { $crate::shared_abi::real_array_out::<W>(c, call, x, n, f) }
-            }
-        )*
+    };
+    (@emit ($inst:ty, $status:ty, $($t:ty),*); array_in($call:ident, $method:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $get(c: $inst, s: *mut $state) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, x: *const f64, n: usize) -> $status {
+            let (call, f) = ($crate::instance::Call::$call, $crate::instance::Instance::<M>::$method);
+            // SAFETY: arguments as the standard requires of the caller.
+            unsafe { $crate::shared_abi::real_array_in::<W>(c, call, x, n, f) }
+        }
+    };
+    (@emit ($inst:ty, $status:ty, $($t:ty),*); array_out($call:ident, $method:ident) $name:ident) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: $inst, x: *mut f64, n: usize) -> $status {
+            let (call, f) = ($crate::instance::Call::$call, $crate::instance::Instance::<M>::$method);
+            // SAFETY: arguments as the standard requires of the caller.
+            unsafe { $crate::shared_abi::real_array_out::<W>(c, call, x, n, f) }
+        }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); get_state($call:ident) $name:ident) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: $inst, s: *mut $state) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::get_fmu_state::<W>(c, s) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); set_state($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $set(c: $inst, s: $state) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, s: $state) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::set_fmu_state::<W>(c, s) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); free_state($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $free_state(c: $inst, s: *mut $state) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, s: *mut $state) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::free_fmu_state::<W>(c, s) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); state_size($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $size(c: $inst, s: $state, size: *mut usize) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, s: $state, size: *mut usize) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::serialized_fmu_state_size::<W>(c, s, size) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); serialize($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $ser(c: $inst, s: $state, bytes: *mut $byte, size: usize) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, s: $state, bytes: *mut $byte, size: usize) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::serialize_fmu_state::<W, $byte>(c, s, bytes, size) }
         }
+    };
+    (@emit ($inst:ty, $status:ty, $b:ty, $str:ty, $byte:ty, $state:ty); deserialize($call:ident) $name:ident) => {
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $de(c: $inst, bytes: *const $byte, size: usize, s: *mut $state) -> $status {
+        pub unsafe extern "C" fn $name(c: $inst, bytes: *const $byte, size: usize, s: *mut $state) -> $status {
             // SAFETY: arguments as the standard requires of the caller.
             unsafe { $crate::shared_abi::deserialize_fmu_state::<W, $byte>(c, bytes, size, s) }
         }

@@ -9,7 +9,7 @@
 use super::values::real;
 use super::{Decl, GENERATION_TOOL, names, text::escape};
 use crate::log::Category;
-use crate::model::{EnumType, ModelInfo};
+use crate::model::ModelInfo;
 
 /// An element's attributes in the order they are written.
 #[derive(Default)]
@@ -136,17 +136,40 @@ pub(super) fn unit_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
     w.close("UnitDefinitions");
 }
 
-/// The `<Item>`s of an enumeration type (the element around them differs between versions).
-pub(super) fn enumeration_items(w: &mut Writer, ty: &EnumType) {
-    for &(name, value, description) in ty.items {
-        w.empty(
-            "Item",
-            Attrs::default()
-                .set("name", name)
-                .set("value", value)
-                .text("description", description),
-        );
+/// `<TypeDefinitions>` with each enumeration type the declarations use, its `<Item>`s inside
+/// `elements` (FMI 2.0 `SimpleType` and `Enumeration`, FMI 3.0 `EnumerationType`), the outer
+/// one named and described.
+pub(super) fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>, elements: &[&'static str]) {
+    let types = decl.enum_types();
+    if types.is_empty() {
+        return;
     }
+    w.open("TypeDefinitions", Attrs::default());
+    for ty in types {
+        for (i, &element) in elements.iter().enumerate() {
+            let attrs = if i == 0 {
+                Attrs::default()
+                    .set("name", ty.name)
+                    .text("description", ty.description)
+            } else {
+                Attrs::default()
+            };
+            w.open(element, attrs);
+        }
+        for &(name, value, description) in ty.items {
+            w.empty(
+                "Item",
+                Attrs::default()
+                    .set("name", name)
+                    .set("value", value)
+                    .text("description", description),
+            );
+        }
+        for &element in elements.iter().rev() {
+            w.close(element);
+        }
+    }
+    w.close("TypeDefinitions");
 }
 
 pub(super) fn log_categories(w: &mut Writer) {

@@ -6,7 +6,7 @@ use super::values::{
     Value, effective_initial, enum_type, has_start, integer_bound, real, type_name,
 };
 use super::writer::{
-    Attrs, Writer, default_experiment, enumeration_items, log_categories, root_attrs,
+    Attrs, Writer, default_experiment, log_categories, root_attrs, type_definitions,
     unit_definitions,
 };
 use crate::layout::Layout;
@@ -24,7 +24,7 @@ pub fn render<M: Clone>(decl: &Decl<M>, guid: Option<&str>, date: Option<&str>) 
     model_exchange(&mut w, decl);
     co_simulation(&mut w, decl);
     unit_definitions(&mut w, decl);
-    type_definitions(&mut w, decl);
+    type_definitions(&mut w, decl, &["SimpleType", "Enumeration"]);
     log_categories(&mut w);
     default_experiment(&mut w, info);
     model_variables(&mut w, decl);
@@ -81,27 +81,6 @@ impl CommonFlags for Attrs {
                 c.provides_directional_derivative,
             )
     }
-}
-
-fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
-    let types = decl.enum_types();
-    if types.is_empty() {
-        return;
-    }
-    w.open("TypeDefinitions", Attrs::default());
-    for ty in types {
-        w.open(
-            "SimpleType",
-            Attrs::default()
-                .set("name", ty.name)
-                .text("description", ty.description),
-        );
-        w.open("Enumeration", Attrs::default());
-        enumeration_items(w, ty);
-        w.close("Enumeration");
-        w.close("SimpleType");
-    }
-    w.close("TypeDefinitions");
 }
 
 fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>) {

@@ -13,7 +13,7 @@
 use super::Decl;
 use super::values::{Value, effective_initial, enum_type, has_start, integer_bound, real};
 use super::writer::{
-    Attrs, Writer, default_experiment, enumeration_items, log_categories, root_attrs,
+    Attrs, Writer, default_experiment, log_categories, root_attrs, type_definitions,
     unit_definitions,
 };
 use crate::layout::Layout;
@@ -209,7 +209,7 @@ pub fn render<M: Clone>(decl: &Decl<M>, v3: &Fmi3Vars, token: &str, date: &str) 
     );
     interfaces(&mut w, decl);
     unit_definitions(&mut w, decl);
-    type_definitions(&mut w, decl);
+    type_definitions(&mut w, decl, &["EnumerationType"]);
     log_categories(&mut w);
     default_experiment(&mut w, info);
     model_variables(&mut w, decl, v3);
@@ -260,25 +260,6 @@ fn interfaces<M>(w: &mut Writer, decl: &Decl<M>) {
             .set("canReturnEarlyAfterIntermediateUpdate", true)
             .set("hasEventMode", true),
     );
-}
-
-fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
-    let types = decl.enum_types();
-    if types.is_empty() {
-        return;
-    }
-    w.open("TypeDefinitions", Attrs::default());
-    for ty in types {
-        w.open(
-            "EnumerationType",
-            Attrs::default()
-                .set("name", ty.name)
-                .text("description", ty.description),
-        );
-        enumeration_items(w, ty);
-        w.close("EnumerationType");
-    }
-    w.close("TypeDefinitions");
 }
 
 /// The FMI 3.0 element name of a declared variable's type.

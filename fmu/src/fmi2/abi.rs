@@ -194,18 +194,23 @@ pub unsafe fn do_step<M: Model>(
     unsafe { on_instance::<Fmi2Instance<M>>(c, Call::DoStep, body) }
 }
 
-/// `fmi2GetRealStatus` (`fmi2LastSuccessfulTime` is the instance's time) and
-/// `fmi2GetBooleanStatus` (`fmi2Terminated` is always false: the models never ask to stop):
-/// the one `kind` of the query that has a value of type `T`.
+/// What a status query can answer: the one status kind with a value of its type, and how the
+/// instance gives that value.
+pub type KnownStatus<M, T> = Option<(Fmi2StatusKind, fn(&Instance<M>) -> T)>;
+
+/// The status queries: `fmi2GetRealStatus` (`fmi2LastSuccessfulTime` is the instance's time),
+/// `fmi2GetBooleanStatus` (`fmi2Terminated` is always false: the models never ask to stop);
+/// the others (`known` is `None`) only make sense after an asynchronous `fmi2DoStep`, which
+/// this FMU never returns.
 ///
 /// # Safety
 /// FMI 2.0 pointer contract.
-pub unsafe fn status_value<M: Model, T>(
+pub unsafe fn status_query<M: Model, T>(
     c: Fmi2Component,
-    (query, type_name): (StatusKind, &str),
-    (kind, known): (Fmi2StatusKind, Fmi2StatusKind),
+    query: StatusKind,
+    kind: Fmi2StatusKind,
     value: *mut T,
-    read: fn(&Instance<M>) -> T,
+    known: KnownStatus<M, T>,
 ) -> Fmi2Status {
     let call = Call::GetStatus(query);
     let body = |inst: &mut Instance<M>| {
@@ -213,38 +218,24 @@ pub unsafe fn status_value<M: Model, T>(
             return s;
         }
         let name = call.name(Api::Fmi2);
+        let Some((known_kind, read)) = known else {
+            return inst.fail(
+                Status::Discard,
+                format!("{name}: fmi2DoStep never returns fmi2Pending, so there is no such status"),
+            );
+        };
         if value.is_null() {
             return inst.fail(Status::Error, format!("{name}: value is NULL"));
         }
-        if kind != known {
+        if kind != known_kind {
             return inst.fail(
                 Status::Discard,
-                format!("{name}: status kind {kind} has no {type_name} value"),
+                format!("{name}: status kind {kind} has no {query:?} value"),
             );
         }
         // SAFETY: non-NULL pointer to a T (FMI contract).
         unsafe { *value = read(inst) };
         Status::Ok
-    };
-    // SAFETY: `c` per this function's contract.
-    unsafe { on_instance::<Fmi2Instance<M>>(c, call, body) }
-}
-
-/// Status queries that only make sense after an asynchronous `fmi2DoStep` (never returned).
-///
-/// # Safety
-/// FMI 2.0 pointer contract.
-pub unsafe fn status_discard<M: Model>(c: Fmi2Component, kind: StatusKind) -> Fmi2Status {
-    let call = Call::GetStatus(kind);
-    let body = |inst: &mut Instance<M>| {
-        if let Err(s) = inst.require(call) {
-            return s;
-        }
-        let name = call.name(Api::Fmi2);
-        inst.fail(
-            Status::Discard,
-            format!("{name}: fmi2DoStep never returns fmi2Pending, so there is no such status"),
-        )
     };
     // SAFETY: `c` per this function's contract.
     unsafe { on_instance::<Fmi2Instance<M>>(c, call, body) }

@@ -11,6 +11,25 @@ pub mod types;
 /// Names of every function in `fmi2Functions.h` (FMI 2.0.x), which each FMU exports.
 pub use fmi_common::fmi2::FUNCTIONS;
 
+/// The exported status queries, each over [`abi::status_query`] with the status kind it can
+/// answer and how, if any.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_status_queries {
+    ($($name:ident = $query:ident($ty:ty) $(, $known:ident => $read:expr)?;)*) => {
+        $(
+            #[unsafe(no_mangle)]
+            #[allow(unused_variables)]
+            pub unsafe extern "C" fn $name(c: Fmi2Component, kind: Fmi2StatusKind, v: *mut $ty) -> Fmi2Status {
+                let known: abi::KnownStatus<M, $ty> = None;
+                $(let known: abi::KnownStatus<M, $ty> = Some(($known, $read));)?
+                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
+                unsafe { abi::status_query::<M, $ty>(c, StatusKind::$query, kind, v, known) }
+            }
+        )*
+    };
+}
+
 /// Emits the FMI 2.0 C ABI for the model type `$model` (implementing [`crate::Model`]).
 ///
 /// ```ignore
@@ -31,24 +50,9 @@ macro_rules! export_fmi2 {
             type M = $model;
             type W = abi::Fmi2Instance<M>;
 
-            $crate::__fmi_shared_exports! {
-                types: Fmi2Component, Fmi2Status, Fmi2Boolean, Fmi2String, Fmi2Byte, Fmi2FmuState;
-                set_debug_logging: fmi2SetDebugLogging; free_instance: fmi2FreeInstance;
-                experiment: fmi2SetupExperiment = SetupExperiment;
-                lifecycle: fmi2EnterInitializationMode = EnterInitializationMode(enter_initialization_mode),
-                    fmi2ExitInitializationMode = ExitInitializationMode(exit_initialization_mode),
-                    fmi2Terminate = Terminate(terminate), fmi2Reset = Reset(reset),
-                    fmi2EnterEventMode = EnterEventMode(enter_event_mode),
-                    fmi2EnterContinuousTimeMode = EnterContinuousTimeMode(enter_continuous_time_mode);
-                set_time: fmi2SetTime; completed_integrator_step: fmi2CompletedIntegratorStep;
-                arrays_in: fmi2SetContinuousStates = SetContinuousStates(set_continuous_states);
-                arrays_out: fmi2GetDerivatives = GetDerivatives(get_derivatives),
-                    fmi2GetEventIndicators = GetEventIndicators(get_event_indicators),
-                    fmi2GetContinuousStates = GetContinuousStates(get_continuous_states),
-                    fmi2GetNominalsOfContinuousStates = GetNominals(get_nominals);
-                states: fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate, fmi2SerializedFMUstateSize,
-                    fmi2SerializeFMUstate, fmi2DeSerializeFMUstate;
-            }
+            $crate::__fmi_shared_exports!(fmi2, (Fmi2Component, Fmi2Status, Fmi2Boolean, Fmi2String, Fmi2Byte, Fmi2FmuState));
+            $crate::__fmi_shared_exports!(@emit (Fmi2Component, Fmi2Status, Fmi2Boolean, Fmi2String, Fmi2Byte, Fmi2FmuState);
+                lifecycle(EnterInitializationMode, enter_initialization_mode) fmi2EnterInitializationMode);
             $crate::__fmi_values!(Fmi2Component, Fmi2Status;
                 fmi2GetReal = shared_abi::get_scalars::<W, Fmi2Real> => (*mut Fmi2Real),
                 fmi2GetInteger = shared_abi::get_scalars::<W, Fmi2Integer> => (*mut Fmi2Integer),
@@ -141,55 +145,13 @@ macro_rules! export_fmi2 {
                 // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
                 unsafe { abi::do_step::<M>(c, t, h) }
             }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(
-                c: Fmi2Component,
-                _kind: Fmi2StatusKind,
-                _v: *mut Fmi2Status,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, StatusKind::Status) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(
-                c: Fmi2Component,
-                kind: Fmi2StatusKind,
-                v: *mut Fmi2Real,
-            ) -> Fmi2Status {
-                let query = (StatusKind::Real, "Real");
-                let known = (kind, FMI2_LAST_SUCCESSFUL_TIME);
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_value::<M, _>(c, query, known, v, |inst| inst.time()) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(
-                c: Fmi2Component,
-                _kind: Fmi2StatusKind,
-                _v: *mut Fmi2Integer,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, StatusKind::Integer) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(
-                c: Fmi2Component,
-                kind: Fmi2StatusKind,
-                v: *mut Fmi2Boolean,
-            ) -> Fmi2Status {
-                let query = (StatusKind::Boolean, "Boolean");
-                let known = (kind, FMI2_TERMINATED);
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_value::<M, _>(c, query, known, v, |_| FMI2_FALSE) }
-            }
-            #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(
-                c: Fmi2Component,
-                _kind: Fmi2StatusKind,
-                _v: *mut Fmi2String,
-            ) -> Fmi2Status {
-                // SAFETY: arguments as the FMI 2.0 standard requires of the caller.
-                unsafe { abi::status_discard::<M>(c, StatusKind::String) }
-            }
+            $crate::__fmi2_status_queries!(
+                fmi2GetStatus = Status(Fmi2Status);
+                fmi2GetRealStatus = Real(Fmi2Real), FMI2_LAST_SUCCESSFUL_TIME => |inst| inst.time();
+                fmi2GetIntegerStatus = Integer(Fmi2Integer);
+                fmi2GetBooleanStatus = Boolean(Fmi2Boolean), FMI2_TERMINATED => |_| FMI2_FALSE;
+                fmi2GetStringStatus = String(Fmi2String);
+            );
         }
     };
 }

@@ -108,24 +108,9 @@ macro_rules! export_fmi3 {
             type M = $model;
             type W = abi::InstanceData<M>;
 
-            $crate::__fmi_shared_exports! {
-                types: Fmi3Instance, Fmi3Status, Fmi3Boolean, Fmi3String, Fmi3Byte, Fmi3FmuState;
-                set_debug_logging: fmi3SetDebugLogging; free_instance: fmi3FreeInstance;
-                experiment: fmi3EnterInitializationMode = EnterInitializationMode;
-                lifecycle: fmi3ExitInitializationMode = ExitInitializationMode(exit_initialization_mode),
-                    fmi3EnterEventMode = EnterEventMode(enter_event_mode),
-                    fmi3Terminate = Terminate(terminate), fmi3Reset = Reset(reset),
-                    fmi3EnterContinuousTimeMode = EnterContinuousTimeMode(enter_continuous_time_mode),
-                    fmi3EnterStepMode = EnterStepMode(enter_step_mode);
-                set_time: fmi3SetTime; completed_integrator_step: fmi3CompletedIntegratorStep;
-                arrays_in: fmi3SetContinuousStates = SetContinuousStates(set_continuous_states);
-                arrays_out: fmi3GetContinuousStateDerivatives = GetDerivatives(get_derivatives),
-                    fmi3GetEventIndicators = GetEventIndicators(get_event_indicators),
-                    fmi3GetContinuousStates = GetContinuousStates(get_continuous_states),
-                    fmi3GetNominalsOfContinuousStates = GetNominals(get_nominals);
-                states: fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState, fmi3SerializedFMUStateSize,
-                    fmi3SerializeFMUState, fmi3DeserializeFMUState;
-            }
+            $crate::__fmi_shared_exports!(fmi3, (Fmi3Instance, Fmi3Status, Fmi3Boolean, Fmi3String, Fmi3Byte, Fmi3FmuState));
+            $crate::__fmi_shared_exports!(@emit (Fmi3Instance, Fmi3Status, Fmi3Boolean, Fmi3String, Fmi3Byte, Fmi3FmuState);
+                lifecycle(EnterStepMode, enter_step_mode) fmi3EnterStepMode);
             $crate::__fmi_values!(Fmi3Instance, Fmi3Status;
                 fmi3GetFloat64 = shared_abi::get_scalars::<W, f64> => (*mut f64, nv),
                 fmi3GetInt32 = shared_abi::get_scalars::<W, i32> => (*mut i32, nv),

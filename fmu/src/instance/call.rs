@@ -265,6 +265,15 @@ impl Call {
         )
     }
 
+    /// The call as `api` has it: FMI 3.0 sets up the experiment in
+    /// `fmi3EnterInitializationMode`.
+    pub const fn in_version(self, api: Api) -> Call {
+        match (self, api) {
+            (Call::SetupExperiment, Api::Fmi3) => Call::EnterInitializationMode,
+            (call, _) => call,
+        }
+    }
+
     /// The call's function name in `api` (a call only one version has keeps its name).
     pub const fn name(self, api: Api) -> &'static str {
         match api {

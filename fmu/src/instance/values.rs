@@ -32,21 +32,28 @@ pub trait Scalar: Copy + std::fmt::Debug {
     }
 }
 
+/// `read` and `write` of a [`Scalar`] through the one `Access` variant of its type.
+macro_rules! access_through {
+    ($variant:ident) => {
+        fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
+            match access {
+                Access::$variant(f) => Some(*f(m)),
+                _ => None,
+            }
+        }
+        fn write<M>(access: &Access<M>, m: &mut M, v: Self) {
+            if let Access::$variant(f) = access {
+                *f(m) = v;
+            }
+        }
+    };
+}
+
 impl Scalar for f64 {
     const BASE: BaseType = BaseType::Real;
     const CALL: &'static str = "Real";
     const TYPE: ValueType = ValueType::Float64;
-    fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
-        match access {
-            Access::Real(f) => Some(*f(m)),
-            _ => None,
-        }
-    }
-    fn write<M>(access: &Access<M>, m: &mut M, v: Self) {
-        if let Access::Real(f) = access {
-            *f(m) = v;
-        }
-    }
+    access_through!(Real);
     fn from_real(v: f64) -> Option<Self> {
         Some(v)
     }
@@ -103,17 +110,7 @@ impl Scalar for bool {
     const BASE: BaseType = BaseType::Boolean;
     const CALL: &'static str = "Boolean";
     const TYPE: ValueType = ValueType::Boolean;
-    fn read<M>(access: &Access<M>, m: &mut M) -> Option<Self> {
-        match access {
-            Access::Boolean(f) => Some(*f(m)),
-            _ => None,
-        }
-    }
-    fn write<M>(access: &Access<M>, m: &mut M, v: Self) {
-        if let Access::Boolean(f) = access {
-            *f(m) = v;
-        }
-    }
+    access_through!(Boolean);
     fn check<M>(_: &Access<M>, _: &str, _: Self) -> Result<(), String> {
         Ok(())
     }
