@@ -13,7 +13,7 @@
 use super::Decl;
 use super::values::{Value, effective_initial, enum_type, has_start, integer_bound, real};
 use super::writer::{
-    Attrs, Writer, default_experiment, enumeration_items, log_categories, root_attrs,
+    Attrs, Writer, default_experiment, log_categories, root_attrs, type_definitions,
     unit_definitions,
 };
 use crate::layout::Layout;
@@ -205,7 +205,7 @@ pub fn render<M: Clone>(decl: &Decl<M>, v3: &Fmi3Vars, token: &str, date: &str) 
     );
     interfaces(&mut w, decl);
     unit_definitions(&mut w, decl);
-    type_definitions(&mut w, decl);
+    type_definitions(&mut w, decl, &["EnumerationType"]);
     log_categories(&mut w);
     default_experiment(&mut w, info);
     model_variables(&mut w, decl, v3);
@@ -258,25 +258,6 @@ fn interfaces<M>(w: &mut Writer, decl: &Decl<M>) {
     );
 }
 
-fn type_definitions<M>(w: &mut Writer, decl: &Decl<M>) {
-    let types = decl.enum_types();
-    if types.is_empty() {
-        return;
-    }
-    w.open("TypeDefinitions", Attrs::default());
-    for ty in types {
-        w.open(
-            "EnumerationType",
-            Attrs::default()
-                .set("name", ty.name)
-                .text("description", ty.description),
-        );
-        enumeration_items(w, ty);
-        w.close("EnumerationType");
-    }
-    w.close("TypeDefinitions");
-}
-
 /// The FMI 3.0 element name of a declared variable's type.
 pub fn type_name3<M>(access: &Access<M>) -> &'static str {
     match access {
@@ -300,9 +281,9 @@ fn model_variables<M: Clone>(w: &mut Writer, decl: &Decl<M>, v3: &Fmi3Vars) {
             .set("name", var.name)
             .set("valueReference", i)
             .text("description", var.description)
-            .set("causality", var.causality.xml_name())
-            .set("variability", var.variability.xml_name())
-            .opt("initial", initial.map(Initial::xml_name));
+            .set("causality", var.causality.as_xml())
+            .set("variability", var.variability.as_xml())
+            .opt("initial", initial.map(Initial::as_xml));
         attrs = match var.access {
             Access::Real(_) => attrs
                 .opt("unit", var.unit)
