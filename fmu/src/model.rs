@@ -364,6 +364,8 @@ pub struct Context<'a> {
     /// (a whole throw logs a handful of events, and formatting them cost more than locating them).
     events: bool,
     debug: bool,
+    /// Raised by [`Context::system_changed`].
+    system_changed: bool,
 }
 
 impl<'a> Context<'a> {
@@ -373,6 +375,7 @@ impl<'a> Context<'a> {
             sink: Some(sink),
             events: true,
             debug: true,
+            system_changed: false,
         }
     }
     /// Forwards event and debug messages only where `events` / `debug` say so; warnings always
@@ -388,6 +391,7 @@ impl<'a> Context<'a> {
             sink: None,
             events: false,
             debug: false,
+            system_changed: false,
         }
     }
     /// Passes `msg` to the sink; pass `format_args!(...)` so that a message nobody reads is
@@ -413,6 +417,15 @@ impl<'a> Context<'a> {
     }
     pub fn debug(&mut self, msg: impl fmt::Display) {
         self.log(LogLevel::Debug, msg)
+    }
+    /// Says that [`Model::step_begin`] changed what [`Model::linear`] returns (a model with
+    /// [`Model::STEADY_SYSTEM`] whose step start may switch its mode).
+    pub fn system_changed(&mut self) {
+        self.system_changed = true;
+    }
+    /// Whether [`Context::system_changed`] was called since the last time this was asked.
+    pub(crate) fn take_system_changed(&mut self) -> bool {
+        std::mem::take(&mut self.system_changed)
     }
 }
 
@@ -459,6 +472,13 @@ pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static
 
     /// Time derivatives of the states at `(t, x)` with the current inputs and mode.
     fn derivatives(&self, t: f64, x: &[f64], dx: &mut [f64]);
+
+    /// Whether what [`Model::linear`] returns changes only with the values the FMI calls set,
+    /// with `initialize`, `event` and `time_event`, and in a `step_begin` that says so with
+    /// [`Context::system_changed`], never with the time, the states or `outputs`. The engine
+    /// then keeps `A` and `b` between steps instead of asking for them at every step (and a
+    /// step with nothing to locate is one matrix product). False: asked at every segment.
+    const STEADY_SYSTEM: bool = false;
 
     /// If the current mode is affine with the current inputs, `x' = A x + b`, fills `a`
     /// (N_STATES x N_STATES, zeroed by the caller) and `b` and returns true: the framework then
@@ -518,4 +538,12 @@ pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static
 
     /// Computes the outputs (and locals) at time `t` from the states, inputs and parameters.
     fn outputs(&mut self, t: f64);
+
+    /// Whether every Real output is finite (after `outputs`), for a model that tells faster than
+    /// the framework reading each output through its accessor after every step; `None`: the
+    /// framework reads them. `Some` must cover every Real output
+    /// ([`crate::testing::check_outputs_finite`] checks that).
+    fn outputs_finite(&self) -> Option<bool> {
+        None
+    }
 }

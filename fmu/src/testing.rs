@@ -1,7 +1,7 @@
 //! Test support for model crates: a model's exact Jacobian against central finite differences of
-//! its derivatives, and the variables of `STATE_NAMES` against the states. Used by the model
-//! crates' unit tests; these functions assert (they are test code), so nothing in an FMU's C ABI
-//! calls them.
+//! its derivatives, the variables of `STATE_NAMES` against the states, the model's own finite
+//! check of its outputs. Used by the model crates' unit tests; these functions assert (they are
+//! test code), so nothing in an FMU's C ABI calls them.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
 use crate::{Access, Causality, Model, Variability};
@@ -206,5 +206,103 @@ pub fn check_state_names<M: Model>(m: &mut M, t: f64, x: &[f64]) {
             panic!("{name} is not Real");
         };
         assert_eq!(*f(m), x[i], "{name} does not show state {i}");
+    }
+}
+
+/// [`Model::outputs_finite`] of `m` (outputs computed, all finite) answers `Some(true)`, and
+/// `Some(false)` with any one Real output made infinite or NaN: it covers every Real output.
+pub fn check_outputs_finite<M: Model>(m: &M) {
+    assert_eq!(m.outputs_finite(), Some(true), "{}", M::INFO.name);
+    for v in M::variables() {
+        let (Causality::Output, Access::Real(f)) = (v.causality, v.access) else {
+            continue;
+        };
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut m = m.clone();
+            *f(&mut m) = bad;
+            assert_eq!(m.outputs_finite(), Some(false), "{} = {bad}", v.name);
+        }
+    }
+}
+
+/// What [`check_steps_against_fresh_instances`] does to the instance between steps.
+pub enum Between {
+    /// Nothing.
+    Nothing,
+    /// Sets these Real values (inputs, tunable parameters).
+    Set(Vec<(&'static str, f64)>),
+    /// Restores the FMU state taken before this earlier step.
+    Restore(usize),
+    /// Resets, initializes with `init` again and goes on from the start time.
+    Reset,
+}
+
+/// Steps one instance of `M` (set up by `init`: parameters set in initialization mode) `steps`
+/// times by `h`, doing `between(k)` before step `k`; before each step, a fresh instance is
+/// restored from the serialized FMU state and takes the same step. Their Real outputs must
+/// agree to the bit after every step: what the first instance keeps from step to step (the
+/// system of a [`Model::STEADY_SYSTEM`] model, the transitions) never changes a result, and
+/// every value set between steps is seen.
+pub fn check_steps_against_fresh_instances<M: Model>(
+    init: &dyn Fn(&mut crate::instance::Instance<M>),
+    between: &dyn Fn(usize) -> Between,
+    h: f64,
+    steps: usize,
+) {
+    use crate::instance::Instance;
+    use crate::log::{MemorySink, Status};
+    let start = |i: &mut Instance<M>| {
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        init(i);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    };
+    let new = || {
+        let mut i = Instance::<M>::new("cached", false, Box::new(MemorySink::default())).unwrap();
+        start(&mut i);
+        i
+    };
+    let outputs: Vec<u32> = M::variables()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output && matches!(v.access, Access::Real(_)))
+        .map(|(i, _)| u32::try_from(i).unwrap())
+        .collect();
+    let read = |i: &mut Instance<M>| {
+        let mut out = vec![0.0; outputs.len()];
+        assert_eq!(i.get(&outputs, &mut out), Status::Ok);
+        out.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+    };
+    let mut a = new();
+    let mut saved = Vec::new();
+    for k in 0..steps {
+        match between(k) {
+            Between::Nothing => {}
+            Between::Set(values) => {
+                for (name, v) in values {
+                    assert_eq!(a.set(&[vr::<M>(name)], &[v]), Status::Ok, "{name} = {v}");
+                }
+            }
+            Between::Restore(j) => assert_eq!(a.set_state(&saved[j]), Status::Ok),
+            Between::Reset => {
+                assert_eq!(a.reset(), Status::Ok);
+                start(&mut a);
+            }
+        }
+        let state = a.get_state().unwrap();
+        let bytes = crate::snapshot::serialize(a.token(), &state).unwrap();
+        let mut fresh =
+            Instance::<M>::new("fresh", false, Box::new(MemorySink::default())).unwrap();
+        let restored = crate::snapshot::deserialize::<M>(fresh.token(), &bytes).unwrap();
+        assert_eq!(fresh.set_state(&restored), Status::Ok);
+        saved.push(state);
+        let t = a.time();
+        assert_eq!(a.do_step(t, h), Status::Ok, "step {k} at t = {t}");
+        assert_eq!(fresh.do_step(t, h), Status::Ok, "fresh step {k} at t = {t}");
+        assert_eq!(
+            read(&mut a),
+            read(&mut fresh),
+            "{}: step {k} at t = {t}",
+            M::INFO.name
+        );
     }
 }

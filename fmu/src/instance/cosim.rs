@@ -6,6 +6,7 @@ use super::{
 };
 use crate::log::Status;
 use crate::model::Model;
+use crate::solve::Span;
 
 /// Where a step may start: [`Call::DoStep`]'s row of the table, taken once (it is the same
 /// for every interface and version), so that the step's one precondition branch tests a mask.
@@ -151,8 +152,13 @@ impl<M: Model> Instance<M> {
         let early = self.early_return_allowed;
         let Logged { result, warned } = self.with_context(|core, ctx| {
             core.model.step_begin(t, h, ctx)?;
-            core.engine
-                .advance(&mut core.model, t, t_end, tolerance, early, ctx)
+            let span = Span {
+                t,
+                t_end,
+                tolerance,
+                early_return: early,
+            };
+            core.engine.advance_tracked(&mut core.model, span, ctx)
         });
         self.outputs_dirty = true;
         match result {

@@ -137,7 +137,10 @@ impl<M: Model> Instance<M> {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(Status::Error, format!("{name}: invalid parameters: {msg}"));
         }
-        let Logged { result, warned } = self.with_context(|c, ctx| c.model.initialize(ctx));
+        let Logged { result, warned } = self.with_context(|c, ctx| {
+            c.engine.system_changed();
+            c.model.initialize(ctx)
+        });
         if let Err(msg) = result {
             self.core.lifecycle = Lifecycle::Error;
             return self.fail(

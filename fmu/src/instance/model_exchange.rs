@@ -163,6 +163,7 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| format!("{call}({x:?})"));
         self.core.model.set_states(x);
+        self.core.engine.system_changed();
         self.outputs_dirty = true;
         Status::Ok
     }
@@ -319,6 +320,7 @@ impl<M: Model> Instance<M> {
             format!("{call} at t = {t}: state event {state_event}, time event {due}{detail}")
         });
         let Logged { result, warned } = self.with_context(|core, ctx| {
+            core.engine.system_changed();
             if state_event {
                 core.model.event(t, &hit, ctx)?;
             }

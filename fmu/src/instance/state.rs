@@ -38,6 +38,7 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| format!("{call} to t = {}", state.time));
         self.core = state.clone();
+        self.core.engine.system_changed();
         self.outputs_dirty = true;
         Status::Ok
     }

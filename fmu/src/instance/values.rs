@@ -129,7 +129,10 @@ impl<M: Model> Instance<M> {
             // Initialization Mode, so the host can correct them).
             self.check_parameters()
                 .map_err(|m| format!("invalid parameters: {m}"))?;
-            let Logged { result, .. } = self.with_context(|c, ctx| c.model.initialize(ctx));
+            let Logged { result, .. } = self.with_context(|c, ctx| {
+                c.engine.system_changed();
+                c.model.initialize(ctx)
+            });
             result?;
             self.core.initialized = true;
             self.outputs_dirty = true;
@@ -139,6 +142,9 @@ impl<M: Model> Instance<M> {
             self.core.model.outputs(t);
             self.outputs_dirty = false;
             self.bad_output = None;
+            if self.core.model.outputs_finite() == Some(true) {
+                return Ok(());
+            }
             for &(name, f) in &self.real_outputs {
                 let x = *f(&mut self.core.model);
                 if !x.is_finite() {
@@ -365,6 +371,8 @@ impl<M: Model> Instance<M> {
         for (&vr, &value) in vrs.iter().zip(values) {
             T::write(&self.vars[vr as usize].access, &mut self.core.model, value);
         }
+        // What the engine keeps of the model's system may depend on any set value.
+        self.core.engine.system_changed();
         self.trace_values(call, vrs, values);
         if !vrs.is_empty() {
             if self.core.lifecycle == Lifecycle::InitializationMode {

@@ -26,13 +26,13 @@
 //! solution (fresh exponential) or on the DOPRI5 dense output; the model gets the states at the
 //! right end of the bracket, where the crossed indicators already have their new sign.
 
-use super::Advance;
 use super::dopri::{Controller, Stages};
-use super::events::{adopt, any_crossed, crossed, first_non_finite, margin};
+use super::events::{adopt, all_finite, any_crossed, crossed, first_non_finite, margin};
 use super::extrema::{hermite, hermite_extrema};
 use super::flow::Flow;
 use super::linear::{TransitionCache, affine, mul, propagate, step_affine};
 use super::roots::{locate, width_at};
+use super::{Advance, Span};
 use crate::model::{Context, Model, ModelResult};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -83,6 +83,13 @@ struct Work {
     a: DMatrix<f64>,
     b: DVector<f64>,
     cache: TransitionCache,
+    /// `a` and `b` hold what `Model::linear` returned for the model's current values (and
+    /// `cache` has `a` selected): kept between steps for a model with
+    /// [`Model::STEADY_SYSTEM`] until the system may have changed ([`Engine::system_changed`],
+    /// an event, a `step_begin` that said so).
+    known: bool,
+    /// What `Model::linear` returned when `known`.
+    affine: bool,
     /// The flow inside the current sub-interval, for trial times (recomputed per sub-interval).
     flow: Flow,
     stages: Stages,
@@ -130,17 +137,72 @@ impl Work {
         self.a = DMatrix::zeros(n, n);
         self.b = DVector::zeros(n);
         self.cache.clear();
+        self.known = false;
         self.stages.resize(n);
         self.sized = true;
+    }
+
+    /// Whether the current mode is affine, with `a` and `b` its system and `a` selected in the
+    /// cache: asked of the model unless still known ([`Work::known`]).
+    #[inline]
+    fn system<M: Model>(&mut self, model: &M) -> bool {
+        if M::STEADY_SYSTEM && self.known {
+            return self.affine;
+        }
+        self.a.as_mut_slice().fill(0.0);
+        self.b.as_mut_slice().fill(0.0);
+        self.affine = model.linear(&mut self.a, &mut self.b);
+        if self.affine {
+            self.cache.select(&self.a);
+        }
+        self.known = M::STEADY_SYSTEM;
+        self.affine
+    }
+
+    /// The whole of an exact step without indicators and without a time event in it, with the
+    /// system known: `x <- Phi x + Psi b` from the cached transition. `None` when the step needs
+    /// the general loop. The same operations as that loop's, so the same bits.
+    #[inline]
+    fn quick_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> Option<ModelResult> {
+        let shape = M::N_EVENT_INDICATORS == 0 && M::N_STATES > 0;
+        if !(M::STEADY_SYSTEM && shape && self.known && self.affine && t < t_end) {
+            return None;
+        }
+        if model
+            .next_time_event(t)
+            .is_some_and(|te| te > t && te <= t_end)
+        {
+            return None;
+        }
+        Some(self.affine_step(model, t, t_end))
+    }
+
+    fn affine_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> ModelResult {
+        // Slices of the model's constant length: the loops unroll.
+        let n = M::N_STATES;
+        let (x, x1) = (&mut self.x[..n], &mut self.x1[..n]);
+        model.states(x);
+        check_states(x, t)?;
+        let tr = self.cache.get(t_end - t)?;
+        step_affine(&tr.phi, &tr.psi, x, &self.b.as_slice()[..n], x1);
+        check_states(x1, t_end)?;
+        model.set_states(x1);
+        Ok(())
     }
 }
 
 #[inline]
 fn check_states(x: &[f64], t: f64) -> ModelResult {
     // The common case first, as one branch-free pass.
-    if x.iter().fold(true, |ok, v| ok & v.is_finite()) {
+    if all_finite(x) {
         return Ok(());
     }
+    non_finite_state(x, t)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_state(x: &[f64], t: f64) -> ModelResult {
     match first_non_finite(x) {
         Some(i) => Err(format!(
             "state {i} is not finite ({}) at t = {t}: the integration diverged",
@@ -218,7 +280,6 @@ impl Work {
             budget,
             ..
         } = self;
-        cache.select(a);
         let h = stop - t;
         let checks = *m > 0;
         let n_sub = if checks {
@@ -440,6 +501,14 @@ impl Engine {
     /// does not recompute them.
     pub fn keep_caches_of(&mut self, old: Engine) {
         self.work = old.work;
+        self.work.known = false;
+    }
+
+    /// The model's values changed from outside the engine (a value set, an initialization, an
+    /// FMU state restored, an event handled by the host): the next [`Engine::advance_tracked`]
+    /// asks `Model::linear` again.
+    pub fn system_changed(&mut self) {
+        self.work.known = false;
     }
 
     /// An engine sized for `M` (sizes are also fixed lazily, e.g. after deserialization).
@@ -467,7 +536,8 @@ impl Engine {
     ///
     /// With `early_return`, returns right after the first event with its time; otherwise
     /// reaches `t_end` and reports whether any event happened. The final states are written
-    /// with `set_states` (outputs are not computed here).
+    /// with `set_states` (outputs are not computed here). The model's system is asked for anew:
+    /// the caller may have changed any of its values.
     pub fn advance<M: Model>(
         &mut self,
         model: &mut M,
@@ -477,6 +547,57 @@ impl Engine {
         early_return: bool,
         ctx: &mut Context,
     ) -> ModelResult<Advance> {
+        self.work.known = false;
+        let span = Span {
+            t,
+            t_end,
+            tolerance,
+            early_return,
+        };
+        self.advance_tracked(model, span, ctx)
+    }
+
+    /// [`Engine::advance`] for a caller that reports every change it makes to the model's
+    /// values with [`Engine::system_changed`] (the FMU instance does): the system of a model
+    /// with [`Model::STEADY_SYSTEM`] is then kept from the previous call.
+    #[inline]
+    pub fn advance_tracked<M: Model>(
+        &mut self,
+        model: &mut M,
+        span: Span,
+        ctx: &mut Context,
+    ) -> ModelResult<Advance> {
+        if ctx.take_system_changed() {
+            self.work.known = false;
+        }
+        let (t, t_end, tol) = (span.t, span.t_end, span.tolerance);
+        let valid = t.is_finite() && t_end.is_finite() && tol.is_finite() && tol > 0.0;
+        if valid && let Some(done) = self.work.quick_step(model, t, t_end) {
+            done?;
+            return Ok(Advance {
+                time: t_end,
+                event: false,
+                exhausted: false,
+            });
+        }
+        self.advance_loop(model, span, ctx)
+    }
+
+    /// The general loop of [`Engine::advance_tracked`]: segments between events, time events,
+    /// event handling.
+    #[inline(never)]
+    fn advance_loop<M: Model>(
+        &mut self,
+        model: &mut M,
+        span: Span,
+        ctx: &mut Context,
+    ) -> ModelResult<Advance> {
+        let Span {
+            t,
+            t_end,
+            tolerance,
+            early_return,
+        } = span;
         if !(t.is_finite() && t_end.is_finite() && t_end >= t) {
             return Err(format!("cannot advance from t = {t} to {t_end}"));
         }
@@ -513,12 +634,10 @@ impl Engine {
                 .next_time_event(now)
                 .filter(|&te| te > now && te <= t_end);
             let stop = time_event.unwrap_or(t_end);
-            w.a.as_mut_slice().fill(0.0);
-            w.b.as_mut_slice().fill(0.0);
             let segment = if n == 0 && m == 0 {
                 // Nothing moves continuously and nothing is watched: only time events matter.
                 Segment::Reached
-            } else if n > 0 && model.linear(&mut w.a, &mut w.b) {
+            } else if n > 0 && w.system(model) {
                 w.linear_segment(model, &self.signs, now, stop)?
             } else {
                 w.dopri_segment(model, &mut self.ctl, &mut self.signs, now, stop, tolerance)?
@@ -552,6 +671,7 @@ impl Engine {
                 model.time_event(now, ctx)?;
             }
             if state_event || timed {
+                w.known = false;
                 any_event = true;
                 if instant.0.is_nan() || now - instant.0 > SAME_INSTANT_WIDTHS * width_at(now) {
                     instant = (now, 1);

@@ -50,6 +50,13 @@ pub fn crossed(signs: &[i8], z: &[f64], out: &mut [bool]) {
     }
 }
 
+/// Whether every value is finite, in one pass without branches: a finite value times zero is
+/// zero, an infinity or a NaN times zero is a NaN, and a NaN stays one through the sum.
+#[inline]
+pub fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
+}
+
 /// Index of the first non-finite value, if any.
 pub fn first_non_finite(v: &[f64]) -> Option<usize> {
     v.iter().position(|x| !x.is_finite())
@@ -58,6 +65,28 @@ pub fn first_non_finite(v: &[f64]) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_sees_every_non_finite_value() {
+        assert!(all_finite(&[]));
+        assert!(all_finite(&[
+            0.0,
+            -0.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324
+        ]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for i in 0..4 {
+                let mut v = [1.0, -2.0, f64::MAX, 3.0];
+                v[i] = bad;
+                assert!(!all_finite(&v), "{v:?}");
+            }
+        }
+        // Infinities of both signs together (their zero products are NaNs, not a cancelling sum).
+        assert!(!all_finite(&[f64::INFINITY, f64::NEG_INFINITY]));
+    }
 
     #[test]
     fn zero_keeps_the_last_nonzero_sign() {

@@ -222,12 +222,23 @@ impl TransitionCache {
     }
 
     /// The transition of the current matrix for step `h` (computed on a miss).
+    #[inline]
     pub fn get(&mut self, h: f64) -> ModelResult<&Transition> {
         // The step of the previous call first: a fixed-step host hits it every time.
-        let hit = match self.slots.get(self.last) {
-            Some(s) if s.h.to_bits() == h.to_bits() => Some(self.last),
-            _ => self.slots.iter().position(|s| s.h.to_bits() == h.to_bits()),
-        };
+        if self
+            .slots
+            .get(self.last)
+            .is_some_and(|s| s.h.to_bits() == h.to_bits())
+        {
+            return Ok(&self.slots[self.last]);
+        }
+        self.find(h)
+    }
+
+    /// [`TransitionCache::get`] past its first guess.
+    #[inline(never)]
+    fn find(&mut self, h: f64) -> ModelResult<&Transition> {
+        let hit = self.slots.iter().position(|s| s.h.to_bits() == h.to_bits());
         let i = match hit {
             Some(i) => i,
             None => {

@@ -27,6 +27,17 @@ pub mod roots;
 
 pub use engine::{CHECK_FRACTION, Engine, MAX_EVENTS_PER_INSTANT, MAX_SUB_INTERVALS, WORK_BUDGET};
 
+/// The interval and settings of one [`Engine::advance_tracked`] call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    pub t: f64,
+    pub t_end: f64,
+    /// DOPRI5's relative and absolute tolerance.
+    pub tolerance: f64,
+    /// Return right after the first event.
+    pub early_return: bool,
+}
+
 /// Result of [`Engine::advance`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Advance {

@@ -16,6 +16,8 @@ mod thrower;
 pub use thrower::{DEFAULT_K, PHASE, Phase, Thrower, VELOCITY_LIMIT};
 
 #[cfg(test)]
+mod cache_tests;
+#[cfg(test)]
 mod jacobian_tests;
 #[cfg(test)]
 mod testkit;

@@ -485,6 +485,10 @@ impl Model for Thrower {
         };
     }
 
+    /// The phase (contact, motor) changes in events and in `step_begin`, which says so; the
+    /// rest of `A` and `b` are parameters and the throttle.
+    const STEADY_SYSTEM: bool = true;
+
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         let d = self.dynamics();
         for i in 0..4 {
@@ -551,7 +555,11 @@ impl Model for Thrower {
     fn step_begin(&mut self, t: f64, _h: f64, ctx: &mut Context) -> ModelResult {
         // A changed throttle may leave the current phase inconsistent (the held velocity needs
         // more force than is now commanded, or a force dip already below zero).
+        let phase = (self.contact, self.motor);
         self.resolve(t, &[], ctx);
+        if (self.contact, self.motor) != phase {
+            ctx.system_changed();
+        }
         Ok(())
     }
 

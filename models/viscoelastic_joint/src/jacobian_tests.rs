@@ -2,7 +2,7 @@
 
 use crate::ViscoElasticJoint;
 use fmu::Model;
-use fmu::testing::{Side, check, check_state_names, exact, rand_seq};
+use fmu::testing::{Side, check, check_outputs_finite, check_state_names, exact, rand_seq};
 use viscoelastic::Source;
 
 fn random_joint(r: &mut impl FnMut() -> f64, source: Source) -> ViscoElasticJoint {
@@ -54,6 +54,17 @@ fn state_variables_show_the_states_for_every_source() {
     for source in Source::ALL {
         let mut m = random_joint(&mut r, source);
         check_state_names(&mut m, 0.2, &[r(), r(), r(), r()]);
+    }
+}
+
+#[test]
+fn own_finite_check_covers_every_output() {
+    let mut r = rand_seq(0x0e1a_0003);
+    for source in Source::ALL {
+        let mut m = random_joint(&mut r, source);
+        m.set_states(&[r(), r(), r(), r()]);
+        m.outputs(0.2);
+        check_outputs_finite(&m);
     }
 }
 

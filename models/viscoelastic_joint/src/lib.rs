@@ -10,6 +10,8 @@ mod model;
 pub use model::ViscoElasticJoint;
 
 #[cfg(test)]
+mod cache_tests;
+#[cfg(test)]
 mod jacobian_tests;
 #[cfg(test)]
 mod model_tests;

@@ -196,6 +196,9 @@ impl Model for ViscoElasticJoint {
         }
     }
 
+    /// `A` and `b` follow from the parameters, the source and the input only.
+    const STEADY_SYSTEM: bool = true;
+
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         let (a4, b4) = self.system();
         a.copy_from(&a4);
@@ -231,5 +234,18 @@ impl Model for ViscoElasticJoint {
         self.phi = theta - q;
         self.tau_j = self.k_j * self.phi + self.d_j * (dtheta - dq);
         self.epsilon = dq / self.dtheta_max;
+    }
+
+    fn outputs_finite(&self) -> Option<bool> {
+        let outputs = [
+            self.q,
+            self.dq,
+            self.theta,
+            self.dtheta,
+            self.phi,
+            self.tau_j,
+            self.epsilon,
+        ];
+        Some(fmu::solve::events::all_finite(&outputs))
     }
 }
