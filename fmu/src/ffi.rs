@@ -87,10 +87,18 @@ impl<W> Handle<W> {
     }
 
     /// Marks the instance busy; false (and the refusal logged) if it already was.
+    #[inline]
     fn enter(&self, call: Call, api: Api) -> bool {
         if !self.busy.swap(true, Ordering::Acquire) {
             return true;
         }
+        self.refuse_overlap(call, api);
+        false
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_overlap(&self, call: Call, api: Api) {
         if let Ok(mut log) = self.overlap_log.lock() {
             log.emit(
                 Status::Error,
@@ -103,7 +111,6 @@ impl<W> Handle<W> {
                 ),
             );
         }
-        false
     }
 
     fn leave(&self) {

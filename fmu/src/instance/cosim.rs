@@ -172,7 +172,7 @@ impl<M: Model> Instance<M> {
                 info.work_exhausted = adv.exhausted;
                 info.event_handling_needed = adv.event && self.event_mode_used;
                 // OK only with finite outputs: computed now rather than at the next read.
-                if let Err(msg) = self.refresh().and_then(|()| self.check_outputs()) {
+                if let Err(msg) = self.refresh_after_step() {
                     self.core.lifecycle = Lifecycle::StepFailed;
                     return self.fail(
                         Status::Discard,

@@ -141,19 +141,38 @@ impl<M: Model> Instance<M> {
             let t = self.core.time;
             self.core.model.outputs(t);
             self.outputs_dirty = false;
-            self.bad_output = None;
-            if self.core.model.outputs_finite() == Some(true) {
-                return Ok(());
-            }
-            for &(name, f) in &self.real_outputs {
-                let x = *f(&mut self.core.model);
-                if !x.is_finite() {
-                    self.bad_output = Some((name, x));
-                    break;
-                }
-            }
+            self.find_bad_output();
         }
         Ok(())
+    }
+
+    /// The outputs after a step, computed now rather than at the next read: OK only with finite
+    /// outputs. [`Instance::refresh`] without its initialization-mode part, and the model's own
+    /// finite check first.
+    #[inline]
+    pub(super) fn refresh_after_step(&mut self) -> Result<(), String> {
+        let t = self.core.time;
+        self.core.model.outputs(t);
+        self.outputs_dirty = false;
+        self.find_bad_output();
+        self.check_outputs()
+    }
+
+    /// Sets [`Instance::bad_output`] from the outputs just computed: the model's own check
+    /// first, the outputs one by one when it has none or it failed.
+    #[inline]
+    fn find_bad_output(&mut self) {
+        self.bad_output = None;
+        if self.core.model.outputs_finite() == Some(true) {
+            return;
+        }
+        for &(name, f) in &self.real_outputs {
+            let x = *f(&mut self.core.model);
+            if !x.is_finite() {
+                self.bad_output = Some((name, x));
+                break;
+            }
+        }
     }
 
     /// Whether every Real output is finite (after [`Instance::refresh`]); else what to say.

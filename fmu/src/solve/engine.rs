@@ -162,10 +162,18 @@ impl Work {
     /// The whole of an exact step without indicators and without a time event in it, with the
     /// system known: `x <- Phi x + Psi b` from the cached transition. `None` when the step needs
     /// the general loop. The same operations as that loop's, so the same bits.
+    ///
+    /// A model without states and indicators (a function of time) has nothing to do in a step
+    /// without a time event.
     #[inline]
     fn quick_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> Option<ModelResult> {
-        let shape = M::N_EVENT_INDICATORS == 0 && M::N_STATES > 0;
-        if !(M::STEADY_SYSTEM && shape && self.known && self.affine && t < t_end) {
+        let stateless = M::N_EVENT_INDICATORS == 0 && M::N_STATES == 0;
+        let affine = M::STEADY_SYSTEM
+            && M::N_EVENT_INDICATORS == 0
+            && M::N_STATES > 0
+            && self.known
+            && self.affine;
+        if !((stateless || affine) && t < t_end) {
             return None;
         }
         if model
@@ -173,6 +181,9 @@ impl Work {
             .is_some_and(|te| te > t && te <= t_end)
         {
             return None;
+        }
+        if stateless {
+            return Some(Ok(()));
         }
         Some(self.affine_step(model, t, t_end))
     }
@@ -182,10 +193,15 @@ impl Work {
         let n = M::N_STATES;
         let (x, x1) = (&mut self.x[..n], &mut self.x1[..n]);
         model.states(x);
-        check_states(x, t)?;
         let tr = self.cache.get(t_end - t)?;
         step_affine(&tr.phi, &tr.psi, x, &self.b.as_slice()[..n], x1);
-        check_states(x1, t_end)?;
+        // Every state at `t` enters every state at `t_end` through a product, and an infinity
+        // or a NaN times anything is not finite: finite states at the end were finite at the
+        // start, so one check does; on failure, the start is checked first, as the loop does.
+        if !all_finite(x1) {
+            check_states(x, t)?;
+            check_states(x1, t_end)?;
+        }
         model.set_states(x1);
         Ok(())
     }

@@ -146,4 +146,9 @@ impl Model for OptimalExcitation {
         self.u = self.u_max * bang_bang_sign(&self.instants, t);
         self.next_switch_time = self.next_time_event(t).unwrap_or(self.t_f);
     }
+
+    fn outputs_finite(&self) -> Option<bool> {
+        let outputs = [self.u, self.sigma, self.next_switch_time];
+        Some(fmu::solve::events::all_finite(&outputs))
+    }
 }

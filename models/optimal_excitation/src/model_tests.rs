@@ -303,3 +303,31 @@ fn reading_with_absurd_parameters_in_initialization_is_an_error() {
     let mut u = [0.0];
     assert_eq!(i.get(&[vr("u")], &mut u), Status::Ok);
 }
+
+#[test]
+fn own_finite_check_covers_every_output() {
+    for source in Source::ALL {
+        let mut m = excitation(source, 0.3, 2.0);
+        m.initialize(&mut Context::discard()).unwrap();
+        m.outputs(0.4);
+        fmu::testing::check_outputs_finite(&m);
+    }
+}
+
+/// Steps over the switching instants (time events), with a restore and a reset between steps,
+/// agree to the bit with a fresh instance restored from the serialized state before each step.
+#[test]
+fn steps_agree_with_fresh_instances() {
+    use fmu::instance::Instance;
+    use fmu::log::Status;
+    use fmu::testing::{Between, check_steps_against_fresh_instances, vr};
+    let init = |i: &mut Instance<OptimalExcitation>| {
+        assert_eq!(i.set(&[vr::<OptimalExcitation>("D")], &[0.2]), Status::Ok);
+    };
+    let between = |k: usize| match k {
+        700 => Between::Restore(150),
+        900 => Between::Reset,
+        _ => Between::Nothing,
+    };
+    check_steps_against_fresh_instances(&init, &between, 1e-3, 1300);
+}
