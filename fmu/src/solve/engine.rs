@@ -90,6 +90,8 @@ struct Work {
     known: bool,
     /// What `Model::linear` returned when `known`.
     affine: bool,
+    /// `c` holds `Psi b` of the known system for the sub-interval of these bits.
+    c_for: Option<u64>,
     /// The flow inside the current sub-interval, for trial times (recomputed per sub-interval).
     flow: Flow,
     stages: Stages,
@@ -138,6 +140,7 @@ impl Work {
         self.b = DVector::zeros(n);
         self.cache.clear();
         self.known = false;
+        self.c_for = None;
         self.stages.resize(n);
         self.sized = true;
     }
@@ -151,6 +154,7 @@ impl Work {
         }
         self.a.as_mut_slice().fill(0.0);
         self.b.as_mut_slice().fill(0.0);
+        self.c_for = None;
         self.affine = model.linear(&mut self.a, &mut self.b);
         if self.affine {
             self.cache.select(&self.a);
@@ -228,7 +232,17 @@ fn non_finite_state(x: &[f64], t: f64) -> ModelResult {
     }
 }
 
+#[inline]
 fn check_indicators(z: &[f64], t: f64) -> ModelResult {
+    if all_finite(z) {
+        return Ok(());
+    }
+    non_finite_indicator(z, t)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_indicator(z: &[f64], t: f64) -> ModelResult {
     match first_non_finite(z) {
         Some(i) => Err(format!(
             "event indicator {i} is not finite ({}) at t = {t}",
@@ -291,6 +305,7 @@ impl Work {
             a,
             b,
             cache,
+            c_for,
             flow,
             m,
             budget,
@@ -313,7 +328,11 @@ impl Work {
             return Ok(Segment::Reached);
         }
         let h_tr = tr.h;
-        mul(&tr.psi, b.as_slice(), c);
+        // `Psi b` changes only with the system and the sub-interval.
+        if *c_for != Some(hs.to_bits()) {
+            mul(&tr.psi, b.as_slice(), c);
+            *c_for = Some(hs.to_bits());
+        }
         // Derivatives at the ends of each sub-interval, for the extremum checks.
         affine(a, x, b.as_slice(), dx0);
         let mut ta = t;

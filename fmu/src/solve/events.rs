@@ -6,24 +6,13 @@
 //! the sign opposite to the reference. An indicator whose reference is still unknown adopts the
 //! sign of its first nonzero value without an event.
 
-/// Sign of a value: +1, -1, or 0 for zero.
-fn sign(v: f64) -> i8 {
-    if v > 0.0 {
-        1
-    } else if v < 0.0 {
-        -1
-    } else {
-        0
-    }
-}
-
 /// Takes the sign of every nonzero value as the new reference.
+#[inline]
 pub fn adopt(signs: &mut [i8], z: &[f64]) {
     for (s, &v) in signs.iter_mut().zip(z) {
-        let sv = sign(v);
-        if sv != 0 {
-            *s = sv;
-        }
+        // The sign of `v` without branches: +1, -1, or 0 for zero (and NaN).
+        let sv = i8::from(v > 0.0) - i8::from(v < 0.0);
+        *s = if sv != 0 { sv } else { *s };
     }
 }
 
@@ -38,9 +27,13 @@ pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Whether some indicator has crossed.
+/// Whether some indicator has crossed: `margin(signs, z) < 0` (the minimum is negative
+/// exactly when some term is; NaN terms count in neither), in one pass.
+#[inline]
 pub fn any_crossed(signs: &[i8], z: &[f64]) -> bool {
-    margin(signs, z) < 0.0
+    signs.iter().zip(z).fold(false, |any, (&s, &v)| {
+        any | (s != 0 && f64::from(s) * v < 0.0)
+    })
 }
 
 /// Marks every crossed indicator.
@@ -65,6 +58,37 @@ pub fn first_non_finite(v: &[f64]) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crossings_and_adopted_signs_follow_the_convention() {
+        let values = [-2.0, -1e-300, -0.0, 0.0, 1e-300, 3.0, f64::NAN];
+        for &s0 in &[-1i8, 0, 1] {
+            for &s1 in &[-1i8, 0, 1] {
+                for &v0 in &values {
+                    for &v1 in &values {
+                        let (signs, z) = ([s0, s1], [v0, v1]);
+                        let crossed_one =
+                            |s: i8, v: f64| (s == 1 && v < 0.0) || (s == -1 && v > 0.0);
+                        let expected = crossed_one(s0, v0) || crossed_one(s1, v1);
+                        assert_eq!(any_crossed(&signs, &z), expected, "{signs:?} {z:?}");
+                        assert_eq!(margin(&signs, &z) < 0.0, expected, "{signs:?} {z:?}");
+                        let mut adopted = signs;
+                        adopt(&mut adopted, &z);
+                        for i in 0..2 {
+                            let want = if z[i] > 0.0 {
+                                1
+                            } else if z[i] < 0.0 {
+                                -1
+                            } else {
+                                signs[i]
+                            };
+                            assert_eq!(adopted[i], want, "{signs:?} {z:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn all_finite_sees_every_non_finite_value() {

@@ -14,14 +14,15 @@ pub fn hermite_extrema(
     h: f64,
     mut visit: impl FnMut(f64) -> ModelResult,
 ) -> ModelResult {
-    for i in 0..x0.len() {
-        let (d0, d1) = (dx0[i] * h, dx1[i] * h);
+    let ends = x0.iter().zip(x1).zip(dx0.iter().zip(dx1));
+    for ((&xa, &xb), (&da, &db)) in ends {
+        let (d0, d1) = (da * h, db * h);
         if !((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0)) {
             continue;
         }
         // p(θ) = x0 + d0 θ + (3Δ - 2d0 - d1) θ² + (d0 + d1 - 2Δ) θ³ with Δ = x1 - x0;
         // p'(θ) = d0 + 2 c2 θ + 3 c3 θ² changes sign on (0, 1): one root there.
-        let delta = x1[i] - x0[i];
+        let delta = xb - xa;
         let c2 = 3.0 * delta - 2.0 * d0 - d1;
         let c3 = d0 + d1 - 2.0 * delta;
         visit(derivative_root(d0, 2.0 * c2, 3.0 * c3))?;

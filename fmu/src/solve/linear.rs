@@ -107,10 +107,15 @@ fn step_fixed<const N: usize>(p: &[f64], q: &[f64], x: &[f64], b: &[f64], out: &
     out[..N].copy_from_slice(&acc);
 }
 
-/// `out = m * x` on column-major storage, without allocating.
+/// `out = m * x` on column-major storage, without allocating: [`affine`] from zero, the same
+/// additions as the general loop.
 pub fn mul(m: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    out.fill(0.0);
     let n = out.len();
+    if (1..=8).contains(&n) {
+        let zero = [0.0; 8];
+        return affine(m, x, &zero[..n], out);
+    }
+    out.fill(0.0);
     let data = m.as_slice();
     for (j, &xj) in x.iter().enumerate() {
         let col = &data[j * n..(j + 1) * n];
@@ -172,43 +177,61 @@ pub fn spectral_radius_bound(a: &DMatrix<f64>) -> f64 {
 /// `(t + h) - t` takes a few different rounded values as `t` grows, and each must hit the cache.
 const SLOTS: usize = 8;
 
-/// Transitions of one system matrix for the step sizes seen recently, keyed by exact value so
-/// that a cached and a recomputed result are bit-identical (the cache never changes results).
+/// How many system matrices keep their transitions: each phase of a hybrid model (a throw has
+/// up to four) keeps its own, so that a phase entered again, or a run repeated after a reset,
+/// computes none anew.
+const SYSTEMS: usize = 4;
+
+/// One system matrix, its spectral radius bound and its transitions.
 #[derive(Debug, Clone, Default)]
-pub struct TransitionCache {
+struct System {
     a: DMatrix<f64>,
-    valid: bool,
     rho: f64,
     slots: Vec<Transition>,
     next: usize,
     /// The slot of the last `get`.
     last: usize,
+}
+
+/// Transitions of the system matrices seen recently for the step sizes seen recently, keyed by
+/// exact value so that a cached and a recomputed result are bit-identical (the cache never
+/// changes results).
+#[derive(Debug, Clone, Default)]
+pub struct TransitionCache {
+    systems: Vec<System>,
+    /// The system of the last `select`.
+    current: Option<usize>,
+    /// The system replaced next when a new one comes and all are taken.
+    next: usize,
     misses: u64,
 }
 
 impl TransitionCache {
     /// Forgets everything (the next `select` recomputes).
     pub fn clear(&mut self) {
-        self.valid = false;
-        self.slots.clear();
+        self.systems.clear();
+        self.current = None;
         self.next = 0;
-        self.last = 0;
     }
 
-    /// Makes `a` the current matrix; drops the transitions if it differs from the cached one.
+    /// Makes `a` the current matrix, with the transitions kept for it if it was seen recently.
     pub fn select(&mut self, a: &DMatrix<f64>) {
-        if self.valid && self.a.shape() == a.shape() && same_bits(self.a.as_slice(), a.as_slice()) {
+        let same = |s: &System| s.a.shape() == a.shape() && same_bits(s.a.as_slice(), a.as_slice());
+        if let Some(i) = self.current
+            && same(&self.systems[i])
+        {
             return;
         }
-        if self.a.shape() == a.shape() {
-            self.a.copy_from(a);
-        } else {
-            self.a = a.clone();
+        if let Some(i) = self.systems.iter().position(same) {
+            self.current = Some(i);
+            return;
         }
-        self.valid = true;
-        self.rho = spectral_radius_bound(a);
-        self.slots.clear();
-        self.next = 0;
+        let system = System {
+            a: a.clone(),
+            rho: spectral_radius_bound(a),
+            ..System::default()
+        };
+        self.current = Some(keep(&mut self.systems, &mut self.next, SYSTEMS, system));
     }
 
     /// How many transitions were computed (cache misses) since creation.
@@ -216,48 +239,57 @@ impl TransitionCache {
         self.misses
     }
 
-    /// Spectral radius bound of the current matrix.
+    /// Spectral radius bound of the current matrix (infinite before any `select`).
     pub fn rho(&self) -> f64 {
-        self.rho
+        self.current.map_or(f64::INFINITY, |i| self.systems[i].rho)
     }
 
     /// The transition of the current matrix for step `h` (computed on a miss).
     #[inline]
     pub fn get(&mut self, h: f64) -> ModelResult<&Transition> {
+        let Some(i) = self.current else {
+            return Err("exact propagation: no system matrix selected".into());
+        };
+        let s = &self.systems[i];
         // The step of the previous call first: a fixed-step host hits it every time.
-        if self
-            .slots
-            .get(self.last)
-            .is_some_and(|s| s.h.to_bits() == h.to_bits())
+        if s.slots
+            .get(s.last)
+            .is_some_and(|tr| tr.h.to_bits() == h.to_bits())
         {
-            return Ok(&self.slots[self.last]);
+            return Ok(&self.systems[i].slots[s.last]);
         }
-        self.find(h)
+        self.find(i, h)
     }
 
     /// [`TransitionCache::get`] past its first guess.
     #[inline(never)]
-    fn find(&mut self, h: f64) -> ModelResult<&Transition> {
-        let hit = self.slots.iter().position(|s| s.h.to_bits() == h.to_bits());
-        let i = match hit {
-            Some(i) => i,
+    fn find(&mut self, i: usize, h: f64) -> ModelResult<&Transition> {
+        let s = &mut self.systems[i];
+        let hit = s.slots.iter().position(|tr| tr.h.to_bits() == h.to_bits());
+        let k = match hit {
+            Some(k) => k,
             None => {
                 self.misses += 1;
-                let tr = transition(&self.a, h)?;
-                if self.slots.len() < SLOTS {
-                    self.slots.push(tr);
-                    self.slots.len() - 1
-                } else {
-                    let i = self.next;
-                    self.slots[i] = tr;
-                    self.next = (i + 1) % SLOTS;
-                    i
-                }
+                let tr = transition(&s.a, h)?;
+                keep(&mut s.slots, &mut s.next, SLOTS, tr)
             }
         };
-        self.last = i;
-        Ok(&self.slots[i])
+        s.last = k;
+        Ok(&s.slots[k])
     }
+}
+
+/// Puts `item` into `v`, which holds at most `capacity` items, replacing them in turn (`next`)
+/// once full; returns its index.
+fn keep<T>(v: &mut Vec<T>, next: &mut usize, capacity: usize, item: T) -> usize {
+    if v.len() < capacity {
+        v.push(item);
+        return v.len() - 1;
+    }
+    let i = *next;
+    v[i] = item;
+    *next = (i + 1) % capacity;
+    i
 }
 
 /// Whether two matrices are equal to the bit (the cache's key: `-0.0` and `0.0` differ, a NaN
@@ -383,5 +415,35 @@ mod tests {
             cache.get(0.01).unwrap().phi,
             transition(&a2, 0.01).unwrap().phi
         );
+    }
+
+    #[test]
+    fn each_recent_system_keeps_its_transitions() {
+        let systems: Vec<DMatrix<f64>> = (0..SYSTEMS + 1)
+            .map(|k| DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0 - k as f64, -0.1]))
+            .collect();
+        let mut cache = TransitionCache::default();
+        assert!(cache.get(0.01).is_err(), "no system selected yet");
+        for a in &systems[..SYSTEMS] {
+            cache.select(a);
+            cache.get(0.01).unwrap();
+        }
+        assert_eq!(cache.misses(), SYSTEMS as u64);
+        // Back and forth between the kept systems: nothing computed anew, each its own.
+        for a in systems[..SYSTEMS].iter().rev() {
+            cache.select(a);
+            assert_eq!(
+                cache.get(0.01).unwrap().phi,
+                transition(a, 0.01).unwrap().phi
+            );
+        }
+        assert_eq!(cache.misses(), SYSTEMS as u64);
+        // One more system replaces the oldest, which is then computed again.
+        cache.select(&systems[SYSTEMS]);
+        cache.get(0.01).unwrap();
+        cache.select(&systems[0]);
+        let phi = cache.get(0.01).unwrap().phi.clone();
+        assert_eq!(phi, transition(&systems[0], 0.01).unwrap().phi);
+        assert_eq!(cache.misses(), SYSTEMS as u64 + 2);
     }
 }

@@ -31,3 +31,12 @@ fn throttle_changes_restores_and_resets_between_steps_are_seen() {
         check_steps_against_fresh_instances(&init, &between, 1e-3, 450);
     }
 }
+
+#[test]
+fn own_finite_check_covers_every_output() {
+    use fmu::{Context, Model};
+    let mut m = Thrower::default();
+    m.initialize(&mut Context::discard()).unwrap();
+    m.outputs(0.0);
+    fmu::testing::check_outputs_finite(&m);
+}

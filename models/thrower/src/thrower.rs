@@ -582,4 +582,22 @@ impl Model for Thrower {
         self.v_m_max = self.peak_v_m.max(self.v_m);
         self.spring_limit_exceeded = self.spring_flag || self.delta_max > self.l_spring;
     }
+
+    fn outputs_finite(&self) -> Option<bool> {
+        let outputs = [
+            self.x_l,
+            self.v_l,
+            self.x_m,
+            self.v_m,
+            self.delta,
+            self.f_c,
+            self.t_release,
+            self.v_release,
+            self.t_stroke,
+            self.v_at_stroke,
+            self.delta_max,
+            self.v_m_max,
+        ];
+        Some(fmu::solve::events::all_finite(&outputs))
+    }
 }
