@@ -26,13 +26,13 @@
 //! solution (fresh exponential) or on the DOPRI5 dense output; the model gets the states at the
 //! right end of the bracket, where the crossed indicators already have their new sign.
 
-use super::Advance;
 use super::dopri::{Controller, Stages};
-use super::events::{adopt, any_crossed, crossed, first_non_finite, margin};
+use super::events::{adopt, all_finite, any_crossed, crossed, first_non_finite, margin};
 use super::extrema::{hermite, hermite_extrema};
 use super::flow::Flow;
 use super::linear::{TransitionCache, affine, mul, propagate, step_affine};
 use super::roots::{locate, width_at};
+use super::{Advance, Span};
 use crate::model::{Context, Model, ModelResult};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -83,6 +83,15 @@ struct Work {
     a: DMatrix<f64>,
     b: DVector<f64>,
     cache: TransitionCache,
+    /// `a` and `b` hold what `Model::linear` returned for the model's current values (and
+    /// `cache` has `a` selected): kept between steps for a model with
+    /// [`Model::STEADY_SYSTEM`] until the system may have changed ([`Engine::system_changed`],
+    /// an event, a `step_begin` that said so).
+    known: bool,
+    /// What `Model::linear` returned when `known`.
+    affine: bool,
+    /// `c` holds `Psi b` of the known system for the sub-interval of these bits.
+    c_for: Option<u64>,
     /// The flow inside the current sub-interval, for trial times (recomputed per sub-interval).
     flow: Flow,
     stages: Stages,
@@ -130,17 +139,90 @@ impl Work {
         self.a = DMatrix::zeros(n, n);
         self.b = DVector::zeros(n);
         self.cache.clear();
+        self.known = false;
+        self.c_for = None;
         self.stages.resize(n);
         self.sized = true;
+    }
+
+    /// Whether the current mode is affine, with `a` and `b` its system and `a` selected in the
+    /// cache: asked of the model unless still known ([`Work::known`]).
+    #[inline]
+    fn system<M: Model>(&mut self, model: &M) -> bool {
+        if M::STEADY_SYSTEM && self.known {
+            return self.affine;
+        }
+        self.a.as_mut_slice().fill(0.0);
+        self.b.as_mut_slice().fill(0.0);
+        self.c_for = None;
+        self.affine = model.linear(&mut self.a, &mut self.b);
+        if self.affine {
+            self.cache.select(&self.a);
+        }
+        self.known = M::STEADY_SYSTEM;
+        self.affine
+    }
+
+    /// The whole of an exact step without indicators and without a time event in it, with the
+    /// system known: `x <- Phi x + Psi b` from the cached transition. `None` when the step needs
+    /// the general loop. The same operations as that loop's, so the same bits.
+    ///
+    /// A model without states and indicators (a function of time) has nothing to do in a step
+    /// without a time event.
+    #[inline]
+    fn quick_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> Option<ModelResult> {
+        let stateless = M::N_EVENT_INDICATORS == 0 && M::N_STATES == 0;
+        let affine = M::STEADY_SYSTEM
+            && M::N_EVENT_INDICATORS == 0
+            && M::N_STATES > 0
+            && self.known
+            && self.affine;
+        if !((stateless || affine) && t < t_end) {
+            return None;
+        }
+        if model
+            .next_time_event(t)
+            .is_some_and(|te| te > t && te <= t_end)
+        {
+            return None;
+        }
+        if stateless {
+            return Some(Ok(()));
+        }
+        Some(self.affine_step(model, t, t_end))
+    }
+
+    fn affine_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> ModelResult {
+        // Slices of the model's constant length: the loops unroll.
+        let n = M::N_STATES;
+        let (x, x1) = (&mut self.x[..n], &mut self.x1[..n]);
+        model.states(x);
+        let tr = self.cache.get(t_end - t)?;
+        step_affine(&tr.phi, &tr.psi, x, &self.b.as_slice()[..n], x1);
+        // Every state at `t` enters every state at `t_end` through a product, and an infinity
+        // or a NaN times anything is not finite: finite states at the end were finite at the
+        // start, so one check does; on failure, the start is checked first, as the loop does.
+        if !all_finite(x1) {
+            check_states(x, t)?;
+            check_states(x1, t_end)?;
+        }
+        model.set_states(x1);
+        Ok(())
     }
 }
 
 #[inline]
 fn check_states(x: &[f64], t: f64) -> ModelResult {
     // The common case first, as one branch-free pass.
-    if x.iter().fold(true, |ok, v| ok & v.is_finite()) {
+    if all_finite(x) {
         return Ok(());
     }
+    non_finite_state(x, t)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_state(x: &[f64], t: f64) -> ModelResult {
     match first_non_finite(x) {
         Some(i) => Err(format!(
             "state {i} is not finite ({}) at t = {t}: the integration diverged",
@@ -150,7 +232,17 @@ fn check_states(x: &[f64], t: f64) -> ModelResult {
     }
 }
 
+#[inline]
 fn check_indicators(z: &[f64], t: f64) -> ModelResult {
+    if all_finite(z) {
+        return Ok(());
+    }
+    non_finite_indicator(z, t)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_indicator(z: &[f64], t: f64) -> ModelResult {
     match first_non_finite(z) {
         Some(i) => Err(format!(
             "event indicator {i} is not finite ({}) at t = {t}",
@@ -213,12 +305,12 @@ impl Work {
             a,
             b,
             cache,
+            c_for,
             flow,
             m,
             budget,
             ..
         } = self;
-        cache.select(a);
         let h = stop - t;
         let checks = *m > 0;
         let n_sub = if checks {
@@ -236,7 +328,11 @@ impl Work {
             return Ok(Segment::Reached);
         }
         let h_tr = tr.h;
-        mul(&tr.psi, b.as_slice(), c);
+        // `Psi b` changes only with the system and the sub-interval.
+        if *c_for != Some(hs.to_bits()) {
+            mul(&tr.psi, b.as_slice(), c);
+            *c_for = Some(hs.to_bits());
+        }
         // Derivatives at the ends of each sub-interval, for the extremum checks.
         affine(a, x, b.as_slice(), dx0);
         let mut ta = t;
@@ -440,6 +536,14 @@ impl Engine {
     /// does not recompute them.
     pub fn keep_caches_of(&mut self, old: Engine) {
         self.work = old.work;
+        self.work.known = false;
+    }
+
+    /// The model's values changed from outside the engine (a value set, an initialization, an
+    /// FMU state restored, an event handled by the host): the next [`Engine::advance_tracked`]
+    /// asks `Model::linear` again.
+    pub fn system_changed(&mut self) {
+        self.work.known = false;
     }
 
     /// An engine sized for `M` (sizes are also fixed lazily, e.g. after deserialization).
@@ -467,7 +571,8 @@ impl Engine {
     ///
     /// With `early_return`, returns right after the first event with its time; otherwise
     /// reaches `t_end` and reports whether any event happened. The final states are written
-    /// with `set_states` (outputs are not computed here).
+    /// with `set_states` (outputs are not computed here). The model's system is asked for anew:
+    /// the caller may have changed any of its values.
     pub fn advance<M: Model>(
         &mut self,
         model: &mut M,
@@ -477,6 +582,57 @@ impl Engine {
         early_return: bool,
         ctx: &mut Context,
     ) -> ModelResult<Advance> {
+        self.work.known = false;
+        let span = Span {
+            t,
+            t_end,
+            tolerance,
+            early_return,
+        };
+        self.advance_tracked(model, span, ctx)
+    }
+
+    /// [`Engine::advance`] for a caller that reports every change it makes to the model's
+    /// values with [`Engine::system_changed`] (the FMU instance does): the system of a model
+    /// with [`Model::STEADY_SYSTEM`] is then kept from the previous call.
+    #[inline]
+    pub fn advance_tracked<M: Model>(
+        &mut self,
+        model: &mut M,
+        span: Span,
+        ctx: &mut Context,
+    ) -> ModelResult<Advance> {
+        if ctx.take_system_changed() {
+            self.work.known = false;
+        }
+        let (t, t_end, tol) = (span.t, span.t_end, span.tolerance);
+        let valid = t.is_finite() && t_end.is_finite() && tol.is_finite() && tol > 0.0;
+        if valid && let Some(done) = self.work.quick_step(model, t, t_end) {
+            done?;
+            return Ok(Advance {
+                time: t_end,
+                event: false,
+                exhausted: false,
+            });
+        }
+        self.advance_loop(model, span, ctx)
+    }
+
+    /// The general loop of [`Engine::advance_tracked`]: segments between events, time events,
+    /// event handling.
+    #[inline(never)]
+    fn advance_loop<M: Model>(
+        &mut self,
+        model: &mut M,
+        span: Span,
+        ctx: &mut Context,
+    ) -> ModelResult<Advance> {
+        let Span {
+            t,
+            t_end,
+            tolerance,
+            early_return,
+        } = span;
         if !(t.is_finite() && t_end.is_finite() && t_end >= t) {
             return Err(format!("cannot advance from t = {t} to {t_end}"));
         }
@@ -513,12 +669,10 @@ impl Engine {
                 .next_time_event(now)
                 .filter(|&te| te > now && te <= t_end);
             let stop = time_event.unwrap_or(t_end);
-            w.a.as_mut_slice().fill(0.0);
-            w.b.as_mut_slice().fill(0.0);
             let segment = if n == 0 && m == 0 {
                 // Nothing moves continuously and nothing is watched: only time events matter.
                 Segment::Reached
-            } else if n > 0 && model.linear(&mut w.a, &mut w.b) {
+            } else if n > 0 && w.system(model) {
                 w.linear_segment(model, &self.signs, now, stop)?
             } else {
                 w.dopri_segment(model, &mut self.ctl, &mut self.signs, now, stop, tolerance)?
@@ -552,6 +706,7 @@ impl Engine {
                 model.time_event(now, ctx)?;
             }
             if state_event || timed {
+                w.known = false;
                 any_event = true;
                 if instant.0.is_nan() || now - instant.0 > SAME_INSTANT_WIDTHS * width_at(now) {
                     instant = (now, 1);

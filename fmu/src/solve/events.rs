@@ -6,24 +6,13 @@
 //! the sign opposite to the reference. An indicator whose reference is still unknown adopts the
 //! sign of its first nonzero value without an event.
 
-/// Sign of a value: +1, -1, or 0 for zero.
-fn sign(v: f64) -> i8 {
-    if v > 0.0 {
-        1
-    } else if v < 0.0 {
-        -1
-    } else {
-        0
-    }
-}
-
 /// Takes the sign of every nonzero value as the new reference.
+#[inline]
 pub fn adopt(signs: &mut [i8], z: &[f64]) {
     for (s, &v) in signs.iter_mut().zip(z) {
-        let sv = sign(v);
-        if sv != 0 {
-            *s = sv;
-        }
+        // The sign of `v` without branches: +1, -1, or 0 for zero (and NaN).
+        let sv = i8::from(v > 0.0) - i8::from(v < 0.0);
+        *s = if sv != 0 { sv } else { *s };
     }
 }
 
@@ -38,9 +27,13 @@ pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Whether some indicator has crossed.
+/// Whether some indicator has crossed: `margin(signs, z) < 0` (the minimum is negative
+/// exactly when some term is; NaN terms count in neither), in one pass.
+#[inline]
 pub fn any_crossed(signs: &[i8], z: &[f64]) -> bool {
-    margin(signs, z) < 0.0
+    signs.iter().zip(z).fold(false, |any, (&s, &v)| {
+        any | (s != 0 && f64::from(s) * v < 0.0)
+    })
 }
 
 /// Marks every crossed indicator.
@@ -48,6 +41,13 @@ pub fn crossed(signs: &[i8], z: &[f64], out: &mut [bool]) {
     for ((o, &s), &v) in out.iter_mut().zip(signs).zip(z) {
         *o = s != 0 && f64::from(s) * v < 0.0;
     }
+}
+
+/// Whether every value is finite, in one pass without branches: a finite value times zero is
+/// zero, an infinity or a NaN times zero is a NaN, and a NaN stays one through the sum.
+#[inline]
+pub fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
 }
 
 /// Index of the first non-finite value, if any.
@@ -58,6 +58,59 @@ pub fn first_non_finite(v: &[f64]) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crossings_and_adopted_signs_follow_the_convention() {
+        let values = [-2.0, -1e-300, -0.0, 0.0, 1e-300, 3.0, f64::NAN];
+        for &s0 in &[-1i8, 0, 1] {
+            for &s1 in &[-1i8, 0, 1] {
+                for &v0 in &values {
+                    for &v1 in &values {
+                        let (signs, z) = ([s0, s1], [v0, v1]);
+                        let crossed_one =
+                            |s: i8, v: f64| (s == 1 && v < 0.0) || (s == -1 && v > 0.0);
+                        let expected = crossed_one(s0, v0) || crossed_one(s1, v1);
+                        assert_eq!(any_crossed(&signs, &z), expected, "{signs:?} {z:?}");
+                        assert_eq!(margin(&signs, &z) < 0.0, expected, "{signs:?} {z:?}");
+                        let mut adopted = signs;
+                        adopt(&mut adopted, &z);
+                        for i in 0..2 {
+                            let want = if z[i] > 0.0 {
+                                1
+                            } else if z[i] < 0.0 {
+                                -1
+                            } else {
+                                signs[i]
+                            };
+                            assert_eq!(adopted[i], want, "{signs:?} {z:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn all_finite_sees_every_non_finite_value() {
+        assert!(all_finite(&[]));
+        assert!(all_finite(&[
+            0.0,
+            -0.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324
+        ]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for i in 0..4 {
+                let mut v = [1.0, -2.0, f64::MAX, 3.0];
+                v[i] = bad;
+                assert!(!all_finite(&v), "{v:?}");
+            }
+        }
+        // Infinities of both signs together (their zero products are NaNs, not a cancelling sum).
+        assert!(!all_finite(&[f64::INFINITY, f64::NEG_INFINITY]));
+    }
 
     #[test]
     fn zero_keeps_the_last_nonzero_sign() {

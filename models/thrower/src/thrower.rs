@@ -476,6 +476,10 @@ impl Model for Thrower {
         };
     }
 
+    /// The phase (contact, motor) changes in events and in `step_begin`, which says so; the
+    /// rest of `A` and `b` are parameters and the throttle.
+    const STEADY_SYSTEM: bool = true;
+
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         let d = self.dynamics();
         for i in 0..4 {
@@ -542,7 +546,11 @@ impl Model for Thrower {
     fn step_begin(&mut self, t: f64, _h: f64, ctx: &mut Context) -> ModelResult {
         // A changed throttle may leave the current phase inconsistent (the held velocity needs
         // more force than is now commanded, or a force dip already below zero).
+        let phase = (self.contact, self.motor);
         self.resolve(t, &[], ctx);
+        if (self.contact, self.motor) != phase {
+            ctx.system_changed();
+        }
         Ok(())
     }
 
@@ -564,5 +572,23 @@ impl Model for Thrower {
         self.delta_max = self.peak_delta.max(self.delta);
         self.v_m_max = self.peak_v_m.max(self.v_m);
         self.spring_limit_exceeded = self.spring_flag || self.delta_max > self.l_spring;
+    }
+
+    fn outputs_finite(&self) -> Option<bool> {
+        let outputs = [
+            self.x_l,
+            self.v_l,
+            self.x_m,
+            self.v_m,
+            self.delta,
+            self.f_c,
+            self.t_release,
+            self.v_release,
+            self.t_stroke,
+            self.v_at_stroke,
+            self.delta_max,
+            self.v_m_max,
+        ];
+        Some(fmu::solve::events::all_finite(&outputs))
     }
 }
