@@ -40,25 +40,27 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
     if m[(0, 0)].value().is_nan() || m[(0, 0)].value() <= 0.0 {
         return Err(not_definite());
     }
-    let l00 = m[(0, 0)].sqrt();
-    let l10 = m[(1, 0)] / l00;
-    let d11 = m[(1, 1)] - l10 * l10;
-    if d11.value().is_nan() || d11.value() <= 0.0 {
+    // L = [[sqrt(m00), 0], [m10 / sqrt(m00), sqrt(det / m00)]], so L^-1 = [[i00, 0], [i10, i11]]
+    // with i00 = sqrt(1 / m00), i11 = sqrt(m00 / det), i10 = -m10 i11 / m00: two independent
+    // divisions, then two independent square roots.
+    let det = m[(0, 0)] * m[(1, 1)] - m[(1, 0)] * m[(1, 0)];
+    if det.value().is_nan() || det.value() <= 0.0 {
         return Err(not_definite());
     }
-    let l11 = d11.sqrt();
-    // L^-1 = [[i00, 0], [i10, i11]]
-    let (i00, i11) = (T::one() / l00, T::one() / l11);
-    let i10 = -l10 * i00 * i11;
+    let (r00, rdet) = (T::one() / m[(0, 0)], T::one() / det);
+    let i00 = r00.sqrt();
+    let i11 = (m[(0, 0)] * rdet).sqrt();
+    let i10 = -m[(1, 0)] * r00 * i11;
     let half = T::c(0.5);
     let k01 = half * (k[(0, 1)] + k[(1, 0)]);
     // A = L^-1 K L^-T
-    let p = i00 * i00 * k[(0, 0)];
+    let p = r00 * k[(0, 0)];
     let b = i00 * (i10 * k[(0, 0)] + i11 * k01);
     let c = i10 * i10 * k[(0, 0)] + T::c(2.0) * i10 * i11 * k01 + i11 * i11 * k[(1, 1)];
     let mean = half * (p + c);
     let h = half * (p - c);
-    let radius = h.hypot_p(b);
+    // `h` and `b` are of the order of `lambda`: no scaling against overflow needed.
+    let radius = (h * h + b * b).sqrt();
     let lambda = Vector2::new(mean - radius, mean + radius);
     if radius.value().is_nan() || radius.value() <= MIN_RELATIVE_GAP * lambda[1].value().abs() {
         return Err(format!(
@@ -73,8 +75,8 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
     } else {
         (b, radius - h)
     };
-    let norm = (v0 * v0 + v1 * v1).sqrt();
-    let (co, s) = (v0 / norm, v1 / norm);
+    let inv_norm = T::one() / (v0 * v0 + v1 * v1).sqrt();
+    let (co, s) = (v0 * inv_norm, v1 * inv_norm);
     // V = [v_1 v_2] with v_1 = (-s, co) (a rotation), W = L^-T V.
     let mut w = Matrix2::new(-s * i00 + co * i10, co * i00 + s * i10, co * i11, s * i11);
     if w[(0, 0)].value() < 0.0 {
@@ -95,6 +97,8 @@ pub struct ModalExpansion<T: Real = f64> {
     d: Matrix2<T>,
     /// `C` with `W' = W C`.
     c: Matrix2<T>,
+    /// `1 / (lambda_2 - lambda_1)`, shared by `C` and its derivative.
+    inv_gap: T,
 }
 
 impl<T: Real> ModalExpansion<T> {
@@ -106,11 +110,11 @@ impl<T: Real> ModalExpansion<T> {
         let l = &basis.lambda;
         let d = w.transpose() * dm * w;
         let half = T::c(0.5);
-        let gap = l[1] - l[0];
+        let inv_gap = T::one() / (l[1] - l[0]);
         let c = Matrix2::new(
             -half * d[(0, 0)],
-            -l[1] * d[(0, 1)] / gap,
-            l[0] * d[(1, 0)] / gap,
+            -l[1] * d[(0, 1)] * inv_gap,
+            l[0] * d[(1, 0)] * inv_gap,
             -half * d[(1, 1)],
         );
         let dlambda = Vector2::new(-l[0] * d[(0, 0)], -l[1] * d[(1, 1)]);
@@ -121,6 +125,7 @@ impl<T: Real> ModalExpansion<T> {
             },
             d,
             c,
+            inv_gap,
         }
     }
 
@@ -134,6 +139,7 @@ impl<T: Real> ModalExpansion<T> {
             },
             d: self.d * s,
             c: self.c * s,
+            inv_gap: self.inv_gap,
         }
     }
 
@@ -148,13 +154,13 @@ impl<T: Real> ModalExpansion<T> {
         let (d, c) = (&self.d, &self.c);
         let dd = c.transpose() * d + w.transpose() * ddm * w + d * c;
         let half = T::c(0.5);
-        let gap = l[1] - l[0];
+        let inv_gap = self.inv_gap;
         let dgap = dl[1] - dl[0];
         // C_01 = -lambda_1 D_01 / gap, C_10 = lambda_0 D_10 / gap
         let dc = Matrix2::new(
             -half * dd[(0, 0)],
-            (-(dl[1] * d[(0, 1)] + l[1] * dd[(0, 1)]) - c[(0, 1)] * dgap) / gap,
-            (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) / gap,
+            ((-(dl[1] * d[(0, 1)] + l[1] * dd[(0, 1)])) - c[(0, 1)] * dgap) * inv_gap,
+            (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) * inv_gap,
             -half * dd[(1, 1)],
         );
         ModalRate {
