@@ -148,6 +148,35 @@ impl<T: Real> ModalExpansion<T> {
     /// differentiating the entries of `C`. Equal to [`modal_second_rate`] with `K' = K'' = 0` up
     /// to rounding.
     pub fn second_rate(&self, basis: &ModalBasis<T>, ddm: &Matrix2<T>) -> ModalRate<T> {
+        let (l, dl, d) = (&basis.lambda, &self.rate.lambda, &self.d);
+        let (dd, dc) = self.rates_of_d_and_c(basis, ddm);
+        ModalRate {
+            lambda: Vector2::new(
+                -dl[0] * d[(0, 0)] - l[0] * dd[(0, 0)],
+                -dl[1] * d[(1, 1)] - l[1] * dd[(1, 1)],
+            ),
+            w: basis.w * (self.c * self.c + dc),
+        }
+    }
+
+    /// `W'' z` of [`ModalExpansion::second_rate`] alone, as `W ((C C + C') z)`: matrix-vector
+    /// products where the full `W''` needs matrix products, and no `lambda''`.
+    pub fn second_rate_times(
+        &self,
+        basis: &ModalBasis<T>,
+        ddm: &Matrix2<T>,
+        z: &Vector2<T>,
+    ) -> Vector2<T> {
+        let (_, dc) = self.rates_of_d_and_c(basis, ddm);
+        basis.w * (self.c * (self.c * z) + dc * z)
+    }
+
+    /// `D'` and `C'` of [`ModalExpansion::second_rate`].
+    fn rates_of_d_and_c(
+        &self,
+        basis: &ModalBasis<T>,
+        ddm: &Matrix2<T>,
+    ) -> (Matrix2<T>, Matrix2<T>) {
         let w = &basis.w;
         let l = &basis.lambda;
         let dl = &self.rate.lambda;
@@ -163,13 +192,7 @@ impl<T: Real> ModalExpansion<T> {
             (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) * inv_gap,
             -half * dd[(1, 1)],
         );
-        ModalRate {
-            lambda: Vector2::new(
-                -dl[0] * d[(0, 0)] - l[0] * dd[(0, 0)],
-                -dl[1] * d[(1, 1)] - l[1] * dd[(1, 1)],
-            ),
-            w: w * (c * c + dc),
-        }
+        (dd, dc)
     }
 }
 
@@ -484,6 +507,10 @@ mod tests {
                     + (closed2.lambda - numeric2.lambda).abs().max(),
                 scale2,
             ));
+            // W'' z alone, against the numeric W'' applied to a vector
+            let zv = Vector2::new(0.7, -1.3);
+            let times = closed.second_rate_times(&b, &ddm, &zv);
+            worst[2] = worst[2].max(rel((times - numeric2.w * zv).abs().max(), scale2));
         }
         eprintln!(
             "closed forms vs numerics (basis, rate, second rate): {:.2e} {:.2e} {:.2e}",
