@@ -102,13 +102,13 @@ pub struct ModalExpansion<T: Real = f64> {
 }
 
 impl<T: Real> ModalExpansion<T> {
-    /// From `M'`: with `D = W^T M' W`, `lambda_i' = -lambda_i D_ii` and `W' = W C`,
+    /// From the symmetric `M'`: with `D = W^T M' W`, `lambda_i' = -lambda_i D_ii` and `W' = W C`,
     /// `C_ii = -D_ii / 2`, `C_ji = -lambda_i D_ji / (lambda_i - lambda_j)`. Equal to
     /// [`modal_rate`] with `K' = 0` up to rounding, in a few dozen flops.
     pub fn new(basis: &ModalBasis<T>, dm: &Matrix2<T>) -> Self {
         let w = &basis.w;
         let l = &basis.lambda;
-        let d = w.transpose() * dm * w;
+        let d = congruence(w, dm);
         let half = T::c(0.5);
         let inv_gap = T::one() / (l[1] - l[0]);
         let c = Matrix2::new(
@@ -143,7 +143,7 @@ impl<T: Real> ModalExpansion<T> {
         }
     }
 
-    /// The second time derivative given `M''`: `D' = C^T D + W^T M'' W + D C`,
+    /// The second time derivative given the symmetric `M''`: `D' = C^T D + W^T M'' W + D C`,
     /// `lambda_i'' = -lambda_i' D_ii - lambda_i D'_ii`, and `W'' = W (C C + C')` with `C'` from
     /// differentiating the entries of `C`. Equal to [`modal_second_rate`] with `K' = K'' = 0` up
     /// to rounding.
@@ -181,7 +181,9 @@ impl<T: Real> ModalExpansion<T> {
         let l = &basis.lambda;
         let dl = &self.rate.lambda;
         let (d, c) = (&self.d, &self.c);
-        let dd = c.transpose() * d + w.transpose() * ddm * w + d * c;
+        // D symmetric: C^T D = (D C)^T, so D' is symmetric too.
+        let dc0 = d * c;
+        let dd = dc0 + dc0.transpose() + congruence(w, ddm);
         let half = T::c(0.5);
         let inv_gap = self.inv_gap;
         let dgap = dl[1] - dl[0];
@@ -194,6 +196,15 @@ impl<T: Real> ModalExpansion<T> {
         );
         (dd, dc)
     }
+}
+
+/// `W^T A W` for a symmetric `A`, as a symmetric matrix: three dot products of the columns of
+/// `W` and `A W` instead of two matrix products.
+fn congruence<T: Real>(w: &Matrix2<T>, a: &Matrix2<T>) -> Matrix2<T> {
+    let aw = a * w;
+    let (w0, w1) = (w.column(0), w.column(1));
+    let off = w0.dot(&aw.column(1));
+    Matrix2::new(w0.dot(&aw.column(0)), off, off, w1.dot(&aw.column(1)))
 }
 
 /// Solves the singular system `(K - lambda M) x = rhs`, completed by `n^T x = c`, by replacing
