@@ -35,6 +35,7 @@ const MIN_RELATIVE_GAP: f64 = 1e-9;
 /// `W = L^-T V`. No trigonometric function, no general factorization. The branch decisions
 /// (row choice, sign rule, gap check) take the values only: with dual numbers the result is the
 /// derivative of the same smooth branch.
+#[inline]
 pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis<T>, String> {
     let not_definite = || format!("inertia matrix {m} is not positive definite");
     if m[(0, 0)].value().is_nan() || m[(0, 0)].value() <= 0.0 {
