@@ -356,8 +356,16 @@ def test_interrupted_study_resumes_to_the_same_table(tmp_path, how):
     f.write_text(STUDY_FILE.format(fmu=thrower(), executor="local", chunk=4, n_k=80)
                  .replace('step = "none"', "step = 0.001"))
     results = tmp_path / "throws.parquet"
-    p = subprocess.Popen([sys.executable, "-m", "elastic_fmu.study", "run", str(f), "--no-progress"], env=ENV,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # A shell starts background jobs with SIGINT ignored and the child would inherit that; the
+    # test stands for a terminal's Ctrl-C, so the child starts with the default disposition.
+    inherited = signal.getsignal(signal.SIGINT)
+    if inherited == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        p = subprocess.Popen([sys.executable, "-m", "elastic_fmu.study", "run", str(f), "--no-progress"], env=ENV,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    finally:
+        signal.signal(signal.SIGINT, inherited)
     deadline = time.time() + 60
     while len(chunk_files(results)) < 3 and time.time() < deadline and p.poll() is None:
         time.sleep(0.01)
