@@ -311,6 +311,9 @@ impl Work {
             budget,
             ..
         } = self;
+        // Slices of the model's constant lengths: the checks on them unroll.
+        let (ns, nz) = (M::N_STATES, M::N_EVENT_INDICATORS);
+        let signs = &signs[..nz];
         let h = stop - t;
         let checks = *m > 0;
         let n_sub = if checks {
@@ -323,7 +326,7 @@ impl Work {
         let tr = cache.get(hs)?;
         if !checks {
             step_affine(&tr.phi, &tr.psi, x, b.as_slice(), x1);
-            check_states(x1, stop)?;
+            check_states(&x1[..ns], stop)?;
             std::mem::swap(x, x1);
             return Ok(Segment::Reached);
         }
@@ -334,18 +337,18 @@ impl Work {
             *c_for = Some(hs.to_bits());
         }
         // Derivatives at the ends of each sub-interval, for the extremum checks.
-        affine(a, x, b.as_slice(), dx0);
+        affine(a, &x[..ns], &b.as_slice()[..ns], &mut dx0[..ns]);
         let mut ta = t;
         for k in 1..=n_sub {
             let tb = if k == n_sub { stop } else { t + k as f64 * hs };
-            affine(&tr.phi, x, c, x1);
-            check_states(x1, tb)?;
+            affine(&tr.phi, &x[..ns], &c[..ns], &mut x1[..ns]);
+            check_states(&x1[..ns], tb)?;
             model.event_indicators(tb, x1, z1);
-            check_indicators(z1, tb)?;
-            affine(a, x1, b.as_slice(), dx1);
+            check_indicators(&z1[..nz], tb)?;
+            affine(a, &x1[..ns], &b.as_slice()[..ns], &mut dx1[..ns]);
             // Earliest evidence of a crossing in [ta, tb]: the end itself, or a confirmed
             // crossing at an interior extremum of some state.
-            let mut right = if any_crossed(signs, z1) {
+            let mut right = if any_crossed(signs, &z1[..nz]) {
                 Some(tb)
             } else {
                 None
@@ -357,19 +360,29 @@ impl Work {
             let mut series: Option<bool> = None;
             let tau_max = hk.max(h_tr);
             let mut best_inner: Option<f64> = None;
-            hermite_extrema(x, dx0, x1, dx1, hk, |th| {
+            let prepare_series = |flow: &mut Flow| {
+                flow.prepare(
+                    a,
+                    &x[..ns],
+                    &dx0[..ns],
+                    tau_max,
+                    h_tr,
+                    &x1[..ns],
+                    &dx1[..ns],
+                )
+            };
+            hermite_extrema(&x[..ns], &dx0[..ns], &x1[..ns], &dx1[..ns], hk, |th| {
                 let ti = ta + th * hk;
                 if ti <= ta || ti >= tb || best_inner.is_some_and(|bi| bi <= ti) {
                     return Ok(());
                 }
                 hermite(x, dx0, x1, dx1, hk, th, xs);
                 model.event_indicators(ti, xs, zs);
-                if any_crossed(signs, zs) {
-                    let usable = *series
-                        .get_or_insert_with(|| flow.prepare(a, x, dx0, tau_max, h_tr, x1, dx1));
+                if any_crossed(signs, &zs[..nz]) {
+                    let usable = *series.get_or_insert_with(|| prepare_series(flow));
                     inside(flow, usable, a, b, x, ti - ta, xs)?;
                     model.event_indicators(ti, xs, zs);
-                    if any_crossed(signs, zs) {
+                    if any_crossed(signs, &zs[..nz]) {
                         best_inner = Some(ti);
                     }
                 }
@@ -380,19 +393,18 @@ impl Work {
             }
             if let Some(tb_ev) = right {
                 // Right end of the bracket: states and indicators there.
-                let usable =
-                    *series.get_or_insert_with(|| flow.prepare(a, x, dx0, tau_max, h_tr, x1, dx1));
+                let usable = *series.get_or_insert_with(|| prepare_series(flow));
                 if tb_ev < tb {
                     inside(flow, usable, a, b, x, tb_ev - ta, x1)?;
                     model.event_indicators(tb_ev, x1, z1);
                 }
-                let ga = margin(signs, z);
-                let gb = margin(signs, z1);
+                let ga = margin(signs, &z[..nz]);
+                let gb = margin(signs, &z1[..nz]);
                 let (_, t_right) = locate(
                     |tau| {
                         inside(flow, usable, a, b, x, tau - ta, xs)?;
                         model.event_indicators(tau, xs, zs);
-                        let g = margin(signs, zs);
+                        let g = margin(signs, &zs[..nz]);
                         if g < 0.0 {
                             x1.copy_from_slice(xs);
                             z1.copy_from_slice(zs);
@@ -406,7 +418,7 @@ impl Work {
                 )?;
                 std::mem::swap(x, x1);
                 std::mem::swap(z, z1);
-                check_states(x, t_right)?;
+                check_states(&x[..ns], t_right)?;
                 return Ok(Segment::Event(t_right));
             }
             // No crossing: the indicators only refine their unknown references.
@@ -648,11 +660,11 @@ impl Engine {
             self.signs.resize(m, 0);
         }
         model.states(&mut w.x);
-        check_states(&w.x, t)?;
+        check_states(&w.x[..n], t)?;
         if m > 0 {
             model.event_indicators(t, &w.x, &mut w.z);
-            check_indicators(&w.z, t)?;
-            adopt(&mut self.signs, &w.z);
+            check_indicators(&w.z[..m], t)?;
+            adopt(&mut self.signs[..m], &w.z[..m]);
         }
         let mut now = t;
         let mut any_event = false;
@@ -722,11 +734,11 @@ impl Engine {
                 }
                 // The model may have switched its mode or reset its states.
                 model.states(&mut w.x);
-                check_states(&w.x, now)?;
+                check_states(&w.x[..n], now)?;
                 if m > 0 {
                     model.event_indicators(now, &w.x, &mut w.z);
-                    check_indicators(&w.z, now)?;
-                    adopt(&mut self.signs, &w.z);
+                    check_indicators(&w.z[..m], now)?;
+                    adopt(&mut self.signs[..m], &w.z[..m]);
                 }
                 if early_return {
                     model.set_states(&w.x);

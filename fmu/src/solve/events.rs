@@ -18,13 +18,15 @@ pub fn adopt(signs: &mut [i8], z: &[f64]) {
 
 /// `min_i s_i·z_i` over the indicators with a known reference (`+∞` if none): negative exactly
 /// when some indicator has crossed. Its first root is the earliest crossing.
+#[inline]
 pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
-    signs
-        .iter()
-        .zip(z)
-        .filter(|(s, _)| **s != 0)
-        .map(|(&s, &v)| f64::from(s) * v)
-        .fold(f64::INFINITY, f64::min)
+    let mut least = f64::INFINITY;
+    for (&s, &v) in signs.iter().zip(z) {
+        // `s·v` for a reference of +1 or -1 is `v` or `-v` exactly.
+        let term = if s > 0 { v } else { -v };
+        least = if s != 0 { least.min(term) } else { least };
+    }
+    least
 }
 
 /// Whether some indicator has crossed: `margin(signs, z) < 0` (the minimum is negative
@@ -47,7 +49,16 @@ pub fn crossed(signs: &[i8], z: &[f64], out: &mut [bool]) {
 /// zero, an infinity or a NaN times zero is a NaN, and a NaN stays one through the sum.
 #[inline]
 pub fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
+    // Two sums, independent, so that pairs go through one vector operation; the order of the
+    // additions does not matter, every term being a zero or a NaN.
+    let mut pairs = v.chunks_exact(2);
+    let mut acc = [0.0f64; 2];
+    for p in &mut pairs {
+        acc[0] += p[0] * 0.0;
+        acc[1] += p[1] * 0.0;
+    }
+    let rest = pairs.remainder().iter().fold(0.0, |acc, &x| acc + x * 0.0);
+    acc[0] + acc[1] + rest == 0.0
 }
 
 /// Index of the first non-finite value, if any.

@@ -29,6 +29,30 @@ pub fn phi_psi(
     phi: &mut [f64],
     psi: &mut [f64],
 ) -> Result<(), String> {
+    // The models' sizes with `n` a constant: the loops unroll and the checks fold; the same
+    // operations in the same order, so the same bits.
+    match n {
+        1 => phi_psi_sized(a, 1, h, phi, psi),
+        2 => phi_psi_sized(a, 2, h, phi, psi),
+        3 => phi_psi_sized(a, 3, h, phi, psi),
+        4 => phi_psi_sized(a, 4, h, phi, psi),
+        5 => phi_psi_sized(a, 5, h, phi, psi),
+        6 => phi_psi_sized(a, 6, h, phi, psi),
+        7 => phi_psi_sized(a, 7, h, phi, psi),
+        8 => phi_psi_sized(a, 8, h, phi, psi),
+        _ => phi_psi_sized(a, n, h, phi, psi),
+    }
+}
+
+/// [`phi_psi`]'s work, inlined into each of its size branches.
+#[inline(always)]
+fn phi_psi_sized(
+    a: &[f64],
+    n: usize,
+    h: f64,
+    phi: &mut [f64],
+    psi: &mut [f64],
+) -> Result<(), String> {
     if a.len() != n * n || phi.len() != n * n || psi.len() != n * n {
         return Err(format!("matrix sizes do not match n = {n}"));
     }
@@ -144,6 +168,7 @@ pub fn phi_psi(
 
 /// Balances column-major `x` in place by a diagonal similarity of powers of two (so the
 /// similarity is exact) until each row and column have comparable norms; the diagonal into `d`.
+#[inline]
 fn balance(x: &mut [f64], n: usize, d: &mut [f64]) {
     d.fill(1.0);
     for _sweep in 0..64 {
@@ -192,12 +217,14 @@ fn balance(x: &mut [f64], n: usize, d: &mut [f64]) {
 }
 
 /// The 1-norm (largest column sum) of column-major `x`.
+#[inline]
 fn norm1(x: &[f64], n: usize) -> f64 {
     x.chunks(n.max(1))
         .map(|col| col.iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 
+#[inline]
 fn identity(m: &mut [f64], n: usize) {
     m.fill(0.0);
     for i in 0..n {
@@ -207,6 +234,7 @@ fn identity(m: &mut [f64], n: usize) {
 
 /// `out = p q` for column-major `n × n` matrices (`out` distinct from both); fixed sizes (the models have 1 to 8 states)
 /// unroll completely, with the same order of additions as the general loop.
+#[inline]
 pub(crate) fn matmul(p: &[f64], q: &[f64], n: usize, out: &mut [f64]) {
     match n {
         1 => matmul_fixed::<1>(p, q, out),

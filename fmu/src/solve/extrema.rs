@@ -6,6 +6,7 @@ use crate::model::ModelResult;
 /// Times inside `(0, 1)` (as fractions of a step of size `h`) where some component's cubic
 /// Hermite interpolant from `(x0, dx0)` to `(x1, dx1)` has an extremum, for components whose
 /// derivative changes sign. Calls `visit` for each.
+#[inline]
 pub fn hermite_extrema(
     x0: &[f64],
     dx0: &[f64],

@@ -40,7 +40,9 @@ impl Flow {
     /// Prepares the series from `x0` (derivative `dx0 = A x0 + b`) for `τ ∈ [0, tau_max]`;
     /// `x_end`, `dx_end` are the states and derivatives at `at_end` (the exponential's result,
     /// `at_end <= tau_max`). Returns whether the series may be used ([`Flow::eval`]).
+    /// Inlined, so that a caller's slices of constant length unroll its loops.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn prepare(
         &mut self,
         a: &nalgebra::DMatrix<f64>,
@@ -123,6 +125,7 @@ impl Flow {
     }
 
     /// The states at `tau` (in `[0, tau_max]`) after a successful [`Flow::prepare`].
+    #[inline]
     pub fn eval(&self, tau: f64, out: &mut [f64]) {
         let th = tau / self.tau_max;
         let (c, x0) = (&self.coeffs[..self.terms * self.n], &self.x0[..]);

@@ -28,6 +28,7 @@ pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
 
 /// `out = m * x + c` on column-major storage, without allocating; fixed sizes (1 to 8 states)
 /// unroll completely, with the same order of additions as the general loop (the same bits).
+#[inline]
 pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
     let data = m.as_slice();
     match out.len() {
@@ -67,6 +68,7 @@ fn affine_fixed<const N: usize>(m: &[f64], x: &[f64], c: &[f64], out: &mut [f64]
 
 /// `out = phi * x + psi * b` in one pass over both column-major matrices, without allocating:
 /// the whole of an exact step when no indicator needs checking.
+#[inline]
 pub fn step_affine(phi: &DMatrix<f64>, psi: &DMatrix<f64>, x: &[f64], b: &[f64], out: &mut [f64]) {
     let (p, q) = (phi.as_slice(), psi.as_slice());
     // Fixed sizes unroll completely (the models have 1 to 8 states); the order of the additions
