@@ -3,7 +3,7 @@
 use fmu::{Capabilities, Context, DefaultExperiment, Model, ModelInfo, ModelResult, Var};
 use serde::{Deserialize, Serialize};
 use viscoelastic::enums::SOURCE;
-use viscoelastic::switching::{bang_bang_sign, sigma, switching_instants};
+use viscoelastic::switching::{sigma, switching_instants};
 use viscoelastic::{Normalized, Source};
 
 fmu::group! {
@@ -59,6 +59,16 @@ impl OptimalExcitation {
 
     fn motor(&self) -> Source {
         Source::from_i32(self.source).unwrap_or(Source::Velocity)
+    }
+
+    /// Index of the first switching instant after `t` (their number when none is, or when `t`
+    /// is NaN, after which no instant comes): a binary search of the ascending instants, so
+    /// `len - index` is the count `viscoelastic::switching::bang_bang_sign` takes.
+    pub(crate) fn later_from(&self, t: f64) -> usize {
+        if t.is_nan() {
+            return self.instants.len();
+        }
+        self.instants.partition_point(|&s| s <= t)
     }
 
     /// The switching instants of the current parameters.
@@ -121,7 +131,7 @@ impl Model for OptimalExcitation {
     fn derivatives(&self, _t: f64, _x: &[f64], _dx: &mut [f64]) {}
 
     fn next_time_event(&self, t: f64) -> Option<f64> {
-        self.instants.iter().copied().find(|&s| s > t)
+        self.instants.get(self.later_from(t)).copied()
     }
 
     fn time_event(&mut self, t: f64, ctx: &mut Context) -> ModelResult {
@@ -133,8 +143,12 @@ impl Model for OptimalExcitation {
     fn outputs(&mut self, t: f64) {
         let tau = (self.t_f - t).max(0.0);
         self.sigma = sigma(self.motor(), &self.params(), tau);
-        self.u = self.u_max * bang_bang_sign(&self.instants, t);
-        self.next_switch_time = self.next_time_event(t).unwrap_or(self.t_f);
+        // One binary search gives both the sign (the parity of the instants after `t`) and the
+        // next instant: a step costs the same however many instants there are.
+        let first_later = self.later_from(t);
+        let later = self.instants.len() - first_later;
+        self.u = self.u_max * if later % 2 == 0 { 1.0 } else { -1.0 };
+        self.next_switch_time = self.instants.get(first_later).copied().unwrap_or(self.t_f);
     }
 
     fn outputs_finite(&self) -> Option<bool> {

@@ -46,6 +46,31 @@ fn bang_bang_follows_the_switching_function() {
     }
 }
 
+/// The binary search of the instants gives what counting them one by one gives: the sign of
+/// `bang_bang_sign` and the first later instant, on the instants, between them, beyond them and
+/// at NaN; with many instants (a light damping over a long horizon).
+#[test]
+fn searched_instants_agree_with_counting_them() {
+    let mut m = excitation(Source::Velocity, 0.05, 1.0);
+    m.omega = 2000.0;
+    m.t_f = 3.0;
+    m.initialize(&mut Context::discard()).unwrap();
+    assert!(m.instants.len() > 1000);
+    let instants = m.instants.clone();
+    let mut times = vec![-1.0, 0.0, 3.0, 4.0, f64::NAN];
+    for &s in &instants {
+        times.extend([s, s.next_down(), s.next_up()]);
+    }
+    for t in times {
+        m.outputs(t);
+        let counted = viscoelastic::switching::bang_bang_sign(&instants, t);
+        assert_eq!(m.u, counted, "t = {t}");
+        let first = instants.iter().copied().find(|&s| s > t);
+        assert_eq!(m.next_time_event(t), first, "t = {t}");
+        assert_eq!(m.next_switch_time, first.unwrap_or(m.t_f), "t = {t}");
+    }
+}
+
 #[test]
 fn switching_instants_and_next_switch_time() {
     let mut m = excitation(Source::Velocity, 1.0, 1.0);
