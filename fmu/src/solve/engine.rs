@@ -360,17 +360,20 @@ impl Work {
             let mut series: Option<bool> = None;
             let tau_max = hk.max(h_tr);
             let mut best_inner: Option<f64> = None;
-            let prepare_series = |flow: &mut Flow| {
-                flow.prepare(
-                    a,
-                    &x[..ns],
-                    &dx0[..ns],
-                    tau_max,
-                    h_tr,
-                    &x1[..ns],
-                    &dx1[..ns],
-                )
-            };
+            // The series from the sub-interval's start, on slices of constant length.
+            macro_rules! prepare_series {
+                () => {
+                    flow.prepare(
+                        a,
+                        &x[..ns],
+                        &dx0[..ns],
+                        tau_max,
+                        h_tr,
+                        &x1[..ns],
+                        &dx1[..ns],
+                    )
+                };
+            }
             hermite_extrema(&x[..ns], &dx0[..ns], &x1[..ns], &dx1[..ns], hk, |th| {
                 let ti = ta + th * hk;
                 if ti <= ta || ti >= tb || best_inner.is_some_and(|bi| bi <= ti) {
@@ -379,7 +382,7 @@ impl Work {
                 hermite(x, dx0, x1, dx1, hk, th, xs);
                 model.event_indicators(ti, xs, zs);
                 if any_crossed(signs, &zs[..nz]) {
-                    let usable = *series.get_or_insert_with(|| prepare_series(flow));
+                    let usable = *series.get_or_insert_with(|| prepare_series!());
                     inside(flow, usable, a, b, x, ti - ta, xs)?;
                     model.event_indicators(ti, xs, zs);
                     if any_crossed(signs, &zs[..nz]) {
@@ -393,7 +396,7 @@ impl Work {
             }
             if let Some(tb_ev) = right {
                 // Right end of the bracket: states and indicators there.
-                let usable = *series.get_or_insert_with(|| prepare_series(flow));
+                let usable = *series.get_or_insert_with(|| prepare_series!());
                 if tb_ev < tb {
                     inside(flow, usable, a, b, x, tb_ev - ta, x1)?;
                     model.event_indicators(tb_ev, x1, z1);

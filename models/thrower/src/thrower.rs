@@ -220,7 +220,11 @@ impl Thrower {
     }
 
     fn motor_acc(&self, x: &[f64]) -> f64 {
-        let f_c = self.contact_force_of(x);
+        self.motor_acc_at(self.contact_force_of(x))
+    }
+
+    /// [`Thrower::motor_acc`] given the contact force `f_c` of the states.
+    fn motor_acc_at(&self, f_c: f64) -> f64 {
         match self.motor {
             Motor::Driving | Motor::Coasting => (self.motor_force(f_c) - f_c) / self.m_m,
             Motor::Sliding | Motor::Stopped => 0.0,
@@ -515,7 +519,9 @@ impl Model for Thrower {
     }
 
     fn event_indicators(&self, _t: f64, x: &[f64], z: &mut [f64]) {
-        z[..N_INDICATORS].fill(-1.0);
+        // The lengths checked once; the contact force computed once.
+        let (x, z) = (&x[..4], &mut z[..N_INDICATORS]);
+        z.fill(-1.0);
         let f_c = self.contact_force_of(x);
         if self.motor != Motor::Stopped {
             z[STROKE] = x[2] - self.l_motor;
@@ -534,7 +540,7 @@ impl Model for Thrower {
             }
         }
         if matches!(self.motor, Motor::Driving | Motor::Coasting) {
-            z[MOTOR_PEAK] = -self.motor_acc(x);
+            z[MOTOR_PEAK] = -self.motor_acc_at(f_c);
         }
     }
 
