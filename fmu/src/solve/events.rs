@@ -24,7 +24,9 @@ pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
     for (&s, &v) in signs.iter().zip(z) {
         // `s·v` for a reference of +1 or -1 is `v` or `-v` exactly.
         let term = if s > 0 { v } else { -v };
-        least = if s != 0 { least.min(term) } else { least };
+        // `f64::min` as one comparison: a NaN term is skipped as `min` skips it (of two
+        // zeros either may stand, as with `min`; the sign of a zero margin decides nothing).
+        least = if s != 0 && term < least { term } else { least };
     }
     least
 }

@@ -112,7 +112,9 @@ fn phi_psi_sized(
         let mut size = 0.0_f64;
         for (t, &v) in term.iter_mut().zip(next.iter()) {
             *t = v * inv;
-            size = size.max(t.abs());
+            // `f64::max` as one comparison: a NaN term leaves `size` as `max` would.
+            let a = t.abs();
+            size = if a > size { a } else { size };
         }
         for ((p, q), &t) in phi.iter_mut().zip(psi.iter_mut()).zip(term.iter()) {
             *p += t;
