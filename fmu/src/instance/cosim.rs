@@ -173,46 +173,60 @@ impl<M: Model> Instance<M> {
                 info.event_handling_needed = adv.event && self.event_mode_used;
                 // OK only with finite outputs: computed now rather than at the next read.
                 if let Err(msg) = self.refresh_after_step() {
-                    self.core.lifecycle = Lifecycle::StepFailed;
-                    return self.fail(
-                        Status::Discard,
-                        format!(
-                            "{} from t = {t} with h = {h}: {msg}",
-                            Call::DoStep.name(api)
-                        ),
-                    );
+                    return self.step_failed(t, h, msg, true);
                 }
                 if !adv.exhausted {
                     return Self::ok_or_warning(warned);
                 }
-                let why = format!(
-                    "{} from t = {t} with h = {h} stopped at t = {} after the most work one \
-                     call may do ({} solver steps): the model needs very small steps here (stiff \
-                     dynamics or extreme parameters); take shorter communication steps or check \
-                     the parameters",
-                    Call::DoStep.name(api),
-                    adv.time,
-                    crate::solve::WORK_BUDGET
-                );
-                if early {
-                    // FMI 3.0 with early return: the host continues from the time reached.
-                    return self.fail(Status::Warning, why);
-                }
-                info.early_return = false;
-                self.core.lifecycle = Lifecycle::StepFailed;
-                self.fail(Status::Discard, why)
+                self.work_exhausted(t, h, adv.time, early, info)
             }
-            Err(msg) => {
-                self.core.lifecycle = Lifecycle::Error;
-                self.fail(
-                    Status::Error,
-                    format!(
-                        "{} from t = {t} with h = {h} failed: {msg}",
-                        Call::DoStep.name(api)
-                    ),
-                )
-            }
+            Err(msg) => self.step_failed(t, h, msg, false),
         }
+    }
+
+    /// A step that stopped at `reached` after the most work one call may do.
+    #[cold]
+    #[inline(never)]
+    fn work_exhausted(
+        &mut self,
+        t: f64,
+        h: f64,
+        reached: f64,
+        early: bool,
+        info: &mut StepInfo,
+    ) -> Status {
+        let why = format!(
+            "{} from t = {t} with h = {h} stopped at t = {reached} after the most work one \
+             call may do ({} solver steps): the model needs very small steps here (stiff \
+             dynamics or extreme parameters); take shorter communication steps or check \
+             the parameters",
+            Call::DoStep.name(self.api),
+            crate::solve::WORK_BUDGET
+        );
+        if early {
+            // FMI 3.0 with early return: the host continues from the time reached.
+            return self.fail(Status::Warning, why);
+        }
+        info.early_return = false;
+        self.core.lifecycle = Lifecycle::StepFailed;
+        self.fail(Status::Discard, why)
+    }
+
+    /// A step that failed with `msg`: discarded when its outputs are not finite
+    /// (`discard`), else the model or the solver failed and the instance is in the error state.
+    /// The failures of a step are out of line, so that the step's own path stays short.
+    #[cold]
+    #[inline(never)]
+    fn step_failed(&mut self, t: f64, h: f64, msg: String, discard: bool) -> Status {
+        let name = Call::DoStep.name(self.api);
+        if discard {
+            self.core.lifecycle = Lifecycle::StepFailed;
+            let message = format!("{name} from t = {t} with h = {h}: {msg}");
+            return self.fail(Status::Discard, message);
+        }
+        self.core.lifecycle = Lifecycle::Error;
+        let message = format!("{name} from t = {t} with h = {h} failed: {msg}");
+        self.fail(Status::Error, message)
     }
 
     /// FMI 3.0 Co-Simulation: back from event mode to stepping.
