@@ -16,15 +16,15 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 fn dahlquist(test: &str, variant: &Variant) -> (PathBuf, Fmu) {
-    let dir = scratch(test);
-    let path = build_dahlquist(&dir, "Dahlquist.fmu", variant).unwrap();
-    let fmu = Fmu::open(&path).unwrap();
-    (dir, fmu)
+    common::built("it", test, |dir| {
+        build_dahlquist(dir, "Dahlquist.fmu", variant)
+    })
 }
 
 fn open_err(test: &str, variant: &Variant) -> ImportError {
-    let dir = scratch(test);
-    common::open_err(&build_dahlquist(&dir, "Dahlquist.fmu", variant).unwrap())
+    common::built_err("it", test, |dir| {
+        build_dahlquist(dir, "Dahlquist.fmu", variant)
+    })
 }
 
 #[test]

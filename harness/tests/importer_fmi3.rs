@@ -18,15 +18,11 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 fn decay3(test: &str, variant: &Variant3) -> (PathBuf, Fmu) {
-    let dir = scratch(test);
-    let path = build_decay3(&dir, "Decay3.fmu", variant).unwrap();
-    let fmu = Fmu::open(&path).unwrap();
-    (dir, fmu)
+    common::built("it3", test, |dir| build_decay3(dir, "Decay3.fmu", variant))
 }
 
 fn open_err(test: &str, variant: &Variant3) -> ImportError {
-    let dir = scratch(test);
-    common::open_err(&build_decay3(&dir, "Decay3.fmu", variant).unwrap())
+    common::built_err("it3", test, |dir| build_decay3(dir, "Decay3.fmu", variant))
 }
 
 /// The FMU with `xml` as its model description.

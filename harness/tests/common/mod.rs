@@ -16,6 +16,28 @@ pub fn scratch(kind: &str, test: &str) -> PathBuf {
     dir
 }
 
+/// The FMU that `build` writes into the fresh scratch directory `kind`/`test`, opened; the
+/// directory is returned too, since the test owns it.
+pub fn built(
+    kind: &str,
+    test: &str,
+    build: impl FnOnce(&Path) -> Result<PathBuf, String>,
+) -> (PathBuf, Fmu) {
+    let dir = scratch(kind, test);
+    let fmu = Fmu::open(build(&dir).unwrap()).unwrap();
+    (dir, fmu)
+}
+
+/// The error of opening and instantiating the FMU that `build` writes into the fresh scratch
+/// directory `kind`/`test`.
+pub fn built_err(
+    kind: &str,
+    test: &str,
+    build: impl FnOnce(&Path) -> Result<PathBuf, String>,
+) -> ImportError {
+    open_err(&build(&scratch(kind, test)).unwrap())
+}
+
 /// The error of opening and instantiating the FMU at `path`, which must fail.
 pub fn open_err(path: &Path) -> ImportError {
     Fmu::open(path)
