@@ -14,7 +14,9 @@ const STEP_STATES: States = Call::DoStep.allowed(Interface::CoSimulation, Api::F
 
 impl<M: Model> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        self.do_step_info(t, h).0
+        // FMI 2.0 has no step information to return: none is assembled and copied out.
+        let mut info = StepInfo::default();
+        self.do_step_inner(t, h, &mut info)
     }
 
     /// [`Instance::do_step`] with what FMI 3.0 reports: with early return allowed (see
@@ -128,12 +130,13 @@ impl<M: Model> Instance<M> {
         // Every rule in one branch on the way in; the refusal, out of line, says which failed.
         let now = self.core.time;
         let t_end = t + h;
+        // `&` rather than `&&`: the tests are cheap and free of effects, one branch for all.
+        // Finite values times zero are zero, the others NaN.
         let acceptable = STEP_STATES.contains(self.core.lifecycle)
-            && self.core.interface == Interface::CoSimulation
-            && t.is_finite()
-            && h.is_finite()
-            && h > 0.0
-            && (t - now).abs() <= TIME_MATCH_TOLERANCE * now.abs().max(1.0)
+            & (self.core.interface == Interface::CoSimulation)
+            & (t * 0.0 + h * 0.0 == 0.0)
+            & (h > 0.0)
+            & ((t - now).abs() <= TIME_MATCH_TOLERANCE * now.abs().max(1.0))
             && self
                 .core
                 .stop_time

@@ -194,8 +194,15 @@ impl Work {
 
     fn affine_step<M: Model>(&mut self, model: &mut M, t: f64, t_end: f64) -> ModelResult {
         // Slices of the model's constant length: the loops unroll.
+        // Up to eight states the step works on the stack, whose lengths the compiler knows
+        // (no bounds checks, no loads of the scratch vectors' lengths).
         let n = M::N_STATES;
-        let (x, x1) = (&mut self.x[..n], &mut self.x1[..n]);
+        let (mut xs, mut x1s) = ([0.0f64; 8], [0.0f64; 8]);
+        let (x, x1) = if n <= 8 {
+            (&mut xs[..n], &mut x1s[..n])
+        } else {
+            (&mut self.x[..n], &mut self.x1[..n])
+        };
         model.states(x);
         let tr = self.cache.get(t_end - t)?;
         step_affine(&tr.phi, &tr.psi, x, &self.b.as_slice()[..n], x1);
@@ -621,7 +628,8 @@ impl Engine {
             self.work.known = false;
         }
         let (t, t_end, tol) = (span.t, span.t_end, span.tolerance);
-        let valid = t.is_finite() && t_end.is_finite() && tol.is_finite() && tol > 0.0;
+        // Finite values times zero are zero, the others NaN: one branch for the three.
+        let valid = t * 0.0 + t_end * 0.0 + tol * 0.0 == 0.0 && tol > 0.0;
         if valid && let Some(done) = self.work.quick_step(model, t, t_end) {
             done?;
             return Ok(Advance {
@@ -648,10 +656,11 @@ impl Engine {
             tolerance,
             early_return,
         } = span;
-        if !(t.is_finite() && t_end.is_finite() && t_end >= t) {
+        // Finite values times zero are zero, the others NaN.
+        if !(t * 0.0 + t_end * 0.0 == 0.0 && t_end >= t) {
             return Err(format!("cannot advance from t = {t} to {t_end}"));
         }
-        if !(tolerance.is_finite() && tolerance > 0.0) {
+        if !(tolerance * 0.0 == 0.0 && tolerance > 0.0) {
             return Err(format!(
                 "solver tolerance must be positive, got {tolerance}"
             ));
