@@ -68,6 +68,11 @@ impl OptimalExcitation {
         if t.is_nan() {
             return self.instants.len();
         }
+        // A few instants (the usual case): a scan is shorter than a binary search, and gives
+        // the same index, the instants being ascending.
+        if self.instants.len() <= 4 {
+            return self.instants.iter().take_while(|&&s| s <= t).count();
+        }
         self.instants.partition_point(|&s| s <= t)
     }
 
