@@ -52,7 +52,9 @@ pub fn affine(m: &DMatrix<f64>, x: &[f64], c: &[f64], out: &mut [f64]) {
     }
 }
 
-/// [`affine`] for `N` states, accumulating in registers.
+/// [`affine`] for `N` states, accumulating in registers; inline, so that the caller's known
+/// lengths remove its slice checks and the call.
+#[inline]
 fn affine_fixed<const N: usize>(m: &[f64], x: &[f64], c: &[f64], out: &mut [f64]) {
     let (m, x) = (&m[..N * N], &x[..N]);
     let mut acc = [0.0f64; N];
@@ -242,6 +244,7 @@ impl TransitionCache {
     }
 
     /// Spectral radius bound of the current matrix (infinite before any `select`).
+    #[inline]
     pub fn rho(&self) -> f64 {
         self.current.map_or(f64::INFINITY, |i| self.systems[i].rho)
     }
