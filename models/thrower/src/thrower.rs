@@ -299,6 +299,19 @@ impl Thrower {
         ));
     }
 
+    /// Whether [`Thrower::resolve`] without crossings might change more than the peaks: each of
+    /// its conditions, or a weaker one, as one branch-free test (a step's usual case is a no).
+    fn may_change_phase(&self) -> bool {
+        let over_spring = self.contact & !self.spring_flag & (self.x_m - self.x_l > self.l_spring);
+        let stroke = (self.motor != Motor::Stopped) & (self.x_m > self.l_motor);
+        let velocity = (self.motor == Motor::Driving)
+            & (self.velocity_limit != VelocityLimit::None.value())
+            & (self.v_m > self.v_max);
+        let sliding = self.motor == Motor::Sliding;
+        let negative = self.contact & (self.contact_force_of(&self.state_vec()) < 0.0);
+        over_spring | stroke | velocity | sliding | negative
+    }
+
     /// Applies every phase change whose condition holds at the current state. `crossed` says
     /// which indicators changed sign; each is checked against the state and the direction of
     /// motion, so a crossing in the wrong direction or a touch changes nothing.
@@ -552,6 +565,11 @@ impl Model for Thrower {
     fn step_begin(&mut self, t: f64, _h: f64, ctx: &mut Context) -> ModelResult {
         // A changed throttle may leave the current phase inconsistent (the held velocity needs
         // more force than is now commanded, or a force dip already below zero).
+        if !self.may_change_phase() {
+            // What `resolve` does then: it records the peaks and nothing else.
+            self.record_peaks();
+            return Ok(());
+        }
         let phase = (self.contact, self.motor);
         self.resolve(t, &[], ctx);
         if (self.contact, self.motor) != phase {

@@ -418,3 +418,73 @@ fn grazing_velocity_limit_is_caught_by_model_and_reference() {
         assert!(m.v_m_max <= p.v_max * (1.0 + 1e-12), "k {k}: {}", m.v_m_max);
     }
 }
+
+/// `step_begin` skips the phase logic when none of its conditions can hold: over phases,
+/// options and states on both sides of every threshold, it leaves the model exactly as the
+/// full logic (an event without crossings) does.
+#[test]
+fn step_begin_shortcut_matches_the_full_phase_logic() {
+    use crate::throw::Motor;
+    let motors = [
+        Motor::Driving,
+        Motor::Sliding,
+        Motor::Coasting,
+        Motor::Stopped,
+    ];
+    let positions = [0.0, 0.5, 1.0, 1.5, f64::NAN];
+    let velocities = [-1.0, 0.0, 5.0, 6.0, f64::NAN];
+    let mut phases = Vec::new();
+    for contact in [true, false] {
+        for motor in motors {
+            for spring_flag in [true, false] {
+                for limit in [0, 1, 2, 7] {
+                    phases.push((contact, motor, spring_flag, limit));
+                }
+            }
+        }
+    }
+    let mut states = Vec::new();
+    for x_l in positions {
+        for v_l in velocities {
+            for x_m in positions {
+                for v_m in velocities {
+                    states.push([x_l, v_l, x_m, v_m]);
+                }
+            }
+        }
+    }
+    let (mut changed, mut cases) = (0, 0);
+    for (contact, motor, spring_flag, limit) in phases {
+        for throttle in [1.0, 0.01] {
+            for &[x_l, v_l, x_m, v_m] in &states {
+                let mut m = Thrower {
+                    velocity_limit: limit,
+                    throttle,
+                    x_l,
+                    v_l,
+                    x_m,
+                    v_m,
+                    spring_flag,
+                    ..Thrower::default()
+                };
+                m.set_phase_for_test(contact, motor);
+                let mut full = m.clone();
+                let mut ctx = Context::discard();
+                full.event(0.25, &[], &mut ctx).unwrap();
+                m.step_begin(0.25, 1e-3, &mut ctx).unwrap();
+                assert_eq!(
+                    format!("{m:?}"),
+                    format!("{full:?}"),
+                    "contact {contact}, {motor:?}, flag {spring_flag}, limit {limit}, \
+                     throttle {throttle}, x = {x_l} {v_l} {x_m} {v_m}"
+                );
+                cases += 1;
+                if (full.contact, full.motor, full.spring_flag) != (contact, motor, spring_flag) {
+                    changed += 1;
+                }
+            }
+        }
+    }
+    // Both kinds of case occur: phase changes and steps that only record the peaks.
+    assert!(changed > 0 && changed < cases, "{changed} of {cases}");
+}
