@@ -488,6 +488,13 @@ pub trait Model: Default + Clone + Send + Serialize + DeserializeOwned + 'static
     /// step with nothing to locate is one matrix product). False: asked at every segment.
     const STEADY_SYSTEM: bool = false;
 
+    /// Whether the event indicators depend only on the states and on values that change as
+    /// [`Model::STEADY_SYSTEM`] says (a `step_begin` that changes any value the indicators read
+    /// says so with [`Context::system_changed`]), never on the time. The engine then takes the
+    /// indicators a step ended with as those the next step starts from, when the states there
+    /// have the same bits. False: evaluated at the start of every step.
+    const STEADY_INDICATORS: bool = false;
+
     /// If the current mode is affine with the current inputs, `x' = A x + b`, fills `a`
     /// (N_STATES x N_STATES, zeroed by the caller) and `b` and returns true: the framework then
     /// propagates exactly with the matrix exponential. Returns false for nonlinear dynamics.

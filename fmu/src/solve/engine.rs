@@ -88,6 +88,10 @@ struct Work {
     /// [`Model::STEADY_SYSTEM`] until the system may have changed ([`Engine::system_changed`],
     /// an event, a `step_begin` that said so).
     known: bool,
+    /// `z` holds the indicators of the model's current values at the states in `x`, where the
+    /// last `advance` ended (kept for a model with [`Model::STEADY_INDICATORS`], so that the
+    /// next step starting from these states does not evaluate and check them again).
+    z_known: bool,
     /// What `Model::linear` returned when `known`.
     affine: bool,
     /// `c` holds `Psi b` of the known system for the sub-interval of these bits.
@@ -139,10 +143,38 @@ impl Work {
         self.a = DMatrix::zeros(n, n);
         self.b = DVector::zeros(n);
         self.cache.clear();
-        self.known = false;
+        self.forget();
         self.c_for = None;
         self.stages.resize(n);
         self.sized = true;
+    }
+
+    /// The model's values may have changed: its system and its indicators are asked for anew.
+    #[inline]
+    fn forget(&mut self) {
+        self.known = false;
+        self.z_known = false;
+    }
+
+    /// The states at the start of a step into `x`; true when they have the bits of those
+    /// `z_known` was kept for, so that `z` holds their indicators.
+    #[inline]
+    fn start_states<M: Model>(&mut self, model: &M) -> bool {
+        let n = M::N_STATES;
+        let keep = M::STEADY_INDICATORS && self.z_known && n <= 8;
+        self.z_known = false;
+        if !keep {
+            model.states(&mut self.x);
+            return false;
+        }
+        let mut now = [0.0f64; 8];
+        model.states(&mut now[..n]);
+        let same = now[..n]
+            .iter()
+            .zip(&self.x[..n])
+            .fold(true, |same, (a, b)| same & (a.to_bits() == b.to_bits()));
+        self.x[..n].copy_from_slice(&now[..n]);
+        same
     }
 
     /// Whether the current mode is affine, with `a` and `b` its system and `a` selected in the
@@ -558,14 +590,14 @@ impl Engine {
     /// does not recompute them.
     pub fn keep_caches_of(&mut self, old: Engine) {
         self.work = old.work;
-        self.work.known = false;
+        self.work.forget();
     }
 
     /// The model's values changed from outside the engine (a value set, an initialization, an
     /// FMU state restored, an event handled by the host): the next [`Engine::advance_tracked`]
     /// asks `Model::linear` again.
     pub fn system_changed(&mut self) {
-        self.work.known = false;
+        self.work.forget();
     }
 
     /// An engine sized for `M` (sizes are also fixed lazily, e.g. after deserialization).
@@ -604,7 +636,7 @@ impl Engine {
         early_return: bool,
         ctx: &mut Context,
     ) -> ModelResult<Advance> {
-        self.work.known = false;
+        self.work.forget();
         let span = Span {
             t,
             t_end,
@@ -625,7 +657,7 @@ impl Engine {
         ctx: &mut Context,
     ) -> ModelResult<Advance> {
         if ctx.take_system_changed() {
-            self.work.known = false;
+            self.work.forget();
         }
         let (t, t_end, tol) = (span.t, span.t_end, span.tolerance);
         // Finite values times zero are zero, the others NaN: one branch for the three.
@@ -671,13 +703,19 @@ impl Engine {
         if self.signs.len() != m {
             self.signs.resize(m, 0);
         }
-        model.states(&mut w.x);
+        // Where the last step ended with checked indicators, they hold at these states.
+        let kept = w.start_states(model);
         check_states(&w.x[..n], t)?;
         if m > 0 {
-            model.event_indicators(t, &w.x, &mut w.z);
-            check_indicators(&w.z[..m], t)?;
+            if !kept {
+                model.event_indicators(t, &w.x, &mut w.z);
+                check_indicators(&w.z[..m], t)?;
+            }
             adopt(&mut self.signs[..m], &w.z[..m]);
         }
+        // Whether the last segment was exact and reached its end: it left the indicators at
+        // the final states in `z`.
+        let mut exact_end = false;
         let mut now = t;
         let mut any_event = false;
         let mut instant = (f64::NAN, 0usize);
@@ -697,8 +735,11 @@ impl Engine {
                 // Nothing moves continuously and nothing is watched: only time events matter.
                 Segment::Reached
             } else if n > 0 && w.system(model) {
-                w.linear_segment(model, &self.signs, now, stop)?
+                let s = w.linear_segment(model, &self.signs, now, stop)?;
+                exact_end = matches!(s, Segment::Reached);
+                s
             } else {
+                exact_end = false;
                 w.dopri_segment(model, &mut self.ctl, &mut self.signs, now, stop, tolerance)?
             };
             let state_event = match segment {
@@ -763,6 +804,9 @@ impl Engine {
             }
         }
         model.set_states(&w.x);
+        // Events and time events leave the loop's flags as they are: only a call without any
+        // keeps the indicators.
+        w.z_known = M::STEADY_INDICATORS && m > 0 && exact_end && !any_event && !exhausted;
         Ok(Advance {
             time: if exhausted { now } else { t_end },
             event: any_event && !exhausted,

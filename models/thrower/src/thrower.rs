@@ -497,6 +497,10 @@ impl Model for Thrower {
     /// rest of `A` and `b` are parameters and the throttle.
     const STEADY_SYSTEM: bool = true;
 
+    /// The indicators read the states, the parameters, the throttle, the phase and the spring
+    /// flag, never the time; `step_begin` says when it changes the latter two.
+    const STEADY_INDICATORS: bool = true;
+
     fn linear(&self, a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         let d = self.dynamics();
         for i in 0..4 {
@@ -570,9 +574,10 @@ impl Model for Thrower {
             self.record_peaks();
             return Ok(());
         }
-        let phase = (self.contact, self.motor);
+        // The phase decides the system; it and the spring flag, the indicators.
+        let phase = (self.contact, self.motor, self.spring_flag);
         self.resolve(t, &[], ctx);
-        if (self.contact, self.motor) != phase {
+        if (self.contact, self.motor, self.spring_flag) != phase {
             ctx.system_changed();
         }
         Ok(())
