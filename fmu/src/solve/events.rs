@@ -35,15 +35,17 @@ pub fn margin(signs: &[i8], z: &[f64]) -> f64 {
 /// exactly when some term is; NaN terms count in neither), in one pass.
 #[inline]
 pub fn any_crossed(signs: &[i8], z: &[f64]) -> bool {
-    signs.iter().zip(z).fold(false, |any, (&s, &v)| {
-        any | (s != 0 && f64::from(s) * v < 0.0)
-    })
+    // An unknown reference (0) gives a zero or a NaN product, never a negative one.
+    signs
+        .iter()
+        .zip(z)
+        .fold(false, |any, (&s, &v)| any | (f64::from(s) * v < 0.0))
 }
 
 /// Marks every crossed indicator.
 pub fn crossed(signs: &[i8], z: &[f64], out: &mut [bool]) {
     for ((o, &s), &v) in out.iter_mut().zip(signs).zip(z) {
-        *o = s != 0 && f64::from(s) * v < 0.0;
+        *o = f64::from(s) * v < 0.0;
     }
 }
 
@@ -74,7 +76,17 @@ mod tests {
 
     #[test]
     fn crossings_and_adopted_signs_follow_the_convention() {
-        let values = [-2.0, -1e-300, -0.0, 0.0, 1e-300, 3.0, f64::NAN];
+        let values = [
+            f64::NEG_INFINITY,
+            -2.0,
+            -1e-300,
+            -0.0,
+            0.0,
+            1e-300,
+            3.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
         for &s0 in &[-1i8, 0, 1] {
             for &s1 in &[-1i8, 0, 1] {
                 for &v0 in &values {
