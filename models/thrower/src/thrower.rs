@@ -312,6 +312,18 @@ impl Thrower {
         over_spring | stroke | velocity | sliding | negative
     }
 
+    /// The phase logic at a step's start, out of line, so that the usual step that skips it
+    /// saves no registers for it.
+    #[inline(never)]
+    fn resolve_at_step_begin(&mut self, t: f64, ctx: &mut Context) {
+        // The phase decides the system; it and the spring flag, the indicators.
+        let phase = (self.contact, self.motor, self.spring_flag);
+        self.resolve(t, &[], ctx);
+        if (self.contact, self.motor, self.spring_flag) != phase {
+            ctx.system_changed();
+        }
+    }
+
     /// Applies every phase change whose condition holds at the current state. `crossed` says
     /// which indicators changed sign; each is checked against the state and the direction of
     /// motion, so a crossing in the wrong direction or a touch changes nothing.
@@ -574,12 +586,7 @@ impl Model for Thrower {
             self.record_peaks();
             return Ok(());
         }
-        // The phase decides the system; it and the spring flag, the indicators.
-        let phase = (self.contact, self.motor, self.spring_flag);
-        self.resolve(t, &[], ctx);
-        if (self.contact, self.motor, self.spring_flag) != phase {
-            ctx.system_changed();
-        }
+        self.resolve_at_step_begin(t, ctx);
         Ok(())
     }
 
