@@ -283,36 +283,12 @@ impl Op {
 
 fn typed(version: FmiVersion, verb: &str, ty: Ty) -> &'static str {
     let suffix = ty.suffix(version);
-    // A fixed set of names, so that each is a &'static str the judge can match on.
-    const NAMES: &[&str] = &[
-        "fmi2GetReal",
-        "fmi2GetInteger",
-        "fmi2GetBoolean",
-        "fmi2GetString",
-        "fmi2SetReal",
-        "fmi2SetInteger",
-        "fmi2SetBoolean",
-        "fmi2SetString",
-        "fmi3GetFloat64",
-        "fmi3GetFloat32",
-        "fmi3GetInt32",
-        "fmi3GetInt64",
-        "fmi3GetBoolean",
-        "fmi3GetString",
-        "fmi3GetBinary",
-        "fmi3SetFloat64",
-        "fmi3SetFloat32",
-        "fmi3SetInt32",
-        "fmi3SetInt64",
-        "fmi3SetBoolean",
-        "fmi3SetString",
-        "fmi3SetBinary",
-    ];
-    let prefix = match version {
-        FmiVersion::Fmi2 => "fmi2",
-        FmiVersion::Fmi3 => "fmi3",
+    // The standard's own names, so that each is a &'static str the judge can match on.
+    let (prefix, names): (&str, &'static [&'static str]) = match version {
+        FmiVersion::Fmi2 => ("fmi2", &fmi_common::fmi2::COMMON_FUNCTIONS),
+        FmiVersion::Fmi3 => ("fmi3", &fmi_common::fmi3::COMMON_FUNCTIONS),
     };
-    NAMES
+    names
         .iter()
         .find(|n| {
             n.strip_prefix(prefix)
