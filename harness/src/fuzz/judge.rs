@@ -411,34 +411,20 @@ pub fn allowed(version: FmiVersion, function: &str, state: State, ctx: &Context3
     }
 }
 
-/// A returned status, as the standard names them (`fmi2Pending` only from an asynchronous step).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
+/// A returned status: `fmi_common`'s, the codes both standards define.
+pub use fmi_common::Status;
+
+/// The status a C function returned; `None` for a code outside the standard's enumeration.
+pub fn status_of(raw: i32) -> Option<Status> {
+    match Status::from_raw(raw) {
+        Status::Invalid(_) => None,
+        s => Some(s),
+    }
 }
 
-impl Status {
-    pub fn from_raw(raw: i32) -> Option<Status> {
-        Some(match raw {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
-            _ => return None,
-        })
-    }
-
-    /// OK or Warning: the call succeeded.
-    pub fn succeeded(self) -> bool {
-        matches!(self, Status::Ok | Status::Warning)
-    }
+/// OK or Warning: the call succeeded.
+pub fn succeeded(status: Status) -> bool {
+    matches!(status, Status::Ok | Status::Warning)
 }
 
 /// The state after `function` returned `status` in `state` (the FMU-state restore is decided
@@ -474,6 +460,8 @@ fn next2(function: &str, status: Status, state: State, co_simulation: bool) -> S
                 state
             };
         }
+        // status_of never gives one; as an unknown outcome, the state is kept
+        Status::Invalid(_) => return state,
         Status::Ok | Status::Warning => {}
     }
     match function {
@@ -496,7 +484,7 @@ fn next3(function: &str, status: Status, state: State, ctx: &Context3) -> State 
     match status {
         Status::Fatal => return FATAL,
         Status::Error => return if state == START { START } else { TERMINATED },
-        Status::Discard | Status::Pending => return state,
+        Status::Discard | Status::Pending | Status::Invalid(_) => return state,
         Status::Ok | Status::Warning => {}
     }
     match function {

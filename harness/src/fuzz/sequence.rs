@@ -142,7 +142,7 @@ fn returns_reals(op: &Op) -> bool {
 }
 
 fn status_text(raw: i32) -> String {
-    match Status::from_raw(raw) {
+    match judge::status_of(raw) {
         Some(s) => format!("{s:?}"),
         None => format!("status {raw} (not an FMI status)"),
     }
@@ -222,7 +222,7 @@ impl Machine<'_> {
     fn next(&self, op: &Op, outcome: &Outcome, status: Option<Status>) -> State {
         let succeeded = outcome
             .instance
-            .unwrap_or(status.is_none_or(Status::succeeded));
+            .unwrap_or(status.is_none_or(judge::succeeded));
         match op {
             Op::Instantiate { .. } => {
                 return if succeeded {
@@ -383,10 +383,10 @@ pub fn run_sequence(
         if outcome.skipped.is_some() {
             continue;
         }
-        let status = outcome.status.and_then(Status::from_raw);
+        let status = outcome.status.and_then(judge::status_of);
         let succeeded = outcome
             .instance
-            .unwrap_or(status.is_none_or(Status::succeeded));
+            .unwrap_or(status.is_none_or(judge::succeeded));
         let state_name = judge::state_name(version, m.state);
         if !legal && outcome.status.is_some() && succeeded {
             let after_error = m.errored
@@ -425,7 +425,7 @@ pub fn run_sequence(
                 set_requested: r.set_requested,
                 ..m.ctx
             };
-            let accepted = Status::from_raw(r.status).is_some_and(Status::succeeded);
+            let accepted = judge::status_of(r.status).is_some_and(judge::succeeded);
             if accepted && !allowed(version, r.call.name(), s3::INTERMEDIATE_UPDATE_MODE, &ctx) {
                 found.add(
                     Class::CallbackReentry,
@@ -455,7 +455,7 @@ pub fn run_sequence(
         let accepted_reentry = outcome
             .reentries
             .iter()
-            .any(|r| Status::from_raw(r.status).is_some_and(Status::succeeded));
+            .any(|r| judge::status_of(r.status).is_some_and(judge::succeeded));
         m.state = if accepted_reentry { UNKNOWN } else { next };
         if succeeded && changes_values(&op) {
             if let Some((class, detail)) =
@@ -505,8 +505,8 @@ fn check_reads(
             op.describe(m.version),
             describe(&outcome)
         )));
-        let status = outcome.status.and_then(Status::from_raw);
-        if status.is_some_and(Status::succeeded) {
+        let status = outcome.status.and_then(judge::status_of);
+        if status.is_some_and(judge::succeeded) {
             if let Some(what) = m.non_finite(&op, &outcome.reals) {
                 return Some((
                     Class::NonFinite,
@@ -821,8 +821,8 @@ fn call(
         && outcome.instance.unwrap_or(
             outcome
                 .status
-                .and_then(Status::from_raw)
-                .is_none_or(Status::succeeded),
+                .and_then(judge::status_of)
+                .is_none_or(judge::succeeded),
         );
     if ok {
         Ok(outcome)
@@ -883,8 +883,8 @@ fn step(
     };
     // The version only names the call in the trace; both step alike.
     let outcome = session.exec(&op);
-    let status = outcome.status.and_then(Status::from_raw);
-    if status.is_some_and(Status::succeeded) {
+    let status = outcome.status.and_then(judge::status_of);
+    if status.is_some_and(judge::succeeded) {
         Ok(())
     } else {
         out(Line::Ret(describe(&outcome)));
@@ -905,7 +905,7 @@ fn record(
     for k in first..2 * first {
         step(session, k, h, out)?;
         let (s, values) = session.read_reals(vars);
-        if !Status::from_raw(s).is_some_and(Status::succeeded) {
+        if !judge::status_of(s).is_some_and(judge::succeeded) {
             return Err(format!(
                 "reading the Real variables of {} returned {}",
                 model.model,
