@@ -93,13 +93,7 @@ impl Session2 {
         let me = unsafe { Me::resolve(&library) };
         let sink = Arc::new(LogSink::new(setup.echo));
         let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-        let callbacks = Box::new(Fmi2CallbackFunctions {
-            logger: Some(logger::host_logger()),
-            allocate_memory: Some(logger::fmi_import_fmi2_allocate),
-            free_memory: Some(logger::fmi_import_fmi2_free),
-            step_finished: None,
-            component_environment: (&mut *env as *mut LoggerEnv).cast(),
-        });
+        let callbacks = logger::callbacks(&mut env);
         Ok(Session2 {
             f,
             me,

@@ -52,13 +52,7 @@ impl Fmi2Instance {
         let sink = setup.sink();
         let (functions, options) = (setup.functions, setup.options);
         let mut env = Box::new(LoggerEnv::new(Arc::as_ptr(&sink)));
-        let callbacks = Box::new(Fmi2CallbackFunctions {
-            logger: Some(logger::host_logger()),
-            allocate_memory: Some(logger::fmi_import_fmi2_allocate),
-            free_memory: Some(logger::fmi_import_fmi2_free),
-            step_finished: None,
-            component_environment: (&mut *env as *mut LoggerEnv).cast(),
-        });
+        let callbacks = logger::callbacks(&mut env);
         // SAFETY: all strings are NUL-terminated and live across the call; the callbacks and
         // the logger environment are boxed and kept by the instance for its whole life.
         let component = unsafe {

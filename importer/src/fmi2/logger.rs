@@ -3,7 +3,7 @@
 
 use std::ffi::{c_char, c_int, c_void};
 
-use super::ffi::Fmi2CallbackLoggerFn;
+use super::ffi::{Fmi2CallbackFunctions, Fmi2CallbackLoggerFn};
 use crate::log::{LogSink, text};
 
 type ForwardFn =
@@ -43,6 +43,18 @@ unsafe extern "C" {
 /// The variadic logger to put into `fmi2CallbackFunctions`.
 pub fn host_logger() -> Fmi2CallbackLoggerFn {
     fmi_import_fmi2_logger
+}
+
+/// The callbacks an instance is given: the logger forwarding through `env`, the C allocator,
+/// no asynchronous step. `env` must outlive the instance (both are kept beside it).
+pub fn callbacks(env: &mut LoggerEnv) -> Box<Fmi2CallbackFunctions> {
+    Box::new(Fmi2CallbackFunctions {
+        logger: Some(host_logger()),
+        allocate_memory: Some(fmi_import_fmi2_allocate),
+        free_memory: Some(fmi_import_fmi2_free),
+        step_finished: None,
+        component_environment: (env as *mut LoggerEnv).cast(),
+    })
 }
 
 unsafe extern "C" fn forward_message(
