@@ -218,11 +218,10 @@ impl ModalController {
 
         // W'' = (dW/dq2) q2'' + W''_0, W''_0 being the second derivative with q'' = 0, where
         // M'' = (d2M/dq2^2) q2'^2.
-        let rate2_0_z =
-            expansion.second_rate_times(&basis, &(inertia.m_q2q2 * (dq[1] * dq[1])), &z);
+        let rate2_0 = expansion.second_rate(&basis, &(inertia.m_q2q2 * (dq[1] * dq[1])));
         // J = [0, (dW/dq2) z] (dW/dq1 = 0)
         let j1 = partial.rate.w * z;
-        let gamma0 = m * (rate2_0_z + rate.w * (dz * T::c(2.0))) + d * (rate.w * z);
+        let gamma0 = m * (rate2_0.w * z + rate.w * (dz * T::c(2.0))) + d * (rate.w * z);
 
         let base = w_inv_t * u_z - d * dq - k * q_err;
         let ddq = if self.compensate_gamma {

@@ -51,33 +51,30 @@ const MIN_RELATIVE_GAP: f64 = 1e-9;
 /// `W = L^-T V`. No trigonometric function, no general factorization. The branch decisions
 /// (row choice, sign rule, gap check) take the values only: with dual numbers the result is the
 /// derivative of the same smooth branch.
-#[inline]
 pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis<T>, String> {
     let not_definite = || format!("inertia matrix {m} is not positive definite");
     if m[(0, 0)].value().is_nan() || m[(0, 0)].value() <= 0.0 {
         return Err(not_definite());
     }
-    // L = [[sqrt(m00), 0], [m10 / sqrt(m00), sqrt(det / m00)]], so L^-1 = [[i00, 0], [i10, i11]]
-    // with i00 = sqrt(1 / m00), i11 = sqrt(m00 / det), i10 = -m10 i11 / m00: two independent
-    // divisions, then two independent square roots.
-    let det = m[(0, 0)] * m[(1, 1)] - m[(1, 0)] * m[(1, 0)];
-    if det.value().is_nan() || det.value() <= 0.0 {
+    let l00 = m[(0, 0)].sqrt();
+    let l10 = m[(1, 0)] / l00;
+    let d11 = m[(1, 1)] - l10 * l10;
+    if d11.value().is_nan() || d11.value() <= 0.0 {
         return Err(not_definite());
     }
-    let (r00, rdet) = (T::one() / m[(0, 0)], T::one() / det);
-    let i00 = r00.sqrt();
-    let i11 = (m[(0, 0)] * rdet).sqrt();
-    let i10 = -m[(1, 0)] * r00 * i11;
+    let l11 = d11.sqrt();
+    // L^-1 = [[i00, 0], [i10, i11]]
+    let (i00, i11) = (T::one() / l00, T::one() / l11);
+    let i10 = -l10 * i00 * i11;
     let half = T::c(0.5);
     let k01 = half * (k[(0, 1)] + k[(1, 0)]);
     // A = L^-1 K L^-T
-    let p = r00 * k[(0, 0)];
+    let p = i00 * i00 * k[(0, 0)];
     let b = i00 * (i10 * k[(0, 0)] + i11 * k01);
     let c = i10 * i10 * k[(0, 0)] + T::c(2.0) * i10 * i11 * k01 + i11 * i11 * k[(1, 1)];
     let mean = half * (p + c);
     let h = half * (p - c);
-    // `h` and `b` are of the order of `lambda`: no scaling against overflow needed.
-    let radius = (h * h + b * b).sqrt();
+    let radius = h.hypot_p(b);
     let lambda = Vector2::new(mean - radius, mean + radius);
     if radius.value().is_nan() || radius.value() <= MIN_RELATIVE_GAP * lambda[1].value().abs() {
         return Err(format!(
@@ -92,8 +89,8 @@ pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis
     } else {
         (b, radius - h)
     };
-    let inv_norm = T::one() / (v0 * v0 + v1 * v1).sqrt();
-    let (co, s) = (v0 * inv_norm, v1 * inv_norm);
+    let norm = (v0 * v0 + v1 * v1).sqrt();
+    let (co, s) = (v0 / norm, v1 / norm);
     // V = [v_1 v_2] with v_1 = (-s, co) (a rotation), W = L^-T V.
     let mut w = Matrix2::new(-s * i00 + co * i10, co * i00 + s * i10, co * i11, s * i11);
     if w[(0, 0)].value() < 0.0 {
@@ -114,24 +111,22 @@ pub struct ModalExpansion<T: Real = f64> {
     d: Matrix2<T>,
     /// `C` with `W' = W C`.
     c: Matrix2<T>,
-    /// `1 / (lambda_2 - lambda_1)`, shared by `C` and its derivative.
-    inv_gap: T,
 }
 
 impl<T: Real> ModalExpansion<T> {
-    /// From the symmetric `M'`: with `D = W^T M' W`, `lambda_i' = -lambda_i D_ii` and `W' = W C`,
+    /// From `M'`: with `D = W^T M' W`, `lambda_i' = -lambda_i D_ii` and `W' = W C`,
     /// `C_ii = -D_ii / 2`, `C_ji = -lambda_i D_ji / (lambda_i - lambda_j)`. Equal to
     /// [`modal_rate`] with `K' = 0` up to rounding, in a few dozen flops.
     pub fn new(basis: &ModalBasis<T>, dm: &Matrix2<T>) -> Self {
         let w = &basis.w;
         let l = &basis.lambda;
-        let d = congruence(w, dm);
+        let d = w.transpose() * dm * w;
         let half = T::c(0.5);
-        let inv_gap = T::one() / (l[1] - l[0]);
+        let gap = l[1] - l[0];
         let c = Matrix2::new(
             -half * d[(0, 0)],
-            -l[1] * d[(0, 1)] * inv_gap,
-            l[0] * d[(1, 0)] * inv_gap,
+            -l[1] * d[(0, 1)] / gap,
+            l[0] * d[(1, 0)] / gap,
             -half * d[(1, 1)],
         );
         let dlambda = Vector2::new(-l[0] * d[(0, 0)], -l[1] * d[(1, 1)]);
@@ -142,7 +137,6 @@ impl<T: Real> ModalExpansion<T> {
             },
             d,
             c,
-            inv_gap,
         }
     }
 
@@ -156,72 +150,37 @@ impl<T: Real> ModalExpansion<T> {
             },
             d: self.d * s,
             c: self.c * s,
-            inv_gap: self.inv_gap,
         }
     }
 
-    /// The second time derivative given the symmetric `M''`: `D' = C^T D + W^T M'' W + D C`,
+    /// The second time derivative given `M''`: `D' = C^T D + W^T M'' W + D C`,
     /// `lambda_i'' = -lambda_i' D_ii - lambda_i D'_ii`, and `W'' = W (C C + C')` with `C'` from
     /// differentiating the entries of `C`. Equal to [`modal_second_rate`] with `K' = K'' = 0` up
     /// to rounding.
     pub fn second_rate(&self, basis: &ModalBasis<T>, ddm: &Matrix2<T>) -> ModalRate<T> {
-        let (l, dl, d) = (&basis.lambda, &self.rate.lambda, &self.d);
-        let (dd, dc) = self.rates_of_d_and_c(basis, ddm);
+        let w = &basis.w;
+        let l = &basis.lambda;
+        let dl = &self.rate.lambda;
+        let (d, c) = (&self.d, &self.c);
+        let dd = c.transpose() * d + w.transpose() * ddm * w + d * c;
+        let half = T::c(0.5);
+        let gap = l[1] - l[0];
+        let dgap = dl[1] - dl[0];
+        // C_01 = -lambda_1 D_01 / gap, C_10 = lambda_0 D_10 / gap
+        let dc = Matrix2::new(
+            -half * dd[(0, 0)],
+            (-(dl[1] * d[(0, 1)] + l[1] * dd[(0, 1)]) - c[(0, 1)] * dgap) / gap,
+            (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) / gap,
+            -half * dd[(1, 1)],
+        );
         ModalRate {
             lambda: Vector2::new(
                 -dl[0] * d[(0, 0)] - l[0] * dd[(0, 0)],
                 -dl[1] * d[(1, 1)] - l[1] * dd[(1, 1)],
             ),
-            w: basis.w * (self.c * self.c + dc),
+            w: w * (c * c + dc),
         }
     }
-
-    /// `W'' z` of [`ModalExpansion::second_rate`] alone, as `W ((C C + C') z)`: matrix-vector
-    /// products where the full `W''` needs matrix products, and no `lambda''`.
-    pub fn second_rate_times(
-        &self,
-        basis: &ModalBasis<T>,
-        ddm: &Matrix2<T>,
-        z: &Vector2<T>,
-    ) -> Vector2<T> {
-        let (_, dc) = self.rates_of_d_and_c(basis, ddm);
-        basis.w * (self.c * (self.c * z) + dc * z)
-    }
-
-    /// `D'` and `C'` of [`ModalExpansion::second_rate`].
-    fn rates_of_d_and_c(
-        &self,
-        basis: &ModalBasis<T>,
-        ddm: &Matrix2<T>,
-    ) -> (Matrix2<T>, Matrix2<T>) {
-        let w = &basis.w;
-        let l = &basis.lambda;
-        let dl = &self.rate.lambda;
-        let (d, c) = (&self.d, &self.c);
-        // D symmetric: C^T D = (D C)^T, so D' is symmetric too.
-        let dc0 = d * c;
-        let dd = dc0 + dc0.transpose() + congruence(w, ddm);
-        let half = T::c(0.5);
-        let inv_gap = self.inv_gap;
-        let dgap = dl[1] - dl[0];
-        // C_01 = -lambda_1 D_01 / gap, C_10 = lambda_0 D_10 / gap
-        let dc = Matrix2::new(
-            -half * dd[(0, 0)],
-            ((-(dl[1] * d[(0, 1)] + l[1] * dd[(0, 1)])) - c[(0, 1)] * dgap) * inv_gap,
-            (dl[0] * d[(1, 0)] + l[0] * dd[(1, 0)] - c[(1, 0)] * dgap) * inv_gap,
-            -half * dd[(1, 1)],
-        );
-        (dd, dc)
-    }
-}
-
-/// `W^T A W` for a symmetric `A`, as a symmetric matrix: three dot products of the columns of
-/// `W` and `A W` instead of two matrix products.
-fn congruence<T: Real>(w: &Matrix2<T>, a: &Matrix2<T>) -> Matrix2<T> {
-    let aw = a * w;
-    let (w0, w1) = (w.column(0), w.column(1));
-    let off = w0.dot(&aw.column(1));
-    Matrix2::new(w0.dot(&aw.column(0)), off, off, w1.dot(&aw.column(1)))
 }
 
 /// Solves the singular system `(K - lambda M) x = rhs`, completed by `n^T x = c`, by replacing
@@ -523,10 +482,6 @@ mod tests {
                     + (closed2.lambda - numeric2.lambda).abs().max(),
                 scale2,
             ));
-            // W'' z alone, against the numeric W'' applied to a vector
-            let zv = Vector2::new(0.7, -1.3);
-            let times = closed.second_rate_times(&b, &ddm, &zv);
-            worst[2] = worst[2].max(rel((times - numeric2.w * zv).abs().max(), scale2));
         }
         eprintln!(
             "closed forms vs numerics (basis, rate, second rate): {:.2e} {:.2e} {:.2e}",

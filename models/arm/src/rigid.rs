@@ -84,13 +84,8 @@ impl ArmParams {
     /// `M`, its derivatives in `q2` (the only coordinate it depends on), `sin q2` and `cos q2`,
     /// from one evaluation of `sin` and `cos`: what the modal controller needs at every state.
     pub fn inertia<T: Real>(&self, q: &Vector2<T>) -> Inertia<T> {
-        let (s, c) = q[1].sin_cos_p();
-        self.inertia_at(s, c)
-    }
-
-    /// [`ArmParams::inertia`] given `sin q2` and `cos q2`.
-    pub fn inertia_at<T: Real>(&self, s: T, c: T) -> Inertia<T> {
         let (a, b, d) = self.coefficients();
+        let (s, c) = q[1].sin_cos_p();
         let m12 = T::c(d) + T::c(b) * c;
         let m12_q2 = T::c(-b) * s;
         let m12_q2q2 = T::c(-b) * c;
@@ -128,17 +123,6 @@ impl ArmParams {
     /// that one more sine and cosine (of `q1`) suffice.
     pub fn gravity_at<T: Real>(&self, q1: T, sin_q2: T, cos_q2: T) -> Vector2<T> {
         let (s1, c1) = q1.sin_cos_p();
-        self.gravity_of(&Angles {
-            s1,
-            c1,
-            s2: sin_q2,
-            c2: cos_q2,
-        })
-    }
-
-    /// [`ArmParams::gravity`] given the sines and cosines of both angles.
-    pub fn gravity_of<T: Real>(&self, a: &Angles<T>) -> Vector2<T> {
-        let (s1, c1, sin_q2, cos_q2) = (a.s1, a.c1, a.s2, a.c2);
         let c12 = c1 * cos_q2 - s1 * sin_q2;
         let t2 = T::c(self.m2 * self.g * 0.5 * self.l2) * c12;
         Vector2::new(
@@ -168,69 +152,11 @@ impl ArmParams {
         dq: &Vector2<T>,
         tau: &Vector2<T>,
     ) -> Vector2<T> {
-        self.forward_dynamics_at(&Angles::of(q), dq, tau)
-    }
-
-    /// [`ArmParams::forward_dynamics`] given the sines and cosines of the angles (the only way
-    /// it depends on `q`).
-    pub fn forward_dynamics_at<T: Real>(
-        &self,
-        angles: &Angles<T>,
-        dq: &Vector2<T>,
-        tau: &Vector2<T>,
-    ) -> Vector2<T> {
-        let inertia = self.inertia_at(angles.s2, angles.c2);
-        let rhs = tau - self.coriolis_at(angles.s2, dq) - self.gravity_of(angles);
+        let inertia = self.inertia(q);
+        let rhs = tau
+            - self.coriolis_at(inertia.sin_q2, dq)
+            - self.gravity_at(q[0], inertia.sin_q2, inertia.cos_q2);
         solve2(&inertia.m, &rhs)
-    }
-}
-
-/// Sines and cosines of both joint angles: the arm's dynamics depend on `q` through them only.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Angles<T: Real = f64> {
-    pub s1: T,
-    pub c1: T,
-    pub s2: T,
-    pub c2: T,
-}
-
-impl<T: Real> Angles<T> {
-    /// Those of `q`.
-    pub fn of(q: &Vector2<T>) -> Self {
-        let (s1, c1) = q[0].sin_cos_p();
-        let (s2, c2) = q[1].sin_cos_p();
-        Angles { s1, c1, s2, c2 }
-    }
-
-    /// Those of `q + delta` given those of `delta`, by the angle sum: no new sine or cosine.
-    pub fn shifted(&self, delta: &Angles<T>) -> Self {
-        Angles {
-            s1: self.s1 * delta.c1 + self.c1 * delta.s1,
-            c1: self.c1 * delta.c1 - self.s1 * delta.s1,
-            s2: self.s2 * delta.c2 + self.c2 * delta.s2,
-            c2: self.c2 * delta.c2 - self.s2 * delta.s2,
-        }
-    }
-
-    /// Those of `2 delta` (double angle).
-    pub fn doubled(&self) -> Self {
-        let two = T::c(2.0);
-        Angles {
-            s1: two * self.s1 * self.c1,
-            c1: self.c1 * self.c1 - self.s1 * self.s1,
-            s2: two * self.s2 * self.c2,
-            c2: self.c2 * self.c2 - self.s2 * self.s2,
-        }
-    }
-
-    /// Those of `-delta`.
-    pub fn negated(&self) -> Self {
-        Angles {
-            s1: -self.s1,
-            c1: self.c1,
-            s2: -self.s2,
-            c2: self.c2,
-        }
     }
 }
 
@@ -246,13 +172,12 @@ pub struct Inertia<T: Real = f64> {
     pub cos_q2: T,
 }
 
-/// Solves the 2x2 system `a x = b` by Cramer's rule (not finite if `a` is singular).
+/// Solves the 2x2 system `a x = b` by Cramer's rule (NaN if `a` is singular).
 pub fn solve2<T: Real>(a: &Matrix2<T>, b: &Vector2<T>) -> Vector2<T> {
-    // One reciprocal instead of two divisions.
-    let inv = T::one() / (a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)]);
+    let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
     Vector2::new(
-        (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) * inv,
-        (a[(0, 0)] * b[1] - a[(1, 0)] * b[0]) * inv,
+        (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det,
+        (a[(0, 0)] * b[1] - a[(1, 0)] * b[0]) / det,
     )
 }
 
@@ -328,32 +253,5 @@ mod tests {
         }
         let e1 = p.energy(&Vector2::new(x[0], x[1]), &Vector2::new(x[2], x[3]));
         assert!((e1 - e0).abs() < 1e-9 * e0.abs().max(1.0), "{e0} -> {e1}");
-    }
-
-    /// Angle sums, double and negated angles against `sin` and `cos` of the angles themselves,
-    /// and the forward dynamics from them against the one from `q`.
-    #[test]
-    fn shifted_angles_match_direct_evaluation() {
-        let p = ArmParams::default();
-        let q = Vector2::new(0.9, -2.3);
-        let delta = Vector2::new(0.0123, -0.0456);
-        let (a, d) = (Angles::of(&q), Angles::of(&delta));
-        let close = |x: Angles, y: Angles| {
-            let e = [x.s1 - y.s1, x.c1 - y.c1, x.s2 - y.s2, x.c2 - y.c2];
-            e.iter().all(|v| v.abs() < 1e-15)
-        };
-        assert!(close(a.shifted(&d), Angles::of(&(q + delta))));
-        assert!(close(
-            a.shifted(&d.doubled()),
-            Angles::of(&(q + delta * 2.0))
-        ));
-        assert!(close(a.shifted(&d.negated()), Angles::of(&(q - delta))));
-        let (dq, tau) = (Vector2::new(1.5, -0.7), Vector2::new(3.0, 2.0));
-        let shifted = p.forward_dynamics_at(&a.shifted(&d), &dq, &tau);
-        let direct = p.forward_dynamics(&(q + delta), &dq, &tau);
-        assert!(
-            (shifted - direct).norm() < 1e-12 * direct.norm(),
-            "{shifted} {direct}"
-        );
     }
 }

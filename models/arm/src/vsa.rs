@@ -11,7 +11,7 @@
 //! `q'(s) = q' + s q'' + s^2/2 q'''` (exact to the order the derivatives need).
 
 use crate::control::{ClosedLoop, ModalController};
-use crate::rigid::{Angles, ArmParams};
+use crate::rigid::ArmParams;
 use crate::scalar::Real;
 use crate::spring::Spring;
 use crate::torque_control::{TorqueDemand, TorqueGains};
@@ -216,23 +216,11 @@ impl VsaController {
     ) -> Result<(TorqueDemand, Vector2<f64>, ClosedLoop), String> {
         let arm = &self.plant.arm;
         let (q, dq) = (m.state.q, m.state.dq);
-        let angles = Angles::of(&q);
-        let ddq = arm.forward_dynamics_at(&angles, &dq, &m.tau);
+        let ddq = arm.forward_dynamics(&q, &dq, &m.tau);
         let h = FD_STEP;
-        // The jerk's stencil points q + s q' are shifted by multiples of h q': the sines and
-        // cosines of h q' give them all by angle sums.
-        let step = Angles::of(&(dq * h));
-        let double = step.doubled();
-        let jerk_at = |s: f64, shift: &Angles| {
-            arm.forward_dynamics_at(
-                &angles.shifted(shift),
-                &(dq + ddq * s),
-                &(m.tau + m.dtau * s),
-            )
-        };
-        let dddq = (jerk_at(-2.0 * h, &double.negated()) - jerk_at(-h, &step.negated()) * 8.0
-            + jerk_at(h, &step) * 8.0
-            - jerk_at(2.0 * h, &double))
+        let jerk_at =
+            |s: f64| arm.forward_dynamics(&(q + dq * s), &(dq + ddq * s), &(m.tau + m.dtau * s));
+        let dddq = (jerk_at(-2.0 * h) - jerk_at(-h) * 8.0 + jerk_at(h) * 8.0 - jerk_at(2.0 * h))
             / (12.0 * h);
         let tau_at = |s: f64| -> Result<Vector2<f64>, String> {
             let qs = q + dq * s + ddq * (0.5 * s * s) + dddq * (s * s * s / 6.0);
