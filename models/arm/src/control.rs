@@ -149,7 +149,7 @@ impl ModalController {
         dq: &Vector2<T>,
         u_ext: &Vector2<T>,
     ) -> Result<ClosedLoop<T>, String> {
-        self.evaluate_parts(arm, q, dq, u_ext, true)
+        Ok(self.accelerated(arm, q, dq, u_ext)?.complete(self, arm))
     }
 
     /// The link accelerations of [`ModalController::evaluate`] alone (the same bits), without
@@ -162,18 +162,34 @@ impl ModalController {
         dq: &Vector2<T>,
         u_ext: &Vector2<T>,
     ) -> Result<Vector2<T>, String> {
-        Ok(self.evaluate_parts(arm, q, dq, u_ext, false)?.ddq)
+        Ok(self.accelerated(arm, q, dq, u_ext)?.ddq())
     }
 
-    /// [`ModalController::evaluate`]; with `full` false, `tau`, `ddz` and `gamma` are left zero.
-    fn evaluate_parts<T: Real>(
+    /// The closed loop up to its accelerations, kept so that [`Accelerated::complete`] gives
+    /// [`ModalController::evaluate`]'s bits without computing the basis and the loop again: a
+    /// simulation needs the accelerations at every stage, its outputs the rest at the last.
+    pub fn accelerated<T: Real>(
         &self,
         arm: &ArmParams,
         q: &Vector2<T>,
         dq: &Vector2<T>,
         u_ext: &Vector2<T>,
-        full: bool,
-    ) -> Result<ClosedLoop<T>, String> {
+    ) -> Result<Accelerated<T>, String> {
+        let mut out = Accelerated::default();
+        self.accelerate_into(arm, q, dq, u_ext, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`ModalController::accelerated`] written into `out` (a memo's slot, filled in place).
+    #[inline]
+    pub fn accelerate_into<T: Real>(
+        &self,
+        arm: &ArmParams,
+        q: &Vector2<T>,
+        dq: &Vector2<T>,
+        u_ext: &Vector2<T>,
+        out: &mut Accelerated<T>,
+    ) -> Result<(), String> {
         let k = Matrix2::from_diagonal(&self.kd.map(T::c));
         // M depends on q2 only: one sine and cosine give M, dM/dq2, d2M/dq2^2 and C(q, q').
         let inertia = arm.inertia(q);
@@ -240,37 +256,129 @@ impl ModalController {
             ));
         }
         let energy = modal_energy(basis.lambda[mode], z[mode], dz[mode]);
-        if !full {
-            return Ok(ClosedLoop {
-                ddq,
-                tau: Vector2::zeros(),
-                z,
-                dz,
-                ddz: Vector2::zeros(),
-                basis,
-                rate,
-                u_z,
-                gamma: Vector2::zeros(),
-                energy,
-            });
+        *out = Accelerated {
+            ddq,
+            z,
+            dz,
+            basis,
+            rate,
+            u_z,
+            energy,
+            gamma0,
+            j1,
+            m,
+            w_inv_t,
+            d,
+            k,
+            zeta,
+            q_err,
+            q1: q[0],
+            dq: *dq,
+            sin_q2: inertia.sin_q2,
+            cos_q2: inertia.cos_q2,
+        };
+        Ok(())
+    }
+}
+
+/// [`ModalController::accelerated`]: the closed loop at one state up to its accelerations,
+/// and the intermediate values the torque (2) and the modal accelerations (11) are made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accelerated<T: Real = f64> {
+    ddq: Vector2<T>,
+    z: Vector2<T>,
+    dz: Vector2<T>,
+    basis: ModalBasis<T>,
+    rate: ModalRate<T>,
+    u_z: Vector2<T>,
+    energy: T,
+    gamma0: Vector2<T>,
+    j1: Vector2<T>,
+    m: Matrix2<T>,
+    w_inv_t: Matrix2<T>,
+    d: Matrix2<T>,
+    k: Matrix2<T>,
+    zeta: Vector2<T>,
+    q_err: Vector2<T>,
+    q1: T,
+    dq: Vector2<T>,
+    sin_q2: T,
+    cos_q2: T,
+}
+
+/// Zero: a placeholder to be written over (a memo's slot).
+impl<T: Real> Default for Accelerated<T> {
+    fn default() -> Self {
+        let (v, m, s) = (Vector2::zeros(), Matrix2::zeros(), T::zero());
+        Accelerated {
+            ddq: v,
+            z: v,
+            dz: v,
+            basis: ModalBasis::default(),
+            rate: ModalRate::default(),
+            u_z: v,
+            energy: s,
+            gamma0: v,
+            j1: v,
+            m,
+            w_inv_t: m,
+            d: m,
+            k: m,
+            zeta: v,
+            q_err: v,
+            q1: s,
+            dq: v,
+            sin_q2: s,
+            cos_q2: s,
         }
+    }
+}
+
+impl<T: Real> Accelerated<T> {
+    /// Link accelerations of the closed loop.
+    pub fn ddq(&self) -> Vector2<T> {
+        self.ddq
+    }
+
+    /// The whole [`ClosedLoop`], as [`ModalController::evaluate`] gives it, for the
+    /// controller and arm this was computed with.
+    pub fn complete(&self, ctrl: &ModalController, arm: &ArmParams) -> ClosedLoop<T> {
+        let Accelerated {
+            ddq,
+            z,
+            dz,
+            basis,
+            rate,
+            u_z,
+            energy,
+            gamma0,
+            j1,
+            m,
+            w_inv_t,
+            d,
+            k,
+            zeta,
+            q_err,
+            q1,
+            dq,
+            sin_q2,
+            cos_q2,
+        } = *self;
         let gamma = gamma0 + m * (j1 * ddq[1]);
-        let u_q = if self.compensate_gamma {
+        let u_q = if ctrl.compensate_gamma {
             w_inv_t * u_z + gamma
         } else {
             w_inv_t * u_z
         };
         // (2) with q_d constant
-        let tau = u_q
-            + arm.coriolis_at(inertia.sin_q2, dq)
-            + arm.gravity_at(q[0], inertia.sin_q2, inertia.cos_q2)
+        let tau = u_q + arm.coriolis_at(sin_q2, &dq) + arm.gravity_at(q1, sin_q2, cos_q2)
             - d * dq
             - k * q_err;
         // (11): z'' = W^T (u_q - gamma) - 2 xi sqrt(lambda) z' - lambda z
-        let ddz = w.transpose() * (u_q - gamma)
+        let ddz = basis.w.transpose() * (u_q - gamma)
             - zeta.component_mul(&dz)
             - basis.lambda.component_mul(&z);
-        Ok(ClosedLoop {
+        ClosedLoop {
             ddq,
             tau,
             z,
@@ -281,7 +389,7 @@ impl ModalController {
             u_z,
             gamma,
             energy,
-        })
+        }
     }
 }
 

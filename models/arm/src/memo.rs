@@ -9,13 +9,14 @@
 
 use std::cell::RefCell;
 
-/// The last key and value; see the module docs.
+/// The last key (`None` before the first value or after a failed one) and value; see the
+/// module docs.
 #[derive(Debug, Clone)]
-pub struct Memo<const N: usize, V: Copy>(RefCell<Option<([u64; N], V)>>);
+pub struct Memo<const N: usize, V: Copy>(RefCell<(Option<[u64; N]>, V)>);
 
-impl<const N: usize, V: Copy> Default for Memo<N, V> {
+impl<const N: usize, V: Copy + Default> Default for Memo<N, V> {
     fn default() -> Self {
-        Memo(RefCell::new(None))
+        Memo(RefCell::new((None, V::default())))
     }
 }
 
@@ -30,15 +31,35 @@ impl<const N: usize, V: Copy> Memo<N, V> {
     /// The value for `key`, computed by `f` unless it is the key of the last call. Errors are
     /// not memoized.
     pub fn get_or<E>(&self, key: &[f64; N], f: impl FnOnce() -> Result<V, E>) -> Result<V, E> {
+        self.read_or_fill(
+            key,
+            |v| {
+                *v = f()?;
+                Ok(())
+            },
+            |v| *v,
+        )
+    }
+
+    /// `read` of the value for `key`, which `fill` writes in place unless `key` is the key of
+    /// the last call: a large value is neither moved in nor copied out. A failed `fill` leaves
+    /// no value.
+    #[inline]
+    pub fn read_or_fill<E, R>(
+        &self,
+        key: &[f64; N],
+        fill: impl FnOnce(&mut V) -> Result<(), E>,
+        read: impl FnOnce(&V) -> R,
+    ) -> Result<R, E> {
         let bits = key.map(f64::to_bits);
-        if let Some((k, v)) = &*self.0.borrow() {
-            if *k == bits {
-                return Ok(*v);
-            }
+        let mut slot = self.0.borrow_mut();
+        let (k, v) = &mut *slot;
+        if *k != Some(bits) {
+            *k = None;
+            fill(v)?;
+            *k = Some(bits);
         }
-        let v = f()?;
-        *self.0.borrow_mut() = Some((bits, v));
-        Ok(v)
+        Ok(read(v))
     }
 }
 
@@ -72,5 +93,32 @@ mod tests {
         assert_eq!(memo.get_or(&[5.0, 5.0], || f([5.0, 5.0])), Ok(25.0));
         assert_eq!(calls.get(), 5);
         assert!(memo == Memo::default());
+    }
+
+    #[test]
+    fn fills_in_place_and_forgets_a_failed_fill() {
+        let memo: Memo<1, [f64; 3]> = Memo::default();
+        let fills = Cell::new(0);
+        let fill = |v: &mut [f64; 3], x: f64| {
+            fills.set(fills.get() + 1);
+            *v = [x, 2.0 * x, 3.0 * x];
+            if x < 0.0 { Err(()) } else { Ok(()) }
+        };
+        let sum = |v: &[f64; 3]| v.iter().sum::<f64>();
+        assert_eq!(memo.read_or_fill(&[1.0], |v| fill(v, 1.0), sum), Ok(6.0));
+        assert_eq!(
+            memo.read_or_fill(&[1.0], |v| fill(v, 1.0), |v| v[2]),
+            Ok(3.0)
+        );
+        assert_eq!(fills.get(), 1);
+        // A failed fill wrote the slot but leaves no key: the same key is filled again, and
+        // the old key no longer hits either.
+        assert_eq!(memo.read_or_fill(&[-1.0], |v| fill(v, -1.0), sum), Err(()));
+        assert_eq!(memo.read_or_fill(&[-1.0], |v| fill(v, -1.0), sum), Err(()));
+        assert_eq!(memo.read_or_fill(&[1.0], |v| fill(v, 1.0), sum), Ok(6.0));
+        assert_eq!(fills.get(), 4);
+        // get_or and read_or_fill share the slot.
+        assert_eq!(memo.get_or(&[1.0], || Err(())), Ok([1.0, 2.0, 3.0]));
+        assert_eq!(fills.get(), 4);
     }
 }

@@ -18,6 +18,16 @@ pub struct ModalBasis<T: Real = f64> {
     pub w: Matrix2<T>,
 }
 
+/// Zero: a placeholder to be written over (a memo's slot).
+impl<T: Real> Default for ModalBasis<T> {
+    fn default() -> Self {
+        ModalBasis {
+            lambda: Vector2::zeros(),
+            w: Matrix2::zeros(),
+        }
+    }
+}
+
 /// A time derivative (first or second) of a [`ModalBasis`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModalRate<T: Real = f64> {
@@ -25,13 +35,20 @@ pub struct ModalRate<T: Real = f64> {
     pub w: Matrix2<T>,
 }
 
+/// Zero: a placeholder to be written over (a memo's slot).
+impl<T: Real> Default for ModalRate<T> {
+    fn default() -> Self {
+        ModalRate {
+            lambda: Vector2::zeros(),
+            w: Matrix2::zeros(),
+        }
+    }
+}
+
 impl<T: Real> ModalRate<T> {
     /// The rate whose mode `i` has the eigenvalue rate and eigenvector rate `mode(i)`.
     fn from_modes(mut mode: impl FnMut(usize) -> (T, Vector2<T>)) -> Self {
-        let mut out = ModalRate {
-            lambda: Vector2::zeros(),
-            w: Matrix2::zeros(),
-        };
+        let mut out = ModalRate::default();
         for i in 0..2 {
             let (lambda, w) = mode(i);
             out.lambda[i] = lambda;
@@ -51,6 +68,7 @@ const MIN_RELATIVE_GAP: f64 = 1e-9;
 /// `W = L^-T V`. No trigonometric function, no general factorization. The branch decisions
 /// (row choice, sign rule, gap check) take the values only: with dual numbers the result is the
 /// derivative of the same smooth branch.
+#[inline]
 pub fn modal_basis<T: Real>(k: &Matrix2<T>, m: &Matrix2<T>) -> Result<ModalBasis<T>, String> {
     let not_definite = || format!("inertia matrix {m} is not positive definite");
     if m[(0, 0)].value().is_nan() || m[(0, 0)].value() <= 0.0 {
@@ -157,6 +175,7 @@ impl<T: Real> ModalExpansion<T> {
     /// `lambda_i'' = -lambda_i' D_ii - lambda_i D'_ii`, and `W'' = W (C C + C')` with `C'` from
     /// differentiating the entries of `C`. Equal to [`modal_second_rate`] with `K' = K'' = 0` up
     /// to rounding.
+    #[inline]
     pub fn second_rate(&self, basis: &ModalBasis<T>, ddm: &Matrix2<T>) -> ModalRate<T> {
         let w = &basis.w;
         let l = &basis.lambda;

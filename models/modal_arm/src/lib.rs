@@ -13,4 +13,6 @@ pub use model::ModalArm;
 #[cfg(test)]
 mod jacobian_tests;
 #[cfg(test)]
+mod memo_tests;
+#[cfg(test)]
 mod tests;

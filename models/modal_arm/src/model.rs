@@ -1,6 +1,6 @@
 //! Variables of the `ModalArm` FMU and their mapping onto the `arm` physics.
 
-use arm::control::{ClosedLoop, EnergyControl, ModalController};
+use arm::control::{Accelerated, ClosedLoop, EnergyControl, ModalController};
 use arm::memo::Memo;
 use arm::parameters::{Gravity, Links};
 use arm::rigid::ArmParams;
@@ -81,10 +81,11 @@ fmu::group! {
             "uz2_total",
             "Modal input of mode 2 applied: uz2 plus the energy controller's"
         ).depends_on(MODAL_INPUTS),
-        /// The accelerations last computed by `derivatives`: the first stage of a communication
-        /// step is the last stage of the step before.
+        /// The closed loop last computed up to its accelerations: the first stage of a
+        /// communication step is the last stage of the step before, and the outputs after a
+        /// step complete that same stage.
         #[serde(skip)]
-        pub memo: Memo<MEMO_KEY, [f64; 2]> = Memo::default(),
+        pub memo: Memo<MEMO_KEY, Accelerated> = Memo::default(),
     }
 }
 
@@ -115,10 +116,25 @@ impl ModalArm {
 
     /// The closed loop at state `x` with the current inputs.
     pub fn closed_loop(&self, x: &[f64]) -> Result<ClosedLoop, String> {
-        let q = Vector2::new(x[0], x[1]);
-        let dq = Vector2::new(x[2], x[3]);
-        self.controller()
-            .evaluate(&self.arm(), &q, &dq, &Vector2::new(self.uz1, self.uz2))
+        let (ctrl, arm) = (self.controller(), self.arm());
+        self.accelerated(x, |a| a.complete(&ctrl, &arm))
+    }
+
+    /// `read` of the closed loop at state `x` with the current inputs up to its accelerations,
+    /// from the memo when it was the last one asked for.
+    #[inline]
+    fn accelerated<R>(&self, x: &[f64], read: impl FnOnce(&Accelerated) -> R) -> Result<R, String> {
+        self.memo.read_or_fill(
+            &self.memo_key(x),
+            |out| {
+                let q = Vector2::new(x[0], x[1]);
+                let dq = Vector2::new(x[2], x[3]);
+                let u = Vector2::new(self.uz1, self.uz2);
+                self.controller()
+                    .accelerate_into(&self.arm(), &q, &dq, &u, out)
+            },
+            read,
+        )
     }
 
     /// The key of [`ModalArm::memo`] at states `x`.
@@ -222,11 +238,8 @@ impl Model for ModalArm {
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
-        let ddq = self.memo.get_or(&self.memo_key(x), || {
-            self.rhs(x, &[self.uz1, self.uz2]).map(|f| [f[2], f[3]])
-        });
-        match ddq {
-            Ok(a) => dx.copy_from_slice(&[x[2], x[3], a[0], a[1]]),
+        match self.accelerated(x, Accelerated::ddq) {
+            Ok(ddq) => dx.copy_from_slice(&[x[2], x[3], ddq[0], ddq[1]]),
             // No error channel here: NaN makes the integrator reject the step.
             Err(_) => dx.fill(f64::NAN),
         }
