@@ -30,7 +30,7 @@ use super::dopri::{Controller, Stages};
 use super::events::{adopt, all_finite, any_crossed, crossed, first_non_finite, margin};
 use super::extrema::{hermite, hermite_extrema};
 use super::flow::Flow;
-use super::linear::{TransitionCache, affine, mul, propagate, step_affine};
+use super::linear::{Propagation, TransitionCache, affine, mul, step_affine};
 use super::roots::{locate, width_at};
 use super::{Advance, Span};
 use crate::model::{Context, Model, ModelResult};
@@ -98,6 +98,8 @@ struct Work {
     c_for: Option<u64>,
     /// The flow inside the current sub-interval, for trial times (recomputed per sub-interval).
     flow: Flow,
+    /// Work space of the trial times the flow's series does not cover.
+    trial: Propagation,
     stages: Stages,
     /// Work left in the current `advance` call ([`WORK_BUDGET`]).
     budget: usize,
@@ -301,23 +303,24 @@ fn sub_intervals(h: f64, rho: f64) -> usize {
     r.ceil().min(MAX_SUB_INTERVALS) as usize
 }
 
-/// The states at `tau` into the current sub-interval from its start `x`: from the flow's series
-/// when it was `usable`, else from a new exponential.
+/// The states at `tau` into the current sub-interval from its start `x`: from the flow's
+/// `series` where it was found usable, else from a new exponential in `trial`'s work space.
 #[inline]
 fn inside(
-    flow: &Flow,
-    usable: bool,
+    series: Option<&Flow>,
+    trial: &mut Propagation,
     a: &DMatrix<f64>,
     b: &DVector<f64>,
     x: &[f64],
     tau: f64,
     out: &mut [f64],
 ) -> ModelResult {
-    if usable {
-        flow.eval(tau, out);
-        Ok(())
-    } else {
-        propagate(a, b, x, tau, out)
+    match series {
+        Some(flow) => {
+            flow.eval(tau, out);
+            Ok(())
+        }
+        None => trial.propagate(a, b, x, tau, out),
     }
 }
 
@@ -346,6 +349,7 @@ impl Work {
             cache,
             c_for,
             flow,
+            trial,
             m,
             budget,
             ..
@@ -422,7 +426,7 @@ impl Work {
                 model.event_indicators(ti, xs, zs);
                 if any_crossed(signs, &zs[..nz]) {
                     let usable = *series.get_or_insert_with(|| prepare_series!());
-                    inside(flow, usable, a, b, x, ti - ta, xs)?;
+                    inside(usable.then_some(&*flow), trial, a, b, x, ti - ta, xs)?;
                     model.event_indicators(ti, xs, zs);
                     if any_crossed(signs, &zs[..nz]) {
                         best_inner = Some(ti);
@@ -437,14 +441,14 @@ impl Work {
                 // Right end of the bracket: states and indicators there.
                 let usable = *series.get_or_insert_with(|| prepare_series!());
                 if tb_ev < tb {
-                    inside(flow, usable, a, b, x, tb_ev - ta, x1)?;
+                    inside(usable.then_some(&*flow), trial, a, b, x, tb_ev - ta, x1)?;
                     model.event_indicators(tb_ev, x1, z1);
                 }
                 let ga = margin(signs, &z[..nz]);
                 let gb = margin(signs, &z1[..nz]);
                 let (_, t_right) = locate(
                     |tau| {
-                        inside(flow, usable, a, b, x, tau - ta, xs)?;
+                        inside(usable.then_some(&*flow), trial, a, b, x, tau - ta, xs)?;
                         model.event_indicators(tau, xs, zs);
                         let g = margin(signs, &zs[..nz]);
                         if g < 0.0 {

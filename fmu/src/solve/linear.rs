@@ -18,12 +18,36 @@ pub struct Transition {
 
 /// Computes `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` ([`super::expm`]).
 pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
+    let mut tr = Transition {
+        h,
+        phi: DMatrix::zeros(0, 0),
+        psi: DMatrix::zeros(0, 0),
+    };
+    transition_into(a, h, &mut tr)?;
+    Ok(tr)
+}
+
+/// [`transition`] into `tr`, whose matrices are reused when they have the size already: a
+/// transition recomputed in a full cache slot or for a trial time allocates nothing. On an
+/// error `tr` holds no transition (its `h` is NaN, which no lookup matches).
+pub fn transition_into(a: &DMatrix<f64>, h: f64, tr: &mut Transition) -> ModelResult {
     let n = a.nrows();
-    let mut phi = DMatrix::<f64>::zeros(n, n);
-    let mut psi = DMatrix::<f64>::zeros(n, n);
-    super::expm::phi_psi(a.as_slice(), n, h, phi.as_mut_slice(), psi.as_mut_slice())
-        .map_err(|e| format!("exact propagation: {e}"))?;
-    Ok(Transition { h, phi, psi })
+    for m in [&mut tr.phi, &mut tr.psi] {
+        if m.shape() != (n, n) {
+            *m = DMatrix::zeros(n, n);
+        }
+    }
+    tr.h = f64::NAN;
+    super::expm::phi_psi(
+        a.as_slice(),
+        n,
+        h,
+        tr.phi.as_mut_slice(),
+        tr.psi.as_mut_slice(),
+    )
+    .map_err(|e| format!("exact propagation: {e}"))?;
+    tr.h = h;
+    Ok(())
 }
 
 /// `out = m * x + c` on column-major storage, without allocating; fixed sizes (1 to 8 states)
@@ -273,10 +297,18 @@ impl TransitionCache {
         let hit = s.slots.iter().position(|tr| tr.h.to_bits() == h.to_bits());
         let k = match hit {
             Some(k) => k,
-            None => {
+            None if s.slots.len() < SLOTS => {
                 self.misses += 1;
                 let tr = transition(&s.a, h)?;
                 keep(&mut s.slots, &mut s.next, SLOTS, tr)
+            }
+            None => {
+                // All slots taken: the next one in turn is computed over in place.
+                self.misses += 1;
+                let k = s.next;
+                transition_into(&s.a, h, &mut s.slots[k])?;
+                s.next = (k + 1) % SLOTS;
+                k
             }
         };
         s.last = k;
@@ -315,11 +347,46 @@ pub fn propagate(
     h: f64,
     out: &mut [f64],
 ) -> ModelResult {
-    let tr = transition(a, h)?;
-    let mut c = vec![0.0; out.len()];
-    mul(&tr.psi, b.as_slice(), &mut c);
-    affine(&tr.phi, x0, &c, out);
-    Ok(())
+    let mut scratch = Propagation::default();
+    scratch.propagate(a, b, x0, h, out)
+}
+
+/// The work space of [`propagate`], kept so that trial times allocate nothing after the first.
+#[derive(Debug, Clone)]
+pub struct Propagation {
+    tr: Transition,
+    c: Vec<f64>,
+}
+
+impl Default for Propagation {
+    fn default() -> Self {
+        Propagation {
+            tr: Transition {
+                h: f64::NAN,
+                phi: DMatrix::zeros(0, 0),
+                psi: DMatrix::zeros(0, 0),
+            },
+            c: Vec::new(),
+        }
+    }
+}
+
+impl Propagation {
+    /// [`propagate`] in this work space: the same operations, so the same bits.
+    pub fn propagate(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        x0: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> ModelResult {
+        transition_into(a, h, &mut self.tr)?;
+        self.c.resize(out.len(), 0.0);
+        mul(&self.tr.psi, b.as_slice(), &mut self.c);
+        affine(&self.tr.phi, x0, &self.c, out);
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -450,5 +517,44 @@ mod tests {
         let phi = cache.get(0.01).unwrap().phi.clone();
         assert_eq!(phi, transition(&systems[0], 0.01).unwrap().phi);
         assert_eq!(cache.misses(), SYSTEMS as u64 + 2);
+    }
+
+    #[test]
+    fn reused_work_space_gives_the_bits_of_a_fresh_one() {
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -40.0, -0.3, 2.0, 0.5, 0.0, -1.0]);
+        let b = DVector::from_vec(vec![0.0, 1.5, -0.25]);
+        let x0 = [0.1, -0.2, 0.3];
+        let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        // A slot that held another step (and one that failed) computed over in place.
+        let mut tr = transition(&a, 0.37).unwrap();
+        assert!(transition_into(&a, f64::INFINITY, &mut tr).is_err());
+        assert!(tr.h.is_nan());
+        let mut scratch = Propagation::default();
+        for h in [1e-3, 0.02, 1e-7, 0.5] {
+            transition_into(&a, h, &mut tr).unwrap();
+            let fresh = transition(&a, h).unwrap();
+            assert_eq!(tr.h.to_bits(), h.to_bits());
+            assert_eq!(bits(&tr.phi), bits(&fresh.phi), "h = {h}");
+            assert_eq!(bits(&tr.psi), bits(&fresh.psi), "h = {h}");
+            let (mut reused, mut once) = ([0.0; 3], [0.0; 3]);
+            scratch.propagate(&a, &b, &x0, h, &mut reused).unwrap();
+            propagate(&a, &b, &x0, h, &mut once).unwrap();
+            assert_eq!(reused.map(f64::to_bits), once.map(f64::to_bits), "h = {h}");
+        }
+        // More step sizes than slots: every one, evicted and computed again, is the fresh one.
+        let mut cache = TransitionCache::default();
+        cache.select(&a);
+        for round in 0..3 {
+            for k in 1..=2 * SLOTS {
+                let h = 1e-3 * k as f64;
+                let phi = bits(&cache.get(h).unwrap().phi);
+                assert_eq!(
+                    phi,
+                    bits(&transition(&a, h).unwrap().phi),
+                    "round {round}, h = {h}"
+                );
+            }
+        }
+        assert_eq!(cache.misses(), 3 * 2 * SLOTS as u64);
     }
 }
