@@ -110,18 +110,19 @@ fn initialized<M: Model>(interface: Interface, drive: &Drive) -> Instance<M> {
 fn cs_allocations<M: Model>(drive: &Drive, h: f64, warm_up: usize, steps: usize) -> u64 {
     let mut i = initialized::<M>(Interface::CoSimulation, drive);
     let input = drive.input::<M>();
-    let step = |i: &mut Instance<M>, k: usize| {
-        Drive::before_step(i, input, k);
+    counted(warm_up, steps, |k| {
+        Drive::before_step(&mut i, input, k);
         let t = k as f64 * h;
         assert_eq!(i.do_step(t, h), Status::Ok, "{} at t = {t}", M::INFO.name);
-    };
-    for k in 0..warm_up {
-        step(&mut i, k);
-    }
+    })
+}
+
+/// Allocations made by `step(k)` for `k` in `warm_up..warm_up + steps`, after the first
+/// `warm_up` calls (which may fill caches).
+fn counted(warm_up: usize, steps: usize, mut step: impl FnMut(usize)) -> u64 {
+    (0..warm_up).for_each(&mut step);
     let before = allocations();
-    for k in warm_up..warm_up + steps {
-        step(&mut i, k);
-    }
+    (warm_up..warm_up + steps).for_each(step);
     allocations() - before
 }
 
@@ -161,8 +162,8 @@ fn me_allocations<M: Model>(drive: &Drive, h: f64, warm_up: usize, steps: usize)
     let (mut x, mut dx, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; m]);
     assert_eq!(i.get_continuous_states(&mut x), Status::Ok);
     let input = drive.input::<M>();
-    let mut step = |i: &mut Instance<M>, k: usize| {
-        Drive::before_step(i, input, k);
+    counted(warm_up, steps, |k| {
+        Drive::before_step(&mut i, input, k);
         assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
         for (x, dx) in x.iter_mut().zip(&dx) {
             *x += h * dx;
@@ -171,15 +172,7 @@ fn me_allocations<M: Model>(drive: &Drive, h: f64, warm_up: usize, steps: usize)
         assert_eq!(i.set_continuous_states(&x), Status::Ok);
         assert_eq!(i.get_event_indicators(&mut z), Status::Ok);
         assert_eq!(i.completed_integrator_step().0, Status::Ok);
-    };
-    for k in 0..warm_up {
-        step(&mut i, k);
-    }
-    let before = allocations();
-    for k in warm_up..warm_up + steps {
-        step(&mut i, k);
-    }
-    allocations() - before
+    })
 }
 
 #[test]

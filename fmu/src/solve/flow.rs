@@ -173,7 +173,7 @@ fn eval_fixed<const N: usize>(c: &[f64], x0: &[f64], th: f64, out: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::linear::propagate;
+    use crate::solve::linear::Propagation;
     use nalgebra::{DMatrix, DVector};
 
     fn prepared(a: &DMatrix<f64>, b: &DVector<f64>, x0: &[f64], tau: f64) -> (Flow, bool) {
@@ -181,7 +181,9 @@ mod tests {
         let mut dx0 = vec![0.0; n];
         crate::solve::linear::affine(a, x0, b.as_slice(), &mut dx0);
         let mut x_end = vec![0.0; n];
-        propagate(a, b, x0, tau, &mut x_end).unwrap();
+        Propagation::default()
+            .propagate(a, b, x0, tau, &mut x_end)
+            .unwrap();
         let mut dx_end = vec![0.0; n];
         crate::solve::linear::affine(a, &x_end, b.as_slice(), &mut dx_end);
         let mut f = Flow::default();
@@ -216,7 +218,9 @@ mod tests {
                 let mut by_series = [0.0; 4];
                 let mut by_exp = [0.0; 4];
                 f.eval(q * tau, &mut by_series);
-                propagate(&a, &b, &x0, q * tau, &mut by_exp).unwrap();
+                Propagation::default()
+                    .propagate(&a, &b, &x0, q * tau, &mut by_exp)
+                    .unwrap();
                 for i in 0..4 {
                     let scale = x0[i].abs() + by_exp[i].abs() + 1e-3;
                     assert!(

@@ -339,19 +339,8 @@ fn same_bits(x: &[f64], y: &[f64]) -> bool {
             == 0
 }
 
-/// The state at `x0` propagated by `h` with a fresh exponential (event location).
-pub fn propagate(
-    a: &DMatrix<f64>,
-    b: &DVector<f64>,
-    x0: &[f64],
-    h: f64,
-    out: &mut [f64],
-) -> ModelResult {
-    let mut scratch = Propagation::default();
-    scratch.propagate(a, b, x0, h, out)
-}
-
-/// The work space of [`propagate`], kept so that trial times allocate nothing after the first.
+/// The work space of [`Propagation::propagate`], kept so that trial times allocate nothing
+/// after the first.
 #[derive(Debug, Clone)]
 pub struct Propagation {
     tr: Transition,
@@ -372,7 +361,8 @@ impl Default for Propagation {
 }
 
 impl Propagation {
-    /// [`propagate`] in this work space: the same operations, so the same bits.
+    /// The state at `x0` propagated by `h` with a fresh exponential (event location), in this
+    /// work space.
     pub fn propagate(
         &mut self,
         a: &DMatrix<f64>,
@@ -538,7 +528,9 @@ mod tests {
             assert_eq!(bits(&tr.psi), bits(&fresh.psi), "h = {h}");
             let (mut reused, mut once) = ([0.0; 3], [0.0; 3]);
             scratch.propagate(&a, &b, &x0, h, &mut reused).unwrap();
-            propagate(&a, &b, &x0, h, &mut once).unwrap();
+            Propagation::default()
+                .propagate(&a, &b, &x0, h, &mut once)
+                .unwrap();
             assert_eq!(reused.map(f64::to_bits), once.map(f64::to_bits), "h = {h}");
         }
         // More step sizes than slots: every one, evicted and computed again, is the fresh one.
