@@ -254,40 +254,32 @@ impl Work {
 
 #[inline]
 fn check_states(x: &[f64], t: f64) -> ModelResult {
-    // The common case first, as one branch-free pass.
-    if all_finite(x) {
-        return Ok(());
-    }
-    non_finite_state(x, t)
-}
-
-#[cold]
-#[inline(never)]
-fn non_finite_state(x: &[f64], t: f64) -> ModelResult {
-    match first_non_finite(x) {
-        Some(i) => Err(format!(
-            "state {i} is not finite ({}) at t = {t}: the integration diverged",
-            x[i]
-        )),
-        None => Ok(()),
-    }
+    check_finite(x, t, "state", ": the integration diverged")
 }
 
 #[inline]
 fn check_indicators(z: &[f64], t: f64) -> ModelResult {
-    if all_finite(z) {
+    check_finite(z, t, "event indicator", "")
+}
+
+/// OK when every value is finite, else which one is not (`what` and `why` name it in the
+/// message).
+#[inline]
+fn check_finite(v: &[f64], t: f64, what: &str, why: &str) -> ModelResult {
+    // The common case first, as one branch-free pass.
+    if all_finite(v) {
         return Ok(());
     }
-    non_finite_indicator(z, t)
+    not_finite(v, t, what, why)
 }
 
 #[cold]
 #[inline(never)]
-fn non_finite_indicator(z: &[f64], t: f64) -> ModelResult {
-    match first_non_finite(z) {
+fn not_finite(v: &[f64], t: f64, what: &str, why: &str) -> ModelResult {
+    match first_non_finite(v) {
         Some(i) => Err(format!(
-            "event indicator {i} is not finite ({}) at t = {t}",
-            z[i]
+            "{what} {i} is not finite ({}) at t = {t}{why}",
+            v[i]
         )),
         None => Ok(()),
     }

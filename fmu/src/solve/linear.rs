@@ -254,12 +254,32 @@ impl TransitionCache {
             self.current = Some(i);
             return;
         }
-        let system = System {
-            a: a.clone(),
-            rho: spectral_radius_bound(a),
-            ..System::default()
-        };
-        self.current = Some(keep(&mut self.systems, &mut self.next, SYSTEMS, system));
+        let rho = spectral_radius_bound(a);
+        if self.systems.len() < SYSTEMS {
+            self.systems.push(System {
+                a: a.clone(),
+                rho,
+                ..System::default()
+            });
+            self.current = Some(self.systems.len() - 1);
+            return;
+        }
+        // All systems taken: the next one in turn takes `a`, its matrices and transition slots
+        // written over in place (a slot's NaN step matches no lookup), as a full system's slots
+        // are.
+        let i = self.next;
+        let s = &mut self.systems[i];
+        if s.a.shape() == a.shape() {
+            s.a.copy_from(a);
+        } else {
+            s.a = a.clone();
+        }
+        s.rho = rho;
+        for tr in &mut s.slots {
+            tr.h = f64::NAN;
+        }
+        self.next = (i + 1) % SYSTEMS;
+        self.current = Some(i);
     }
 
     /// How many transitions were computed (cache misses) since creation.
@@ -299,8 +319,8 @@ impl TransitionCache {
             Some(k) => k,
             None if s.slots.len() < SLOTS => {
                 self.misses += 1;
-                let tr = transition(&s.a, h)?;
-                keep(&mut s.slots, &mut s.next, SLOTS, tr)
+                s.slots.push(transition(&s.a, h)?);
+                s.slots.len() - 1
             }
             None => {
                 // All slots taken: the next one in turn is computed over in place.
@@ -314,19 +334,6 @@ impl TransitionCache {
         s.last = k;
         Ok(&s.slots[k])
     }
-}
-
-/// Puts `item` into `v`, which holds at most `capacity` items, replacing them in turn (`next`)
-/// once full; returns its index.
-fn keep<T>(v: &mut Vec<T>, next: &mut usize, capacity: usize, item: T) -> usize {
-    if v.len() < capacity {
-        v.push(item);
-        return v.len() - 1;
-    }
-    let i = *next;
-    v[i] = item;
-    *next = (i + 1) % capacity;
-    i
 }
 
 /// Whether two matrices are equal to the bit (the cache's key: `-0.0` and `0.0` differ, a NaN

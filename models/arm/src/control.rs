@@ -269,10 +269,8 @@ impl ModalController {
             m,
             w_inv_t,
             d,
-            k,
             zeta,
-            q_err,
-            q1: q[0],
+            q: *q,
             dq: *dq,
             sin_q2: inertia.sin_q2,
             cos_q2: inertia.cos_q2,
@@ -297,10 +295,8 @@ pub struct Accelerated<T: Real = f64> {
     m: Matrix2<T>,
     w_inv_t: Matrix2<T>,
     d: Matrix2<T>,
-    k: Matrix2<T>,
     zeta: Vector2<T>,
-    q_err: Vector2<T>,
-    q1: T,
+    q: Vector2<T>,
     dq: Vector2<T>,
     sin_q2: T,
     cos_q2: T,
@@ -323,10 +319,8 @@ impl<T: Real> Default for Accelerated<T> {
             m,
             w_inv_t: m,
             d: m,
-            k: m,
             zeta: v,
-            q_err: v,
-            q1: s,
+            q: v,
             dq: v,
             sin_q2: s,
             cos_q2: s,
@@ -344,39 +338,24 @@ impl<T: Real> Accelerated<T> {
     /// controller and arm this was computed with.
     pub fn complete(&self, ctrl: &ModalController, arm: &ArmParams) -> ClosedLoop<T> {
         let Accelerated {
-            ddq,
-            z,
-            dz,
-            basis,
-            rate,
-            u_z,
-            energy,
-            gamma0,
-            j1,
-            m,
-            w_inv_t,
-            d,
-            k,
-            zeta,
-            q_err,
-            q1,
-            dq,
-            sin_q2,
-            cos_q2,
+            ddq, m, d, q, dq, ..
         } = *self;
-        let gamma = gamma0 + m * (j1 * ddq[1]);
+        let gamma = self.gamma0 + m * (self.j1 * ddq[1]);
         let u_q = if ctrl.compensate_gamma {
-            w_inv_t * u_z + gamma
+            self.w_inv_t * self.u_z + gamma
         } else {
-            w_inv_t * u_z
+            self.w_inv_t * self.u_z
         };
-        // (2) with q_d constant
-        let tau = u_q + arm.coriolis_at(sin_q2, &dq) + arm.gravity_at(q1, sin_q2, cos_q2)
-            - d * dq
-            - k * q_err;
+        // (2) with q_d constant; K_d and q~ as `accelerated` formed them.
+        let k = Matrix2::from_diagonal(&ctrl.kd.map(T::c));
+        let q_err = q - ctrl.q_d.map(T::c);
+        let (s2, c2) = (self.sin_q2, self.cos_q2);
+        let tau =
+            u_q + arm.coriolis_at(s2, &dq) + arm.gravity_at(q[0], s2, c2) - d * dq - k * q_err;
         // (11): z'' = W^T (u_q - gamma) - 2 xi sqrt(lambda) z' - lambda z
+        let (basis, z, dz) = (self.basis, self.z, self.dz);
         let ddz = basis.w.transpose() * (u_q - gamma)
-            - zeta.component_mul(&dz)
+            - self.zeta.component_mul(&dz)
             - basis.lambda.component_mul(&z);
         ClosedLoop {
             ddq,
@@ -385,10 +364,10 @@ impl<T: Real> Accelerated<T> {
             dz,
             ddz,
             basis,
-            rate,
-            u_z,
+            rate: self.rate,
+            u_z: self.u_z,
             gamma,
-            energy,
+            energy: self.energy,
         }
     }
 }
