@@ -375,6 +375,13 @@ pub struct Generator<'a> {
     states: Vec<f64>,
     derivatives: Vec<f64>,
     slots_used: [bool; 3],
+    /// Slots that hold a pointer of a freed instance (kept, as a careless host keeps them).
+    dangling: [bool; 3],
+    /// Whether the current instance has issued an FMU state. Until it has, a dangling pointer
+    /// is refused whatever its address; after, the allocator may have handed that address to
+    /// one of its states, and the call's outcome would depend on the allocator, so that a
+    /// replay could differ from the run: dangling slots are then left alone.
+    issued: bool,
     buffers: usize,
 }
 
@@ -410,6 +417,8 @@ impl<'a> Generator<'a> {
             states: vec![0.0; model.n_states],
             derivatives: vec![0.0; model.n_states],
             slots_used: [false; 3],
+            dangling: [false; 3],
+            issued: false,
             buffers: 0,
         }
     }
@@ -747,7 +756,10 @@ impl<'a> Generator<'a> {
                 };
                 Op::Status { function, kind }
             }
-            K::GetState => Op::GetFmuState(self.rng.below(3)),
+            K::GetState => {
+                let s = self.rng.below(3);
+                Op::GetFmuState(self.settled(s))
+            }
             K::SetState => Op::SetFmuState(self.used_slot()),
             K::FreeState => Op::FreeFmuState(self.used_slot()),
             K::Serialize => Op::Serialize(self.used_slot()),
@@ -773,9 +785,10 @@ impl<'a> Generator<'a> {
                     90..=94 => Bytes::Extended(own, 1 + self.rng.below(64)),
                     _ => Bytes::Random(self.rng.below(4096), self.rng.next_u64()),
                 };
+                let slot = self.rng.below(3);
                 Op::Deserialize {
                     bytes,
-                    slot: self.rng.below(3),
+                    slot: self.settled(slot),
                 }
             }
             K::DirDeriv | K::Adjoint => {
@@ -907,6 +920,9 @@ impl<'a> Generator<'a> {
             }
             Op::Reset | Op::Instantiate { .. } if succeeded || outcome.instance == Some(true) => {
                 self.t = 0.0;
+                if matches!(op, Op::Instantiate { .. }) {
+                    self.issued = false;
+                }
             }
             Op::DoStep { h, .. } => {
                 if let Some(t) = outcome.last_successful_time.filter(|t| t.is_finite()) {
@@ -924,9 +940,20 @@ impl<'a> Generator<'a> {
             Op::GetContinuousStates(_) if succeeded => self.states = outcome.reals.clone(),
             Op::GetDerivatives(_) if succeeded => self.derivatives = outcome.reals.clone(),
             Op::SetContinuousStates(x) if succeeded => self.states = x.clone(),
-            Op::GetFmuState(s) if succeeded => self.slots_used[*s] = true,
-            Op::Deserialize { slot, .. } if succeeded => self.slots_used[*slot] = true,
-            Op::FreeFmuState(s) if succeeded => self.slots_used[*s] = false,
+            Op::GetFmuState(s) | Op::Deserialize { slot: s, .. } if succeeded => {
+                self.slots_used[*s] = true;
+                self.dangling[*s] = false;
+                self.issued = true;
+            }
+            Op::FreeFmuState(s) if succeeded => {
+                self.slots_used[*s] = false;
+                self.dangling[*s] = false;
+            }
+            Op::FreeInstance => {
+                for s in 0..3 {
+                    self.dangling[s] |= self.slots_used[s];
+                }
+            }
             Op::Serialize(_) if succeeded => self.buffers += 1,
             _ => {}
         }
@@ -938,11 +965,25 @@ impl<'a> Generator<'a> {
 
     fn used_slot(&mut self) -> usize {
         let used: Vec<usize> = (0..3).filter(|&s| self.slots_used[s]).collect();
-        if used.is_empty() || self.rng.chance(0.1) {
+        let s = if used.is_empty() || self.rng.chance(0.1) {
             self.rng.below(3)
         } else {
             self.rng.pick(&used, 0)
+        };
+        self.settled(s)
+    }
+
+    /// `s`, or the next slot that does not dangle where the current instance has issued a
+    /// state ([`Generator::issued`]); the same random draws either way, so that sequences
+    /// that never meet the case are unchanged.
+    fn settled(&self, s: usize) -> usize {
+        if !(self.issued && self.dangling[s]) {
+            return s;
         }
+        (1..3)
+            .map(|k| (s + k) % 3)
+            .find(|&o| !self.dangling[o])
+            .unwrap_or(s)
     }
 
     fn pick_type(&mut self) -> Ty {
@@ -1274,6 +1315,47 @@ pub(crate) mod tests {
                 assert!(!op.name(m.version).contains('?'), "{op:?}");
             }
         }
+    }
+
+    #[test]
+    fn a_dangling_slot_is_left_alone_once_the_instance_has_issued_a_state() {
+        let m = model();
+        let mut g = Generator::new(&m, 3);
+        let ok = Outcome::default();
+        let made = Outcome {
+            instance: Some(true),
+            ..Outcome::default()
+        };
+        // Slots 0 and 2 hold pointers of an instance that is then freed.
+        g.observe(&Op::GetFmuState(0), &ok, true);
+        g.observe(&Op::GetFmuState(2), &ok, true);
+        g.observe(&Op::FreeInstance, &ok, true);
+        let instantiate = g.next(Phase::NoInstance);
+        g.observe(&instantiate, &made, true);
+        assert_eq!(g.dangling, [true, false, true]);
+        // Until the new instance issues a state, every slot may be used: the FMU refuses the
+        // dangling pointers whatever their addresses.
+        assert!(!g.issued);
+        assert_eq!((g.settled(0), g.settled(2)), (0, 2));
+        // After, only slot 1, which does not dangle.
+        g.observe(&Op::GetFmuState(1), &ok, true);
+        assert!(g.issued);
+        for _ in 0..500 {
+            match g.next(Phase::Stepping) {
+                Op::GetFmuState(s)
+                | Op::SetFmuState(s)
+                | Op::FreeFmuState(s)
+                | Op::Serialize(s)
+                | Op::Deserialize { slot: s, .. } => assert_eq!(s, 1),
+                _ => {}
+            }
+        }
+        // A new instance makes them usable again.
+        g.observe(&Op::FreeInstance, &ok, true);
+        let instantiate = g.next(Phase::NoInstance);
+        g.observe(&instantiate, &made, true);
+        assert!(!g.issued);
+        assert_eq!(g.dangling, [true, true, true]);
     }
 
     #[test]
