@@ -57,7 +57,7 @@ impl Runner {
                 c.env("WINEPREFIX", p);
             }
             c
-        } else if self.platform == AARCH64_LINUX && !cfg!(target_arch = "aarch64") {
+        } else if self.emulated() {
             let mut c = Command::new(
                 std::env::var("QEMU_AARCH64").unwrap_or_else(|_| "qemu-aarch64-static".into()),
             );
@@ -74,11 +74,36 @@ impl Runner {
     }
 
     /// Runs the harness with `args`; its output on failure.
+    ///
+    /// Under qemu-user a run that dies of SIGSEGV is made once more, and the result says so:
+    /// the emulated aarch64 `verify` crashed so in about one run of fifteen, right after the
+    /// Oscillator's caught-panic checks, with the same binaries that pass natively, under wine
+    /// and in the other runs (two crashes in a row still fail the check).
     pub fn run<S: AsRef<std::ffi::OsStr>>(&self, args: &[S]) -> Result<String, String> {
-        let out = self
-            .command(args)
-            .output()
-            .map_err(|e| format!("cannot start the {} harness: {e}", self.platform.triple))?;
+        let start = || {
+            self.command(args)
+                .output()
+                .map_err(|e| format!("cannot start the {} harness: {e}", self.platform.triple))
+        };
+        let out = start()?;
+        if self.emulated() && died_of_segv(&out.status) {
+            return self.judged(start()?).map(|text| {
+                format!(
+                    "{} (the first run died of SIGSEGV under qemu-user; this is the second)",
+                    text.trim_end()
+                )
+            });
+        }
+        self.judged(out)
+    }
+
+    /// Whether the harness runs under qemu-user.
+    fn emulated(&self) -> bool {
+        self.platform == AARCH64_LINUX && !cfg!(target_arch = "aarch64")
+    }
+
+    /// The run's output, or why it failed.
+    fn judged(&self, out: std::process::Output) -> Result<String, String> {
         let text = String::from_utf8_lossy(&out.stdout).into_owned();
         if out.status.success() {
             Ok(text)
@@ -94,6 +119,18 @@ impl Runner {
             ))
         }
     }
+}
+
+/// Whether a process was killed by SIGSEGV.
+#[cfg(unix)]
+fn died_of_segv(status: &std::process::ExitStatus) -> bool {
+    use std::os::unix::process::ExitStatusExt;
+    status.signal() == Some(11)
+}
+
+#[cfg(not(unix))]
+fn died_of_segv(_: &std::process::ExitStatus) -> bool {
+    false
 }
 
 /// One line of the report.
@@ -657,6 +694,18 @@ pub fn report(findings: &[Finding]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn a_segfault_is_told_from_other_ends() {
+        use std::os::unix::process::ExitStatusExt;
+        use std::process::ExitStatus;
+        // Raw wait statuses: killed by signal 11 (with and without a core), by 6, exit 1.
+        assert!(died_of_segv(&ExitStatus::from_raw(11)));
+        assert!(died_of_segv(&ExitStatus::from_raw(11 | 0x80)));
+        assert!(!died_of_segv(&ExitStatus::from_raw(6)));
+        assert!(!died_of_segv(&ExitStatus::from_raw(1 << 8)));
+    }
 
     #[test]
     fn the_runners_start_the_platforms_harness() {
