@@ -8,8 +8,9 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 venv="${ELASTIC_FMU_VENV:-$root/.venv}"
-# Each step with the time it starts, so that a slow one shows in the log.
-step() { echo "== $(date +%T) $*"; }
+# Each step with the time it starts and the disk space left, so that a slow step or a full disk
+# shows in the log.
+step() { echo "== $(date +%T) [$(df -Ph "$root" | awk 'NR == 2 { print $4 }') free] $*"; }
 step "installing the cross-build tools and the Python packages (log: target/install.log)"
 ./tests/install.sh --background "$venv"
 step "building the harness"
@@ -41,4 +42,7 @@ step "fuzzing: random FMI 2.0/3.0 call sequences judged against the standard's s
 cargo run --release -q -p harness -- fuzz --sequences 10000 --seed 1
 
 step "Python tests (fmpy, fmutool, libcosimpy)"
-PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2
+# Their temporary files go under target/ (emptied at each run), not into a /tmp that earlier
+# runs on the machine may have filled.
+PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2 \
+  --basetemp "$root/target/pytest"
