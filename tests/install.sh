@@ -3,7 +3,8 @@
 # (created if missing):
 # - Debian's Rust 1.96 with its std sources (builds std for Windows and aarch64), MinGW-w64
 #   (links the Windows DLLs), the aarch64 cross C compiler and libc (the C test FMU, and the
-#   sysroot qemu runs the aarch64 harness in), wine64 and qemu-user-static (run them);
+#   sysroot qemu runs the aarch64 harness in), wine64 and qemu-user-static (run them), valgrind
+#   (shows that no FMI call reaches thread-local storage);
 # - cargo-zigbuild with zig (glibc 2.17 linking), and the Python test packages (fmpy, fmutool,
 #   libcosimpy, pytest, numpy, dask, pandas, pyarrow, ...) and the study package of python/.
 # With --background it returns at once and installs while the caller builds (downloads and
@@ -41,7 +42,7 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 packages=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 wine64 qemu-user-static
-          gcc-aarch64-linux-gnu libc6-dev-arm64-cross)
+          gcc-aarch64-linux-gnu libc6-dev-arm64-cross valgrind)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

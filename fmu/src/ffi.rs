@@ -4,6 +4,14 @@
 //!
 //! Messages name calls and arguments as the instance's FMI version does
 //! ([`Instance::name_of`]).
+//!
+//! No FMI call touches thread-local storage unless it catches a panic (std's panic count is
+//! thread-local). An FMU is loaded with `dlopen`, so its thread-locals are dynamic TLS, and on
+//! aarch64 Linux glibc 2.34 to 2.38 without the fix for its bug 29039 the first such access
+//! after the host has unloaded other libraries can compute a wrong address and crash the host.
+//! The exporter therefore keeps std's hashed collections (seeded from thread-local keys) and
+//! thread handles out of every path; `harness/tests/no_thread_local_storage.rs` shows that no
+//! call of a packaged FMU reaches `__tls_get_addr`.
 
 use crate::instance::{Api, Call, Core, Instance, Lifecycle};
 use crate::log::{Category, LogSink, Status};

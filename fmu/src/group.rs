@@ -10,7 +10,7 @@
 //! value, so the accessor `|m| &mut L::get(m).field` captures nothing.
 
 use crate::Var;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet};
 use std::marker::PhantomData;
 use std::sync::{Mutex, OnceLock};
 
@@ -157,9 +157,10 @@ pub fn prefixed<M>(prefix: &'static str, vars: Vec<Var<M>>) -> Vec<Var<M>> {
         .collect()
 }
 
+/// Ordered, not hashed: no thread-local hash keys (see `crate::ffi`).
 type Interned = (
-    HashSet<&'static str>,
-    HashMap<Vec<&'static str>, &'static [&'static str]>,
+    BTreeSet<&'static str>,
+    BTreeMap<Vec<&'static str>, &'static [&'static str]>,
 );
 
 fn interned() -> std::sync::MutexGuard<'static, Interned> {

@@ -7,13 +7,15 @@ use super::{Decl, names, text};
 use crate::layout::Layout;
 use crate::model::{Access, Causality, Var, Variability};
 use crate::units;
-use std::collections::HashSet;
+// Ordered, not hashed: std's hashed collections seed from thread-local keys, and an FMU
+// touches thread-local storage only when it catches a panic (see `crate::ffi`).
+use std::collections::BTreeSet;
 
 /// Every problem found, one message each.
 pub fn problems<M: Clone>(decl: &Decl<M>) -> Vec<String> {
     let mut out = Vec::new();
     model_info(decl, &mut out);
-    let mut seen = HashSet::new();
+    let mut seen = BTreeSet::new();
     let mut model = decl.defaults.clone();
     for (i, var) in decl.vars.iter().enumerate() {
         let who = format!("variable {:?} (value reference {i})", var.name);

@@ -148,9 +148,10 @@ pub(crate) fn fmi2_xml_at<M: Model>(unix_secs: i64) -> Result<String, String> {
 /// instantiate thousands of times).
 pub fn checked_token<M: Model>() -> Result<String, String> {
     use std::any::TypeId;
-    use std::collections::HashMap;
+    use std::collections::BTreeMap;
     use std::sync::{Mutex, OnceLock};
-    type Cache = Mutex<HashMap<TypeId, Result<String, String>>>;
+    // Ordered, not hashed: no thread-local hash keys on the instantiation path (`crate::ffi`).
+    type Cache = Mutex<BTreeMap<TypeId, Result<String, String>>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cache = CACHE.get_or_init(Cache::default);
     let key = TypeId::of::<M>();
