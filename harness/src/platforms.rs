@@ -75,10 +75,11 @@ impl Runner {
 
     /// Runs the harness with `args`; its output on failure.
     ///
-    /// Under qemu-user a run that dies of SIGSEGV is made once more, and the result says so:
-    /// the emulated aarch64 `verify` crashed so in about one run of fifteen, right after the
-    /// Oscillator's caught-panic checks, with the same binaries that pass natively, under wine
-    /// and in the other runs (two crashes in a row still fail the check).
+    /// Under qemu-user a run that dies of SIGSEGV is made once more, and the result says so
+    /// (two crashes in a row still fail the check). The sysroot's glibc has glibc bug 29039,
+    /// which crashed the emulated `verify` in about one run of fifteen while the FMUs still
+    /// read thread-local storage; the Oscillator's deliberate panics still do (std's panic
+    /// count is thread-local).
     pub fn run<S: AsRef<std::ffi::OsStr>>(&self, args: &[S]) -> Result<String, String> {
         let start = || {
             self.command(args)
