@@ -8,6 +8,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 venv="${ELASTIC_FMU_VENV:-$root/.venv}"
+# Every temporary file of the tests (unpacked FMUs, scratch folders, fmpy's extractions) goes
+# under target/tmp, emptied here, so that runs on a shared machine do not fill its /tmp.
+export TMPDIR="$root/target/tmp"
+rm -rf "$TMPDIR"
+mkdir -p "$TMPDIR"
 # Each step with the time it starts and the disk space left, so that a slow step or a full disk
 # shows in the log.
 step() { echo "== $(date +%T) [$(df -Ph "$root" | awk 'NR == 2 { print $4 }') free] $*"; }
@@ -42,7 +47,6 @@ step "fuzzing: random FMI 2.0/3.0 call sequences judged against the standard's s
 cargo run --release -q -p harness -- fuzz --sequences 10000 --seed 1
 
 step "Python tests (fmpy, fmutool, libcosimpy)"
-# Their temporary files go under target/ (emptied at each run), not into a /tmp that earlier
-# runs on the machine may have filled.
+# pytest's own temporary folders under target/ as well (emptied at each run).
 PATH="$venv/bin:$PATH" "$venv/bin/python" -m pytest tests/python -q -p no:cacheprovider -n 2 \
   --basetemp "$root/target/pytest"
