@@ -31,6 +31,11 @@ impl Status {
         }
     }
 
+    /// OK or Warning: the call succeeded.
+    pub const fn succeeded(self) -> bool {
+        matches!(self, Status::Ok | Status::Warning)
+    }
+
     /// The code a C function returns for this status (the inverse of [`Status::from_raw`]).
     pub const fn code(self) -> i32 {
         match self {

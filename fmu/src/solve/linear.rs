@@ -16,13 +16,21 @@ pub struct Transition {
     pub psi: DMatrix<f64>,
 }
 
+/// No transition yet: a NaN step, which no lookup matches, and empty matrices that
+/// [`transition_into`] sizes.
+impl Default for Transition {
+    fn default() -> Self {
+        Transition {
+            h: f64::NAN,
+            phi: DMatrix::zeros(0, 0),
+            psi: DMatrix::zeros(0, 0),
+        }
+    }
+}
+
 /// Computes `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` ([`super::expm`]).
 pub fn transition(a: &DMatrix<f64>, h: f64) -> ModelResult<Transition> {
-    let mut tr = Transition {
-        h,
-        phi: DMatrix::zeros(0, 0),
-        psi: DMatrix::zeros(0, 0),
-    };
+    let mut tr = Transition::default();
     transition_into(a, h, &mut tr)?;
     Ok(tr)
 }
@@ -348,23 +356,10 @@ fn same_bits(x: &[f64], y: &[f64]) -> bool {
 
 /// The work space of [`Propagation::propagate`], kept so that trial times allocate nothing
 /// after the first.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Propagation {
     tr: Transition,
     c: Vec<f64>,
-}
-
-impl Default for Propagation {
-    fn default() -> Self {
-        Propagation {
-            tr: Transition {
-                h: f64::NAN,
-                phi: DMatrix::zeros(0, 0),
-                psi: DMatrix::zeros(0, 0),
-            },
-            c: Vec::new(),
-        }
-    }
 }
 
 impl Propagation {

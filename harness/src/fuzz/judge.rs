@@ -422,11 +422,6 @@ pub fn status_of(raw: i32) -> Option<Status> {
     }
 }
 
-/// OK or Warning: the call succeeded.
-pub fn succeeded(status: Status) -> bool {
-    matches!(status, Status::Ok | Status::Warning)
-}
-
 /// The state after `function` returned `status` in `state` (the FMU-state restore is decided
 /// by the caller, which knows the state captured).
 pub fn next_state(

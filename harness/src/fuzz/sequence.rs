@@ -222,7 +222,7 @@ impl Machine<'_> {
     fn next(&self, op: &Op, outcome: &Outcome, status: Option<Status>) -> State {
         let succeeded = outcome
             .instance
-            .unwrap_or(status.is_none_or(judge::succeeded));
+            .unwrap_or(status.is_none_or(Status::succeeded));
         match op {
             Op::Instantiate { .. } => {
                 return if succeeded {
@@ -386,7 +386,7 @@ pub fn run_sequence(
         let status = outcome.status.and_then(judge::status_of);
         let succeeded = outcome
             .instance
-            .unwrap_or(status.is_none_or(judge::succeeded));
+            .unwrap_or(status.is_none_or(Status::succeeded));
         let state_name = judge::state_name(version, m.state);
         if !legal && outcome.status.is_some() && succeeded {
             let after_error = m.errored
@@ -425,7 +425,7 @@ pub fn run_sequence(
                 set_requested: r.set_requested,
                 ..m.ctx
             };
-            let accepted = judge::status_of(r.status).is_some_and(judge::succeeded);
+            let accepted = judge::status_of(r.status).is_some_and(Status::succeeded);
             if accepted && !allowed(version, r.call.name(), s3::INTERMEDIATE_UPDATE_MODE, &ctx) {
                 found.add(
                     Class::CallbackReentry,
@@ -455,7 +455,7 @@ pub fn run_sequence(
         let accepted_reentry = outcome
             .reentries
             .iter()
-            .any(|r| judge::status_of(r.status).is_some_and(judge::succeeded));
+            .any(|r| judge::status_of(r.status).is_some_and(Status::succeeded));
         m.state = if accepted_reentry { UNKNOWN } else { next };
         if succeeded && changes_values(&op) {
             if let Some((class, detail)) =
@@ -506,7 +506,7 @@ fn check_reads(
             describe(&outcome)
         )));
         let status = outcome.status.and_then(judge::status_of);
-        if status.is_some_and(judge::succeeded) {
+        if status.is_some_and(Status::succeeded) {
             if let Some(what) = m.non_finite(&op, &outcome.reals) {
                 return Some((
                     Class::NonFinite,
@@ -822,7 +822,7 @@ fn call(
             outcome
                 .status
                 .and_then(judge::status_of)
-                .is_none_or(judge::succeeded),
+                .is_none_or(Status::succeeded),
         );
     if ok {
         Ok(outcome)
@@ -884,7 +884,7 @@ fn step(
     // The version only names the call in the trace; both step alike.
     let outcome = session.exec(&op);
     let status = outcome.status.and_then(judge::status_of);
-    if status.is_some_and(judge::succeeded) {
+    if status.is_some_and(Status::succeeded) {
         Ok(())
     } else {
         out(Line::Ret(describe(&outcome)));
@@ -905,7 +905,7 @@ fn record(
     for k in first..2 * first {
         step(session, k, h, out)?;
         let (s, values) = session.read_reals(vars);
-        if !judge::status_of(s).is_some_and(judge::succeeded) {
+        if !judge::status_of(s).is_some_and(Status::succeeded) {
             return Err(format!(
                 "reading the Real variables of {} returned {}",
                 model.model,
